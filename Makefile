@@ -1,0 +1,31 @@
+# Two commands do all set-up on a fresh machine: `make demo` and `make test`.
+# Both create .venv in the repository root and install the project into it once; a second run
+# skips what is done (the stamp is newer than pyproject.toml).
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.kejia-installed
+
+.PHONY: demo test bench lint clean
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[all]'
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/kejia plan domains/kitchen.lp domains/instances/popcorn.lp
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) bench/planning.py
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check kejia_bt tests bench
+	$(VENV)/bin/mypy kejia_bt
+
+clean:
+	rm -rf $(VENV) build *.egg-info

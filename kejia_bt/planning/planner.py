@@ -1,0 +1,439 @@
+"""The incremental ASP planner (the iclingo way, written out as a Python loop).
+
+One :class:`Planner` holds one grounded ``clingo.Control`` for a domain and an instance's static
+part. The initial state, the goals and the user constraints are externals: a replan from any
+mid-plan state sets externals and solves again, it never re-grounds what it has. The program the
+planner adds to the domain is small::
+
+    #program base.
+    #external kejia_init(F) : fluent(F).      h(F,0) :- kejia_init(F).
+    #external kejia_goal(F) : fluent(F).      goal(F) :- kejia_goal(F).
+    #program step(t).
+    #external kejia_off(t).                   :- occurs(A,t), kejia_off(t).
+
+(plus ``#show`` statements for ``h/2`` and ``occurs/2``, which the planner reads from models).
+
+``kejia_off(t)`` idles the steps past the horizon being tried (the grounding only grows), and
+each user constraint gets a guard atom so that it can be switched off or taken as an
+assumption: unsat cores over goals and constraint guards are what the explanations are made of.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import clingo
+import clingo.ast as ast
+
+from kejia_bt.errors import DomainError, UnknownNameError, close_matches
+from kejia_bt.planning.plan import Constraint, NoPlan, Plan, PlanStatus, PlanStep
+from kejia_bt.planning.program import (
+    Instance,
+    MessageLog,
+    add_statements,
+    constraint_statements,
+    parse_file,
+    parse_text,
+    split_instance,
+)
+from kejia_bt.planning.state import WorldState, normalise
+
+_KEJIA_BASE = """
+#program base.
+#external kejia_init(F) : fluent(F).
+h(F,0) :- kejia_init(F).
+#external kejia_goal(F) : fluent(F).
+goal(F) :- kejia_goal(F).
+#show h/2.
+#program step(t).
+#show occurs/2.
+#external kejia_off(t).
+:- occurs(A,t), kejia_off(t).
+"""
+
+DEFAULT_HORIZON = 30
+
+
+class Planner:
+    """Shortest plans for one domain, from any state, with explanations when there are none.
+
+    Args:
+        domain: the domain file (``domains/kitchen.lp``).
+        instance: an instance file: static facts, ``h(F,0).`` initial state, ``goal(F).`` goals.
+        extra: more static ASP text (facts from dialogue, a benchmark's objects).
+        strict: treat clingo's warnings (undefined atoms) as errors.
+
+    Raises:
+        DomainError: a file does not parse or ground (the message is located).
+        UnknownNameError: the instance's state or goals use fluents the domain does not declare.
+    """
+
+    def __init__(
+        self,
+        domain: str | Path,
+        instance: str | Path | None = None,
+        *,
+        extra: str = "",
+        strict: bool = False,
+    ) -> None:
+        self.domain_path = Path(domain)
+        self.instance_path = Path(instance) if instance else None
+        statements = parse_file(self.domain_path)
+        inst = split_instance(parse_file(self.instance_path)) if self.instance_path else Instance()
+        if extra.strip():
+            more = split_instance(parse_text(extra, "<extra>"))
+            inst.static += more.static
+            inst.initial.update(more.initial)
+            inst.goals.update(more.goals)
+        self._log = MessageLog()
+        self._ctl = clingo.Control(["--models=1"], logger=self._log, message_limit=1000)
+        self._ctl.configuration.solve.models = "1"  # type: ignore[union-attr]
+        try:
+            add_statements(self._ctl, [*statements, *inst.static])
+            self._ctl.add("base", [], _KEJIA_BASE)
+            self._ctl.ground([("base", []), ("check", [clingo.Number(0)])])
+        except RuntimeError as exc:
+            raise DomainError(self._log.errors[0] if self._log.errors else f"{self.domain_path}: {exc}") from None
+        self._grounded = 0
+        self._constraints: dict[str, str] = {}  # rule text -> guard atom name
+        self._values: dict[clingo.Symbol, bool | None] = {}
+        self._literals: dict[clingo.Symbol, int] = {}
+        self._query_sym: list[clingo.Symbol] = []
+        self._query_at: int | None = None  # the step whose query(t) is true
+        self._off_from = 1  # kejia_off(t) is true for off_from <= t <= off_known
+        self._off_known = 0
+        self._off_sym: list[clingo.Symbol] = []
+        self._decoded: dict[clingo.Symbol, tuple[str, int, str]] = {}  # h/occurs symbol -> parts
+
+        atoms = self._ctl.symbolic_atoms
+        self.fluents: frozenset[str] = frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature("fluent", 1))
+        self.actions: frozenset[str] = frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature("action", 1))
+        self.observable: frozenset[str] = frozenset(
+            str(a.symbol.arguments[0]) for a in atoms.by_signature("observable", 1)
+        )
+        if not self.fluents:
+            raise DomainError(f"{self.domain_path}: declares no fluent/1 (with this instance): nothing to plan over")
+        self._fluent_sym = {str(clingo.Function("kejia_init", [a.symbol.arguments[0]]).arguments[0]): a.symbol.arguments[0]
+                            for a in atoms.by_signature("fluent", 1)}
+        self._init_sym = {f: clingo.Function("kejia_init", [s]) for f, s in self._fluent_sym.items()}
+        self._goal_sym = {f: clingo.Function("kejia_goal", [s]) for f, s in self._fluent_sym.items()}
+        self._ground_to(1)
+        self.warnings: list[str] = list(self._log.warnings)
+        if strict and self.warnings:
+            raise DomainError(self.warnings[0])
+
+        self.initial = WorldState(frozenset(inst.initial))
+        self.goals: tuple[str, ...] = tuple(inst.goals)
+        for fluent, where in [*inst.initial.items(), *inst.goals.items()]:
+            if fluent not in self.fluents:
+                raise UnknownNameError(
+                    f"{where}: {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
+                )
+
+    # --- grounding ---------------------------------------------------------------------------
+
+    def _ground_to(self, horizon: int) -> None:
+        """Ground the step and check parts (and every constraint's part) up to ``horizon``."""
+        parts: list[tuple[str, Sequence[clingo.Symbol]]] = []
+        for k in range(self._grounded + 1, horizon + 1):
+            parts += [("step", [clingo.Number(k)]), ("check", [clingo.Number(k)])]
+            parts += [(guard, [clingo.Number(k)]) for guard in self._constraints.values()]
+        if parts:
+            try:
+                self._ctl.ground(parts)
+            except RuntimeError as exc:
+                raise DomainError(self._log.errors[-1] if self._log.errors else f"{self.domain_path}: {exc}") from None
+            self._grounded = horizon
+
+    def _guard(self, constraint: Constraint) -> clingo.Symbol:
+        """The guard atom of a user constraint, adding and grounding its rules the first time."""
+        rule = constraint.rule.strip()
+        name = self._constraints.get(rule)
+        if name is None:
+            name = f"kejia_uc{len(self._constraints)}"
+            statements = constraint_statements(constraint, name)
+            loc = statements[0].location
+            header = ast.Program(loc, name, [ast.Id(loc, "t")])
+            try:
+                add_statements(self._ctl, [header, *statements])
+                self._ctl.add(f"{name}_base", [], f"#external {name}.")
+                self._ctl.ground([(f"{name}_base", []), *((name, [clingo.Number(k)]) for k in range(1, self._grounded + 1))])
+            except RuntimeError as exc:
+                detail = self._log.errors[-1] if self._log.errors else str(exc)
+                raise DomainError(f"constraint {constraint.name!r}: {detail}") from None
+            self._constraints[rule] = name
+        return clingo.Function(name)
+
+    def _set(self, symbol: clingo.Symbol, value: bool | None) -> None:
+        if self._values.get(symbol, False) is not value:
+            literal = self._literals.get(symbol)
+            if literal is None:
+                literal = self._literals[symbol] = self._literal(symbol)
+            self._ctl.assign_external(literal, value)
+            self._values[symbol] = value
+
+    # --- validation --------------------------------------------------------------------------
+
+    def check_fluents(self, fluents: Iterable[str], what: str) -> list[str]:
+        """Normalise fluent texts and reject those the domain does not declare.
+
+        Raises:
+            UnknownNameError: naming the fluent, the domain and close matches.
+        """
+        out = []
+        for text in fluents:
+            try:
+                fluent = normalise(text)
+            except ValueError:
+                raise UnknownNameError(f"{what} {text!r} is not a ground ASP term") from None
+            if fluent not in self.fluents:
+                raise UnknownNameError(
+                    f"{what} {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
+                )
+            out.append(fluent)
+        return out
+
+    def _set_state(self, state: WorldState) -> None:
+        for fluent in state.fluents - self.fluents:
+            raise UnknownNameError(
+                f"state fluent {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
+            )
+        for fluent, symbol in self._init_sym.items():
+            self._set(symbol, fluent in state.fluents)
+
+    def _set_horizon(self, k: int, query: bool) -> None:
+        """Make ``k`` the horizon: ``query(k)`` true (when ``query``), steps past ``k`` idle."""
+        while len(self._query_sym) <= self._grounded:
+            t = len(self._query_sym)
+            self._query_sym.append(clingo.Function("query", [clingo.Number(t)]))
+            self._off_sym.append(clingo.Function("kejia_off", [clingo.Number(t)]))
+        if self._query_at is not None and (not query or self._query_at != k):
+            self._set(self._query_sym[self._query_at], False)
+            self._query_at = None
+        if query:
+            self._set(self._query_sym[k], True)
+            self._query_at = k
+        # kejia_off(t) is true exactly for k < t <= grounded; flip only what changed.
+        low, high = sorted((k, self._off_from - 1))
+        for t in range(max(low + 1, 1), min(high, self._grounded) + 1):
+            self._set(self._off_sym[t], t > k)
+        for t in range(self._off_known + 1, self._grounded + 1):  # steps grounded since
+            self._set(self._off_sym[t], t > k)
+        self._off_known = self._grounded
+        self._off_from = k + 1
+
+    # --- solving -----------------------------------------------------------------------------
+
+    def _solve(self, assumptions: list[tuple[clingo.Symbol, bool]], deadline: float | None):
+        """One solve call. Returns ``(result, shown symbols or None, core literals)``."""
+        found: list[Sequence[clingo.Symbol]] = []
+
+        def on_model(model: clingo.Model) -> None:
+            found.append(model.symbols(shown=True))
+
+        core: list[int] = []
+
+        def on_core(lits: Sequence[int]) -> None:
+            core.extend(lits)
+
+        if deadline is None:
+            result = self._ctl.solve(assumptions=assumptions, on_model=on_model, on_core=on_core)  # type: ignore[arg-type]
+        else:
+            with self._ctl.solve(
+                assumptions=assumptions, on_model=on_model, on_core=on_core, async_=True  # type: ignore[arg-type]
+            ) as handle:
+                if not handle.wait(max(0.0, deadline - time.perf_counter())):
+                    handle.cancel()
+                    return None, None, []
+                result = handle.get()
+        return result, (found[0] if found else None), core
+
+    def _literal(self, symbol: clingo.Symbol) -> int:
+        atom = self._ctl.symbolic_atoms[symbol]
+        return atom.literal if atom is not None else 0
+
+    def plan(
+        self,
+        state: WorldState | None = None,
+        goals: Iterable[str] | None = None,
+        constraints: Iterable[Constraint | str] = (),
+        *,
+        horizon: int = DEFAULT_HORIZON,
+        timeout: float | None = None,
+    ) -> Plan | NoPlan:
+        """The shortest plan from ``state`` (the instance's by default) to ``goals``.
+
+        Args:
+            state: the initial state s0; a replan passes the perceived state.
+            goals: goal fluents (the instance's by default); all must hold in the last state.
+            constraints: user constraints (rules over step ``t``), or their rule texts.
+            horizon: the largest number of steps to try.
+            timeout: seconds for the whole search (grounding checked between steps; the solver
+                is cancelled mid-search), or None for no limit.
+
+        Returns:
+            A :class:`Plan`, or a :class:`NoPlan` whose status is NO_PLAN (with a minimal set of
+            conflicting goals and constraints in words), TIMEOUT or INCONSISTENT_STATE.
+
+        Raises:
+            UnknownNameError: a goal or state fluent the domain does not declare.
+            DomainError: a constraint that does not parse or ground.
+        """
+        start = time.perf_counter()
+        deadline = None if timeout is None else start + timeout
+        state = self.initial if state is None else state
+        goal_list = self.check_fluents(self.goals if goals is None else goals, "goal")
+        cons = [c if isinstance(c, Constraint) else Constraint(c) for c in constraints]
+        guards = {self._guard(c): c for c in cons}
+        self._set_state(state)
+        for fluent, symbol in self._goal_sym.items():
+            self._set(symbol, None if fluent in goal_list else False)
+        for rule, name in self._constraints.items():
+            symbol = clingo.Function(name)
+            self._set(symbol, None if symbol in guards else False)
+        goal_syms = {self._goal_sym[g]: g for g in goal_list}
+        assumptions = [(s, True) for s in [*goal_syms, *guards]]
+
+        # k = 0 checks the state against the integrity rules and the goals in one call.
+        self._ground_to(1)
+        self._set_horizon(0, query=False)
+        result, _, _ = self._solve([], deadline)
+        if result is None:
+            return self._timeout(0, start)
+        if not result.satisfiable:
+            return self._inconsistent(state, start)
+        if all(g in state.fluents for g in goal_list):
+            return Plan(state, (), tuple(goal_list), tuple(cons), time.perf_counter() - start)
+        for k in range(1, horizon + 1):
+            if deadline is not None and time.perf_counter() > deadline:
+                return self._timeout(k - 1, start)
+            self._ground_to(k)
+            self._set_horizon(k, query=True)
+            result, symbols, _ = self._solve(assumptions, deadline)
+            if result is None:
+                return self._timeout(k, start)
+            if result.satisfiable:
+                return self._extract(state, symbols or [], k, tuple(goal_list), tuple(cons), start)
+        names = {**{s: f"goal {g}" for s, g in goal_syms.items()}, **{s: f'constraint "{c.name}"' for s, c in guards.items()}}
+        minimal = self._shrink(assumptions, deadline)
+        words = [names[s] for s, _ in minimal]
+        return NoPlan(PlanStatus.NO_PLAN, _explain(horizon, words), horizon, tuple(words), time.perf_counter() - start)
+
+    def _timeout(self, k: int, start: float) -> NoPlan:
+        elapsed = time.perf_counter() - start
+        return NoPlan(PlanStatus.TIMEOUT, f"timeout after {elapsed:.2f} s: no plan of up to {max(k, 0)} steps", max(k, 0), (), elapsed)
+
+    def _shrink(self, assumptions: list[tuple[clingo.Symbol, bool]], deadline: float | None) -> list[tuple[clingo.Symbol, bool]]:
+        """A minimal unsatisfiable subset of ``assumptions`` (deletion-based), at the current horizon."""
+        result, _, core = self._solve(assumptions, deadline)
+        if result is None or not result.unsatisfiable:
+            return assumptions
+        in_core = set(core)
+        current = [a for a in assumptions if self._literal(a[0]) in in_core] or list(assumptions)
+        i = 0
+        while i < len(current):
+            trial = current[:i] + current[i + 1 :]
+            result, _, core = self._solve(trial, deadline)
+            if result is not None and result.unsatisfiable:
+                in_core = set(core)
+                current = [a for a in trial if self._literal(a[0]) in in_core] or trial
+            else:
+                i += 1
+        return current
+
+    def _inconsistent(self, state: WorldState, start: float) -> NoPlan:
+        """Name a minimal set of fluents (present or absent) that breaks the domain's integrity rules."""
+        self._set_horizon(0, query=False)
+        assumptions = []
+        for fluent, symbol in self._init_sym.items():
+            self._set(symbol, None)
+            assumptions.append((symbol, fluent in state.fluents))
+        minimal = self._shrink(assumptions, None)
+        words = sorted((str(s.arguments[0]) if v else f"not {s.arguments[0]}") for s, v in minimal)
+        self._set_state(state)
+        return NoPlan(
+            PlanStatus.INCONSISTENT_STATE,
+            f"inconsistent state: {', '.join(words)} cannot hold together under the integrity rules of {self.domain_path}",
+            0,
+            tuple(words),
+            time.perf_counter() - start,
+        )
+
+    def _decode(self, symbol: clingo.Symbol) -> tuple[str, int, str]:
+        """``h(F,T)`` / ``occurs(A,T)`` as ``(name, T, text of F or A)``, cached: symbols repeat."""
+        parts = self._decoded.get(symbol)
+        if parts is None:
+            args = symbol.arguments
+            parts = (symbol.name, args[1].number, str(args[0]))
+            self._decoded[symbol] = parts
+        return parts
+
+    def _extract(self, state, symbols, k, goals, constraints, start) -> Plan:
+        fluents: list[set[str]] = [set() for _ in range(k + 1)]
+        actions: dict[int, str] = {}
+        for sym in symbols:
+            name, t, text = self._decode(sym)
+            if t > k:
+                continue
+            if name == "h":
+                fluents[t].add(text)
+            else:
+                actions[t] = text
+        states = [WorldState(frozenset(f)) for f in fluents]
+        steps = tuple(
+            PlanStep(i, actions[i], states[i - 1], states[i]) for i in range(1, k + 1) if i in actions
+        )
+        return Plan(states[0], steps, goals, constraints, time.perf_counter() - start)
+
+    # --- the domain as a transition function -------------------------------------------------
+
+    def apply(self, state: WorldState, action: str | None) -> WorldState | None:
+        """The state after ``action`` (None: no action, time passes) by the domain's own rules.
+
+        Returns None when the action's conditions do not hold in ``state`` (or the state is
+        inconsistent). This is the symbolic world's physics.
+
+        Raises:
+            UnknownNameError: an action the domain does not declare.
+        """
+        self._ground_to(1)
+        self._set_state(state)
+        for symbol in self._goal_sym.values():
+            self._set(symbol, False)
+        for name in self._constraints.values():
+            self._set(clingo.Function(name), False)
+        self._set_horizon(1 if action else 0, query=False)
+        assumptions: list[tuple[clingo.Symbol, bool]] = []
+        if action is not None:
+            try:
+                wanted = normalise(action)
+            except ValueError:
+                raise UnknownNameError(f"action {action!r} is not a ground ASP term") from None
+            if wanted not in self.actions:
+                raise UnknownNameError(
+                    f"action {wanted} is not an action of {self.domain_path}{close_matches(wanted, self.actions)}"
+                )
+            for atom in self._ctl.symbolic_atoms.by_signature("occurs", 2):
+                if atom.symbol.arguments[1] == clingo.Number(1):
+                    assumptions.append((atom.symbol, str(atom.symbol.arguments[0]) == wanted))
+        result, symbols, _ = self._solve(assumptions, None)
+        if not result.satisfiable:
+            return None
+        t = 1 if action else 0
+        decoded = (self._decode(s) for s in symbols or [])
+        return WorldState(frozenset(text for name, step, text in decoded if name == "h" and step == t))
+
+
+def _explain(horizon: int, words: list[str]) -> str:
+    goals = [w for w in words if w.startswith("goal ")]
+    cons = [w for w in words if w.startswith("constraint ")]
+    head = f"no plan within {horizon} steps: "
+    if goals and cons:
+        return head + f"{' and '.join(goals)} cannot hold together with {' and '.join(cons)}"
+    if goals:
+        return head + f"{' and '.join(goals)} cannot be reached from this state"
+    if cons:
+        return head + f"{' and '.join(cons)} cannot hold together"
+    return head + "the domain's rules leave no way"
