@@ -9,7 +9,8 @@ STAMP  := $(VENV)/.kejia-installed
 
 .PHONY: demo test bench lint clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml scripts/setup_system.sh $(wildcard scripts/system.d/*.sh)
+	bash scripts/setup_system.sh
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[all]'
 	@touch $(STAMP)
