@@ -1,0 +1,248 @@
+"""The executive: Algorithm 1 as a loop around plan, compile and tick.
+
+Perceive, plan, compile, tick at the control rate (one tick = one world step). When a guard
+posts a replan request, perceive again, replan from the perceived state and graft the new tree
+into the plan node (the running skill is cancelled; the new subtree is set up). Runs end with
+success, no plan (with the planner's explanation) or gave up (replan budget or time limit).
+Time is the world's clock; wall time is measured only for latency statistics.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import py_trees
+from py_trees.common import Status
+
+from kejia_bt.bt.behaviours import StepGuard
+from kejia_bt.bt.plan_node import PlanNode
+from kejia_bt.bt.requests import ReplanRequest
+from kejia_bt.compiler import compile_plan
+from kejia_bt.events import (
+    ConflictDetected,
+    Done,
+    Event,
+    NoPlanFound,
+    Outcome,
+    PlanMade,
+    Replanned,
+    StepFinished,
+    StepStarted,
+)
+from kejia_bt.planning.plan import Constraint, Plan
+from kejia_bt.planning.planner import Planner
+from kejia_bt.planning.state import WorldState
+from kejia_bt.world import World
+
+
+@dataclass
+class RunResult:
+    outcome: Outcome
+    reason: str
+    ticks: int
+    replans: int
+    events: list[Event] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome is Outcome.SUCCESS
+
+
+def merge(belief: WorldState, percept: WorldState, observable: frozenset[str]) -> WorldState:
+    """Belief updated by perception: observable fluents from the percept, the rest believed."""
+    return WorldState((belief.fluents - observable) | (percept.fluents & observable))
+
+
+class Executive:
+    """Runs a tree in a world, replanning its plan nodes (Algorithm 1).
+
+    Args:
+        world: the world to act in.
+        max_replans: the replan budget for the whole run.
+        time_limit: seconds of world time before giving up (None: no limit).
+        max_ticks: a hard cap on ticks.
+        extra_constraints: user constraints added to every plan node (from ``--say``).
+        extra_goals: goals that replace the plan nodes' goals (from ``--say``).
+        facts: fluents the user said hold (added to the prior state).
+    """
+
+    def __init__(self, world: World, *, max_replans: int = 10, time_limit: float | None = None,
+                 max_ticks: int = 100_000, extra_constraints: tuple[Constraint, ...] = (),
+                 extra_goals: tuple[str, ...] = (), facts: tuple[str, ...] = (), strict: bool = False) -> None:
+        self.world = world
+        self.max_replans = max_replans
+        self.time_limit = time_limit
+        self.max_ticks = max_ticks
+        self.extra_constraints = tuple(extra_constraints)
+        self.extra_goals = tuple(extra_goals)
+        self.facts = tuple(facts)
+        self.strict = strict
+        self.events: list[Event] = []
+        self.listeners: list[Callable[[Event], None]] = []
+        self.replans = 0
+        self.ticks = 0
+        self._planners: dict[tuple[str, str | None], Planner] = {}
+        self._gave_up = ""
+        self._no_plan = ""
+        self.last_conflict: ConflictDetected | None = None
+        self.current_plans: dict[str, Plan] = {}
+
+    # --- events ------------------------------------------------------------------------------
+
+    def emit(self, event: Event) -> None:
+        self.events.append(event)
+        for listener in self.listeners:
+            listener(event)
+
+    def _stamp(self) -> dict:
+        return {"tick": self.world.tick, "time": round(self.world.time, 6)}
+
+    def on_step(self, guard: StepGuard, status: Status | None) -> None:
+        """Called by guards: a step started (status None) or finished."""
+        node = _plan_node_of(guard)
+        name = node.name if node else ""
+        if status is None:
+            self.emit(StepStarted(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action))
+            return
+        self.emit(StepFinished(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action, status=status.value))
+        if status == Status.SUCCESS and node is not None:
+            node.belief = guard.step.after
+
+    # --- planning ----------------------------------------------------------------------------
+
+    def planner(self, node: PlanNode) -> Planner:
+        key = (str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)
+        planner = self._planners.get(key)
+        if planner is None:
+            extra = " ".join(f"h({f},0)." for f in self.facts)
+            planner = self._planners[key] = Planner(node.domain, node.instance, strict=self.strict, extra=extra)
+        return planner
+
+    def _goals(self, node: PlanNode, planner: Planner) -> tuple[str, ...]:
+        return self.extra_goals or node.goals or planner.goals
+
+    def _plan(self, node: PlanNode, state: WorldState) -> Plan | None:
+        planner = self.planner(node)
+        result = planner.plan(state, self._goals(node, planner), (*node.constraints, *self.extra_constraints), horizon=node.horizon)
+        if not isinstance(result, Plan):
+            self._no_plan = result.explanation
+            self.emit(NoPlanFound(**self._stamp(), node=node.name, status=result.status.value, explanation=result.explanation))
+            return None
+        return result
+
+    def _install(self, node: PlanNode, plan: Plan) -> None:
+        planner = self.planner(node)
+        node.plan = plan
+        node.belief = plan.initial
+        self.current_plans[node.name] = plan
+        node.graft(compile_plan(plan, planner.observable, node.request_key, name=f"{node.name}: {len(plan)} steps"))
+
+    def expand(self, node: PlanNode) -> bool:
+        """First plan of a plan node, from the domain's prior state (plus told facts)."""
+        planner = self.planner(node)
+        prior = node.belief or planner.initial
+        start = time.perf_counter()
+        plan = self._plan(node, prior)
+        if plan is None:
+            node.failed_for_good = True
+            return False
+        self._install(node, plan)
+        self.emit(PlanMade(**self._stamp(), node=node.name, actions=plan.actions, latency_s=time.perf_counter() - start))
+        return True
+
+    def replan(self, node: PlanNode) -> bool:
+        """The plan node's child failed: perceive, replan, graft. False when it cannot go on."""
+        blackboard = py_trees.blackboard.Blackboard
+        request: ReplanRequest | None = blackboard.storage.pop(node.request_key, None)
+        if request is not None:
+            event = ConflictDetected(**self._stamp(), node=node.name, step=request.step, action=request.action,
+                                     kind=request.kind.value, expected=request.expected,
+                                     unexpected=request.unexpected, reason=request.reason)
+            self.last_conflict = event
+            self.emit(event)
+        else:
+            request = ReplanRequest(0, "", _failed(), tick=self.world.tick, detected_at=time.perf_counter())
+        if self.replans >= self.max_replans:
+            self._gave_up = f"replan budget of {self.max_replans} spent"
+            return False
+        self.replans += 1
+        planner = self.planner(node)
+        belief = merge(node.belief or planner.initial, self.world.perceive(), planner.observable)
+        start = time.perf_counter()
+        plan = self._plan(node, belief)
+        if plan is None:
+            node.failed_for_good = True
+            return False
+        plan_latency = time.perf_counter() - start
+        self._install(node, plan)
+        node.awaiting_first_tick = (request, plan_latency)
+        self.emit(PlanMade(**self._stamp(), node=node.name, actions=plan.actions, latency_s=plan_latency, reason="replan"))
+        return True
+
+    def first_tick(self, node: PlanNode, pending) -> None:
+        request, plan_latency = pending
+        latency = time.perf_counter() - request.detected_at
+        self.emit(Replanned(**self._stamp(), node=node.name, latency_s=latency, plan_latency_s=plan_latency, steps=len(node.plan or ())))
+
+    # --- running -----------------------------------------------------------------------------
+
+    def setup(self, root: py_trees.behaviour.Behaviour) -> None:
+        for node in root.iterate():
+            node.setup(world=self.world, executive=self)
+
+    def run(self, root: py_trees.behaviour.Behaviour, on_tick: Callable[[py_trees.behaviour.Behaviour], None] | None = None) -> RunResult:
+        """Tick ``root`` until it finishes or a limit is hit; one tick = one world step."""
+        self.setup(root)
+        outcome, reason = Outcome.FAILED, ""
+        try:
+            while True:
+                root.tick_once()
+                self.ticks += 1
+                if on_tick is not None:
+                    on_tick(root)
+                if root.status == Status.SUCCESS:
+                    outcome, reason = Outcome.SUCCESS, "the goal holds"
+                    break
+                if root.status == Status.FAILURE:
+                    if self._gave_up:
+                        outcome, reason = Outcome.GAVE_UP, self._gave_up
+                    elif self._no_plan:
+                        outcome, reason = Outcome.NO_PLAN, self._no_plan
+                    else:
+                        outcome, reason = Outcome.FAILED, _failure_reason(root)
+                    break
+                if self.time_limit is not None and self.world.time >= self.time_limit:
+                    outcome, reason = Outcome.GAVE_UP, f"time limit of {self.time_limit:g} s (world time) reached"
+                    break
+                if self.ticks >= self.max_ticks:
+                    outcome, reason = Outcome.GAVE_UP, f"tick limit of {self.max_ticks} reached"
+                    break
+                self.world.step()
+        finally:
+            if root.status == Status.RUNNING:
+                root.stop(Status.INVALID)  # cancels the running skill
+        self.emit(Done(**self._stamp(), outcome=outcome, reason=reason, replans=self.replans))
+        return RunResult(outcome, reason, self.ticks, self.replans, list(self.events))
+
+
+def _failed():
+    from kejia_bt.bt.requests import ReplanKind
+
+    return ReplanKind.ACTION_FAILED
+
+
+def _plan_node_of(node: py_trees.behaviour.Behaviour) -> PlanNode | None:
+    parent = node.parent
+    while parent is not None and not isinstance(parent, PlanNode):
+        parent = parent.parent
+    return parent
+
+
+def _failure_reason(root: py_trees.behaviour.Behaviour) -> str:
+    for node in root.iterate():
+        if node.status == Status.FAILURE and not node.children:
+            return f"{node.name} failed{': ' + node.feedback_message if node.feedback_message else ''}"
+    return f"{root.name} failed"

@@ -1,0 +1,1 @@
+"""Worlds the executive can run in. ``symbolic`` is pure Python; ``sapien`` lives in ``sim/``."""

@@ -1,0 +1,154 @@
+"""Scenario files: scripted people and failures, in TOML.
+
+::
+
+    description = "scenario 3: the door is found closed before put_in"
+
+    [initial]                      # the world differs from the robot's prior knowledge
+    add = ["on(cup,counter)"]
+    remove = ["on(cup,table)"]
+
+    [[disturbance]]                # a person acts ...
+    say = "a person closes the oven door"
+    at_tick = 12                   # ... at a tick, or
+    during = "put_in(cup,oven)"    # ... while an action runs (name or full ASP text),
+    after_ticks = 1                #     once it has run this many ticks (default 1)
+    add = ["door_close(oven)"]
+    remove = ["door_open(oven)"]
+    times = 1                      # how often it may happen (default 1)
+
+    [[failure]]                    # a skill fails ...
+    action = "open(oven)"          # (name or full ASP text)
+    times = 1                      # ... the first time(s) it runs
+    reason = "a person holds the door shut"
+
+    [ticks]                        # symbolic world: ticks per action (name or text)
+    default = 3
+    navigate = 6
+
+The simulated kitchen reads the same file: where a disturbance's meaning is the same (a person
+closes the door, moves the cup), it acts it out physically.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from kejia_bt.errors import KejiaError
+from kejia_bt.skills.base import parse_action
+
+
+class ScenarioError(KejiaError):
+    """A scenario file that does not parse or says something unknown."""
+
+
+def action_matches(pattern: str, action: str) -> bool:
+    """``"open"`` matches any ``open(...)``; ``"open(oven)"`` matches only itself."""
+    if "(" in pattern:
+        return pattern.replace(" ", "") == action.replace(" ", "")
+    return parse_action(action)[0] == pattern
+
+
+@dataclass
+class Disturbance:
+    say: str
+    add: tuple[str, ...] = ()
+    remove: tuple[str, ...] = ()
+    at_tick: int | None = None
+    during: str | None = None
+    after_ticks: int = 1
+    times: int = 1
+    happened: int = 0
+
+
+@dataclass
+class Failure:
+    action: str
+    times: int = 1
+    reason: str = "scripted failure"
+    happened: int = 0
+
+
+@dataclass
+class Scenario:
+    description: str = ""
+    initial_add: tuple[str, ...] = ()
+    initial_remove: tuple[str, ...] = ()
+    disturbances: list[Disturbance] = field(default_factory=list)
+    failures: list[Failure] = field(default_factory=list)
+    ticks: dict[str, int] = field(default_factory=dict)
+    path: str = ""
+
+    def fail_now(self, action: str) -> str | None:
+        """The reason if ``action`` is scripted to fail this time (counts the failure)."""
+        for failure in self.failures:
+            if failure.happened < failure.times and action_matches(failure.action, action):
+                failure.happened += 1
+                return failure.reason
+        return None
+
+    def ticks_for(self, action: str, default: int) -> int:
+        if action in self.ticks:
+            return self.ticks[action]
+        name = parse_action(action)[0]
+        return self.ticks.get(name, self.ticks.get("default", default))
+
+
+_DISTURBANCE_KEYS = {"say", "add", "remove", "at_tick", "during", "after_ticks", "times"}
+_FAILURE_KEYS = {"action", "times", "reason"}
+
+
+def _strings(where: str, value) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ScenarioError(f"{where}: expected a list of fluent strings")
+    return tuple(value)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario file.
+
+    Raises:
+        ScenarioError: ``file: [[disturbance]] 2: unknown key 'at'`` and the like.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"{path}: no such scenario file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: {exc}") from None
+    known = {"description", "initial", "disturbance", "failure", "ticks"}
+    for key in data:
+        if key not in known:
+            raise ScenarioError(f"{path}: unknown section {key!r} (known: {', '.join(sorted(known))})")
+    initial = data.get("initial", {})
+    scenario = Scenario(
+        description=str(data.get("description", "")),
+        initial_add=_strings(f"{path}: [initial] add", initial.get("add", [])),
+        initial_remove=_strings(f"{path}: [initial] remove", initial.get("remove", [])),
+        ticks={str(k): int(v) for k, v in data.get("ticks", {}).items()},
+        path=str(path),
+    )
+    for i, item in enumerate(data.get("disturbance", []), 1):
+        where = f"{path}: [[disturbance]] {i}"
+        unknown = set(item) - _DISTURBANCE_KEYS
+        if unknown:
+            raise ScenarioError(f"{where}: unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_DISTURBANCE_KEYS))})")
+        if ("at_tick" in item) == ("during" in item):
+            raise ScenarioError(f"{where}: give exactly one of 'at_tick' or 'during'")
+        scenario.disturbances.append(Disturbance(
+            say=str(item.get("say", "a person changes something")),
+            add=_strings(f"{where} add", item.get("add", [])),
+            remove=_strings(f"{where} remove", item.get("remove", [])),
+            at_tick=item.get("at_tick"), during=item.get("during"),
+            after_ticks=int(item.get("after_ticks", 1)), times=int(item.get("times", 1)),
+        ))
+    for i, item in enumerate(data.get("failure", []), 1):
+        where = f"{path}: [[failure]] {i}"
+        unknown = set(item) - _FAILURE_KEYS
+        if unknown or "action" not in item:
+            raise ScenarioError(f"{where}: needs 'action' (and optionally 'times', 'reason'), got {sorted(item)}")
+        scenario.failures.append(Failure(str(item["action"]), int(item.get("times", 1)), str(item.get("reason", "scripted failure"))))
+    return scenario
