@@ -71,7 +71,8 @@ class Executive:
 
     def __init__(self, world: World, *, max_replans: int = 10, time_limit: float | None = None,
                  max_ticks: int = 100_000, extra_constraints: tuple[Constraint, ...] = (),
-                 extra_goals: tuple[str, ...] = (), facts: tuple[str, ...] = (), strict: bool = False) -> None:
+                 extra_goals: tuple[str, ...] = (), facts: tuple[str, ...] = (), strict: bool = False,
+                 planners: dict | None = None) -> None:
         self.world = world
         self.max_replans = max_replans
         self.time_limit = time_limit
@@ -84,7 +85,8 @@ class Executive:
         self.listeners: list[Callable[[Event], None]] = []
         self.replans = 0
         self.ticks = 0
-        self._planners: dict[tuple[str, str | None], Planner] = {}
+        # (domain, instance) -> planner; tests inject ScriptedPlanners here.
+        self._planners: dict[tuple[str, str | None], Planner] = dict(planners or {})
         self._gave_up = ""
         self._no_plan = ""
         self.last_conflict: ConflictDetected | None = None

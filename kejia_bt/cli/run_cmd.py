@@ -1,0 +1,98 @@
+"""``kejia run TREE``: run a tree file in a world, showing its status live."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from kejia_bt.bt.plan_node import PlanNode
+from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
+from kejia_bt.errors import KejiaError
+from kejia_bt.executive import Executive
+from kejia_bt.trees import load_tree
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="run a tree file (trees/*.xml) in a world")
+    p.add_argument("tree")
+    p.add_argument("--world", choices=["symbolic", "sapien"], default="symbolic")
+    p.add_argument("--scenario", metavar="FILE", help="people and failures to script (TOML)")
+    p.add_argument("--log", metavar="FILE.jsonl", help="write every tick and event as JSON lines")
+    p.add_argument("--say", metavar="SENTENCE", help="an English command: its goals, constraints and facts apply")
+    p.add_argument("--yes", action="store_true", help="do not echo the understood command before running")
+    p.add_argument("--max-replans", type=int, default=10)
+    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="seconds of world time")
+    p.add_argument("--ticks-per-action", type=int, default=3, help="symbolic world: ticks an action takes")
+    p.add_argument("--rate", type=float, default=None, metavar="HZ", help="pace ticks in real time (default: 20 Hz on a terminal, unpaced otherwise)")
+    p.add_argument("--strict", action="store_true")
+    p.set_defaults(func=run)
+
+
+def _plan_nodes(root) -> list[PlanNode]:
+    return [n for n in root.iterate() if isinstance(n, PlanNode)]
+
+
+def make_world(kind: str, root, scenario_path: str | None, ticks_per_action: int):
+    nodes = _plan_nodes(root)
+    if not nodes:
+        raise KejiaError("the tree has no <Plan> node: the world needs a domain")
+    domain, instance = nodes[0].domain, nodes[0].instance
+    if kind == "symbolic":
+        from kejia_bt.worlds.scenario import Scenario, load_scenario
+        from kejia_bt.worlds.symbolic import SymbolicWorld
+
+        scenario = load_scenario(scenario_path) if scenario_path else Scenario()
+        return SymbolicWorld(domain, instance, scenario=scenario, ticks_per_action=ticks_per_action)
+    try:
+        from sim.world import SapienWorld  # type: ignore[import-not-found]
+    except ImportError as exc:
+        raise KejiaError(f"the sapien world is not available here ({exc}); use --world symbolic") from None
+    return SapienWorld(domain, instance, scenario=scenario_path)
+
+
+def run(args) -> int:
+    root = load_tree(args.tree)
+    goals, constraints, facts = (), (), ()
+    if args.say:
+        try:
+            from kejia_bt.nlu import parse_command  # type: ignore[attr-defined]
+        except ImportError as exc:
+            raise KejiaError(f"--say needs the dialogue layer (kejia_bt.nlu): {exc}") from None
+        node = _plan_nodes(root)[0] if _plan_nodes(root) else None
+        command = parse_command(args.say, node.domain if node else None, node.instance if node else None)
+        goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
+        if not args.yes:
+            print(f"understood: {command.paraphrase}", file=sys.stderr)
+    world = make_world(args.world, root, args.scenario, args.ticks_per_action)
+    executive = Executive(world, max_replans=args.max_replans, time_limit=args.time_limit,
+                          extra_goals=goals, extra_constraints=constraints, facts=facts, strict=args.strict)
+    live = is_terminal(sys.stdout)
+    rate = args.rate if args.rate is not None else (20.0 if live else None)
+    screen = LiveScreen(sys.stdout, args.tree) if live else None
+    log = JsonlLog(args.log) if args.log else None
+    if screen:
+        executive.listeners.append(screen)
+    else:
+        executive.listeners.append(PlainLog(sys.stdout))
+    if log:
+        executive.listeners.append(log.event)
+    if hasattr(world, "listeners"):
+        world.listeners.extend(executive.listeners)
+
+    def on_tick(tree) -> None:
+        if log:
+            log.tick(tree, world)
+        if screen:
+            screen.draw(tree, world)
+        if rate:
+            time.sleep(1.0 / rate)
+
+    try:
+        result = executive.run(root, on_tick=on_tick)
+    finally:
+        if log:
+            log.close()
+        world.close()
+    if screen:
+        print(f"\n{result.outcome.value}: {result.reason} ({result.ticks} ticks, {result.replans} replans)")
+    return 0 if result.ok else 1
