@@ -421,9 +421,9 @@ class Planner:
         result, symbols, _ = self._solve(assumptions, None)
         if not result.satisfiable:
             return None
-        t = 1 if action else 0
+        # Step 1 is live for an action; for none it is idle (kejia_off(1)) and inertia alone acts.
         decoded = (self._decode(s) for s in symbols or [])
-        return WorldState(frozenset(text for name, step, text in decoded if name == "h" and step == t))
+        return WorldState(frozenset(text for name, step, text in decoded if name == "h" and step == 1))
 
 
 def _explain(horizon: int, words: list[str]) -> str:
