@@ -17,6 +17,7 @@ $(STAMP): pyproject.toml scripts/setup_system.sh $(wildcard scripts/system.d/*.s
 
 demo: $(STAMP)
 	$(VENV)/bin/kejia plan domains/kitchen.lp domains/instances/popcorn.lp
+	$(VENV)/bin/kejia run trees/popcorn.xml --world symbolic --scenario scenarios/scenario3_door_closed_before_put_in.toml
 
 test: $(STAMP)
 	$(PY) -m pytest -q
