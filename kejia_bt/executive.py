@@ -140,7 +140,7 @@ class Executive:
         node.plan = plan
         node.belief = plan.initial
         self.current_plans[node.name] = plan
-        node.graft(compile_plan(plan, planner.observable, node.request_key, name=f"{node.name}: {len(plan)} steps"))
+        node.graft(compile_plan(plan, planner.observable, node.request_key, name=f"{node.name} ({len(plan)} steps)"))
 
     def expand(self, node: PlanNode) -> bool:
         """First plan of a plan node, from the domain's prior state (plus told facts)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
@@ -24,6 +25,7 @@ def add_parser(sub) -> None:
     p.add_argument("--time-limit", type=float, default=None, metavar="S", help="seconds of world time")
     p.add_argument("--ticks-per-action", type=int, default=3, help="symbolic world: ticks an action takes")
     p.add_argument("--rate", type=float, default=None, metavar="HZ", help="pace ticks in real time (default: 20 Hz on a terminal, unpaced otherwise)")
+    p.add_argument("--render", metavar="FILE.svg", help="draw the tree as it stood at the end (SVG/PNG/dot)")
     p.add_argument("--strict", action="store_true")
     p.set_defaults(func=run)
 
@@ -93,6 +95,10 @@ def run(args) -> int:
         if log:
             log.close()
         world.close()
+    if args.render:
+        from kejia_bt.cli.render_cmd import write_picture
+
+        print(f"wrote {write_picture(root, Path(args.render))}", file=sys.stderr)
     if screen:
         print(f"\n{result.outcome.value}: {result.reason} ({result.ticks} ticks, {result.replans} replans)")
     return 0 if result.ok else 1

@@ -147,3 +147,13 @@ def test_cli_run_writes_a_jsonl_log(tmp_path, capsys):
     assert {"Tick", "PlanMade", "StepStarted", "StepFinished", "Done"} <= kinds
     assert records[-1]["event"] == "Done" and records[-1]["outcome"] == "success"
     assert "occurs(open(oven)," in capsys.readouterr().out
+
+
+def test_render_draws_the_expanded_plan(tmp_path, capsys):
+    from pathlib import Path
+
+    tree = Path(__file__).resolve().parents[2] / "trees" / "popcorn.xml"
+    out = tmp_path / "tree.dot"
+    assert main(["render", str(tree), "--out", str(out)]) == 0
+    text = out.read_text()
+    assert '"01 grasp(cup)"' in text and '"09 wait(oven)"' in text and "heat the popcorn (9 steps)" in text
