@@ -1,0 +1,94 @@
+"""Arm inverse kinematics for KejiaFetch with SAPIEN's pinocchio model.
+
+SAPIEN's ``compute_inverse_kinematics`` ignores joint limits and angle wrapping (shared/FACTS.md),
+so :func:`solve_ik` wraps and clips the result, restarts from perturbed seeds, and accepts a
+solution only after forward kinematics confirms it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sapien
+
+from sim.agent import Q_ARM, Q_TORSO
+
+
+class ArmKinematics:
+    """IK/FK of the gripper link (``gripper_link``) in the world frame (the robot's root pose is
+    the identity; the base's x, y, yaw are the first three joints)."""
+
+    def __init__(self, robot, ee_link: str = "gripper_link"):
+        self.robot = robot
+        self.physx = robot._objs[0]
+        self.model = self.physx.create_pinocchio_model()
+        names = [link.name for link in self.physx.links]
+        self.ee_index = next(i for i, n in enumerate(names) if n.endswith(ee_link))
+        limits = np.array([j.limit[0] if j.limit.size else [-np.inf, np.inf] for j in self.physx.active_joints])
+        self.lower, self.upper = limits[:, 0], limits[:, 1]
+
+    def fk(self, qpos) -> sapien.Pose:
+        self.model.compute_forward_kinematics(np.asarray(qpos, dtype=np.float64))
+        return self.model.get_link_pose(self.ee_index)
+
+    def _legal(self, q: np.ndarray) -> np.ndarray:
+        q = q.copy()
+        finite = np.isfinite(self.lower)
+        wrap = ~finite
+        q[wrap] = (q[wrap] + np.pi) % (2 * np.pi) - np.pi
+        q[finite] = np.clip(q[finite], self.lower[finite], self.upper[finite])
+        return q
+
+    def solve(self, target: sapien.Pose, q_init, use_torso: bool = False, tries: int = 8, pos_tol: float = 0.003,
+              rot_tol: float = 0.03, seed: int = 0):
+        """Arm (and optionally torso) joints putting the gripper at ``target``; None if none found.
+
+        Returns the full 15-D qpos (the other joints as in ``q_init``)."""
+        q_init = np.asarray(q_init, dtype=np.float64)
+        mask = np.zeros(len(q_init), dtype=np.int32)
+        mask[Q_ARM] = 1
+        if use_torso:
+            mask[Q_TORSO] = 1
+        rng = np.random.default_rng(seed)
+        best, best_err = None, np.inf
+        for attempt in range(tries):
+            start = q_init.copy()
+            if attempt:
+                start[Q_ARM] += rng.normal(0.0, 0.6, len(Q_ARM))
+            q, _ok, _err = self.model.compute_inverse_kinematics(self.ee_index, target, initial_qpos=start,
+                                                                 active_qmask=mask, max_iterations=200)
+            q = self._legal(np.asarray(q))
+            q[mask == 0] = q_init[mask == 0]
+            pose = self.fk(q)
+            dp = np.linalg.norm(pose.p - target.p)
+            dq = pose.q * np.array([1, -1, -1, -1])  # conjugate
+            rel = _qmul(dq, target.q)
+            drot = 2 * np.arccos(min(1.0, abs(rel[0])))
+            err = dp + 0.1 * drot
+            if dp <= pos_tol and drot <= rot_tol and err < best_err:
+                best, best_err = q, err
+                if attempt == 0:
+                    break
+        return best
+
+
+def _qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ])
+
+
+def look_pose(position, forward, up=(0.0, 0.0, 1.0)) -> sapien.Pose:
+    """A pose at ``position`` whose x axis points along ``forward`` and z axis as near ``up`` as can be."""
+    x = np.asarray(forward, float)
+    x /= np.linalg.norm(x)
+    y = np.cross(np.asarray(up, float), x)
+    y /= np.linalg.norm(y)
+    z = np.cross(x, y)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, position
+    return sapien.Pose(T)
