@@ -115,8 +115,7 @@ class Planner:
         )
         if not self.fluents:
             raise DomainError(f"{self.domain_path}: declares no fluent/1 (with this instance): nothing to plan over")
-        self._fluent_sym = {str(clingo.Function("kejia_init", [a.symbol.arguments[0]]).arguments[0]): a.symbol.arguments[0]
-                            for a in atoms.by_signature("fluent", 1)}
+        self._fluent_sym = {str(a.symbol.arguments[0]): a.symbol.arguments[0] for a in atoms.by_signature("fluent", 1)}
         self._init_sym = {f: clingo.Function("kejia_init", [s]) for f, s in self._fluent_sym.items()}
         self._goal_sym = {f: clingo.Function("kejia_goal", [s]) for f, s in self._fluent_sym.items()}
         self._ground_to(1)
