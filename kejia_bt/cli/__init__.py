@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from kejia_bt import __version__
 from kejia_bt.errors import KejiaError
 
-COMMANDS = ("plan", "check", "run", "render")
+COMMANDS = ("plan", "check", "run", "render", "parse")
 
 
 class _Parser(argparse.ArgumentParser):

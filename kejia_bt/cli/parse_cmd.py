@@ -1,0 +1,31 @@
+"""``kejia parse "SENTENCE" --domain DOMAIN [--instance INSTANCE] [--json]``: a command in ASP.
+
+Prints goals as ``goal(F).``, constraints as rules over step ``t`` and facts as ``h(F,0).``, each
+with the span of the clause it came from (as an ASP comment, so the output is a program), then
+the paraphrase. A command that is not understood prints one line and exits 2.
+"""
+
+from __future__ import annotations
+
+import json
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("parse", help="understand an English command: goals, constraints and facts in ASP")
+    p.add_argument("sentence", help='the command, e.g. "heat the popcorn, but don\'t put the cup on the counter"')
+    p.add_argument("--domain", required=True, help="the domain file (its words are in DOMAIN.lexicon.toml beside it)")
+    p.add_argument("--instance", default=None, help="the instance whose things are meant (default: the lexicon's)")
+    p.add_argument("--json", action="store_true", help="print the command as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from kejia_bt.nlu import parse_command
+
+    command = parse_command(args.sentence, args.domain, args.instance)
+    if args.json:
+        print(json.dumps(command.to_json(), indent=2))
+        return 0
+    print(command.to_asp())
+    print(f"% {command.paraphrase}")
+    return 0

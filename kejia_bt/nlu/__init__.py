@@ -1,0 +1,142 @@
+"""Dialogue understanding (paper, Section 4.3.2): English commands to goals, constraints and facts.
+
+``parse_command("heat the popcorn, but don't put the cup on the counter", "domains/kitchen.lp")``
+returns a :class:`Command` whose ``goals`` (``["cooked(corn)"]``), ``constraints``
+(``[Constraint(":- occurs(place(cup,counter),t).", label="don't put the cup on the counter")]``)
+and ``facts`` go straight to :meth:`kejia_bt.planning.Planner.plan` (facts through
+:meth:`Command.apply` on the state). Every item carries the span of the clause it came from.
+
+The layers: :mod:`~kejia_bt.nlu.lexicon` (the domain's words, from ``DOMAIN.lexicon.toml``),
+:mod:`~kejia_bt.nlu.grammar` (an NLTK feature grammar with lambda-calculus SEM features),
+:mod:`~kejia_bt.nlu.semantics` (reference resolution and the meanings in ASP) and
+:mod:`~kejia_bt.nlu.speech` (offline recognition with pocketsphinx, constrained by a JSGF
+grammar made from the same grammar). What is not understood raises an
+:class:`~kejia_bt.nlu.errors.NLUError` (a :class:`~kejia_bt.errors.KejiaError`: one line, exit 2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kejia_bt.errors import close_matches
+from kejia_bt.nlu.command import CONSTRAINT, FACT, GOAL, Command, Item, Span
+from kejia_bt.nlu.errors import (
+    AmbiguousReferenceError,
+    AmbiguousSentenceError,
+    MeaningError,
+    NLUError,
+    NoReferentError,
+    NotUnderstoodError,
+    UnknownWordError,
+)
+from kejia_bt.nlu.grammar import Language, Token, tokenize
+from kejia_bt.nlu.lexicon import World, load_world
+from kejia_bt.nlu.semantics import Reading, best_error
+
+__all__ = [
+    "CONSTRAINT", "FACT", "GOAL", "AmbiguousReferenceError", "AmbiguousSentenceError", "Command", "Item",
+    "MeaningError", "NLUError", "NoReferentError", "NotUnderstoodError", "Span", "UnknownWordError",
+    "language", "paraphrase", "parse_command",
+]
+
+_LANGUAGES: dict[int, tuple[World, Language]] = {}
+
+
+def language(domain: str | Path, instance: str | Path | None = None) -> Language:
+    """The command language (grammar and world) of a domain and instance, built once and cached."""
+    world = load_world(domain, instance)
+    cached = _LANGUAGES.get(id(world))
+    if cached is None or cached[0] is not world:
+        cached = _LANGUAGES[id(world)] = (world, Language.of(world))
+    return cached[1]
+
+
+def parse_command(sentence: str, domain_path: str | Path, instance_path: str | Path | None = None) -> Command:
+    """Understand one command against a domain (and an instance; by default the lexicon's).
+
+    Raises:
+        UnknownWordError: a word outside the domain's vocabulary (with close matches).
+        NotUnderstoodError: the words are known but the sentence is outside the grammar.
+        AmbiguousReferenceError, NoReferentError: a description fits several things, or none.
+        MeaningError: it parses but means nothing the domain can do ("heat the cup").
+        AmbiguousSentenceError: two readings with different meanings.
+        kejia_bt.errors.DomainError: a missing or bad domain, instance or lexicon file.
+    """
+    lang = language(domain_path, instance_path)
+    world = lang.world
+    tokens = tokenize(sentence)
+    if not tokens:
+        raise NotUnderstoodError("the command is empty; tell me what to do, e.g. " + _example(world))
+    _check_vocabulary(sentence, tokens, lang)
+    parses, fits, expected = lang.parse(tokens)
+    if not parses:
+        raise _not_understood(sentence, tokens, fits, expected)
+    results: dict[tuple, Reading] = {}
+    errors: list[NLUError] = []
+    for parse in parses:
+        reading = Reading(world, sentence, tokens, parse)
+        try:
+            items = reading.run()
+        except NLUError as exc:
+            errors.append(exc)
+            continue
+        results.setdefault(tuple((i.kind, i.asp) for i in items), reading)
+    if not results:
+        raise best_error(errors)
+    if len(results) > 1:
+        readings = [r.clauses for r in results.values()]
+        said = [" / ".join(p for _, p in c) for c in readings]
+        raise AmbiguousSentenceError(
+            f'"{sentence.strip()}" can mean two things: {said[0]!r} or {said[1]!r}; please rephrase', sentence, tuple(said)
+        )
+    reading = next(iter(results.values()))
+    return Command(sentence, reading.items, world.domain, world.instance, reading.clauses)
+
+
+def paraphrase(command: Command | str, domain_path: str | Path | None = None, instance_path: str | Path | None = None) -> str:
+    """The command in the robot's words, e.g. "I will heat the popcorn, and I will never put the cup
+    on the counter." (a sentence is parsed first, against ``domain_path``)."""
+    if isinstance(command, str):
+        if domain_path is None:
+            raise TypeError("paraphrase(sentence, domain_path): a sentence needs its domain")
+        command = parse_command(command, domain_path, instance_path)
+    return command.paraphrase
+
+
+def _check_vocabulary(sentence: str, tokens: list[Token], lang: Language) -> None:
+    for token in tokens:
+        if token.text in lang.vocabulary:
+            continue
+        matches = close_matches(token.text, [w for w in lang.vocabulary if w.isalpha() and len(w) > 2])
+        world = lang.world
+        if matches:
+            hint = matches
+        else:
+            things = sorted({e.thing.nouns[0] for e in world.entities.values() if e.const != "robot"})
+            hint = f"; the things I know here: {', '.join(things)}"
+        raise UnknownWordError(
+            f'I do not know the word "{sentence[token.start:token.end]}" (in "{sentence.strip()}"){hint}',
+            sentence[token.start:token.end],
+            tuple(m.strip() for m in matches.removeprefix("; close matches: ").split(",")) if matches else (),
+        )
+
+
+def _not_understood(sentence: str, tokens: list[Token], fits: int, expected: set[str]) -> NotUnderstoodError:
+    expect = ", ".join(sorted(expected, key=lambda e: (e.startswith("'"), e))[:8])
+    if fits >= len(tokens):
+        last = sentence[tokens[-1].start:tokens[-1].end]
+        return NotUnderstoodError(
+            f'"{sentence.strip()}" is incomplete: after "{last}" I expected {expect or "more"}', sentence.strip()
+        )
+    good = sentence[tokens[0].start:tokens[fits - 1].end] if fits else ""
+    bad = sentence[tokens[fits].start:].strip()
+    where = f'I follow "{good}" but not "{bad}"' if good else f'I cannot start a command with "{bad}"'
+    return NotUnderstoodError(
+        f'I do not understand "{sentence.strip()}": {where}' + (f"; there I expected {expect}" if expect else ""),
+        bad, tuple(sorted(expected)),
+    )
+
+
+def _example(world: World) -> str:
+    verbs = list(world.lexicon.verbs.values())
+    return f'"{verbs[0].words[0]} ..."' if verbs else '"..."'

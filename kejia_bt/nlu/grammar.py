@@ -1,0 +1,475 @@
+"""The grammar of the command language: an NLTK feature grammar with lambda-calculus semantics.
+
+The core grammar below is the domain-independent part of English that commands use: clauses
+(imperatives, "don't ...", "keep ... closed", copular facts, "I want ..."), their conjunction
+and sequencing, noun phrases (determiners, adjectives, prepositional modifiers, coordination,
+pronouns), prepositions and polite forms. Each production has one meaning, its ``SEM`` feature,
+a term of ``nltk.sem``; the meaning of a sentence is composed by application (and beta
+reduction) from the meanings of its parts. The words of the domain come from its lexicon
+(:mod:`kejia_bt.nlu.lexicon`) as lexical productions: nouns ``N[SEM=<\\x.n_cup(x)>]``,
+adjectives, verbs ``V[SUB=np_pp, PREP=in, SEM=<\\x y.a_put_in(x,y)>]``.
+
+The logical forms (interpreted by :mod:`kejia_bt.nlu.semantics`)::
+
+    seq(A,B)               a command of two clauses, in order
+    do(T)  forbid(T)       a task; a task that must never be done ("don't", "never", "without")
+    always(S)  always(-S)  a state that must hold (must not hold) at every step
+    fact(S)                a state the user reports ("the coffee is on the dining table")
+    want(NP)               "I want the coffee": the lexicon's desire verb for the thing's type
+    a_VERB(x[,y])          a verb meaning of the lexicon;  ben(T): T for the user ("for me")
+    achieve(S)             a state to bring about ("make sure the fridge is closed")
+    s_STATE(x)  loc_P(x,y) a state adjective; a relation named by a preposition class
+    the(P) indef(P) every(P)   definite, indefinite and universal descriptions (P: \\x.n_cup(x) & ...)
+    pro_it  pro_them  anything  you   pronouns, "anything", the robot
+    group(A,B)             "the cup and the pen"
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from dataclasses import dataclass, field
+
+from nltk.featstruct import Variable as FVariable
+from nltk.grammar import CFG, TYPE, FeatureGrammar, Nonterminal, Production
+from nltk.parse.chart import BottomUpLeftCornerChartParser, LeafEdge
+from nltk.parse.earleychart import EarleyChartParser
+
+from kejia_bt.nlu.lexicon import PREPOSITIONS, World, gerund
+
+# Optional symbols are written with a trailing "?" (``Pre?``) and expanded into every variant.
+CORE_GRAMMAR = r"""
+% start S
+S[SEM=?c] -> Cmd[SEM=?c]
+Cmd[SEM=?a] -> CL[SEM=?a]
+Cmd[SEM=<seq(?a,?b)>] -> CL[SEM=?a] Conj Cmd[SEM=?b]
+Cmd[SEM=<seq(?a,?b)>] -> CL[SEM=?a] ','? CLT[SEM=?b]
+Cmd[SEM=<seq(?a,seq(?b,?c))>] -> CL[SEM=?a] ','? CLT[SEM=?b] Conj Cmd[SEM=?c]
+
+Conj -> ','? ConjW
+Conj -> ',' | ';' | '.'
+ConjW -> 'and' | 'then' | 'and' 'then' | 'but' | 'and' 'also' | 'also' | 'after' 'that' | 'and' 'after' 'that'
+ConjW -> 'afterwards' | 'and' 'afterwards' | 'next' | 'and' 'next' | 'but' 'also' | 'and' 'finally' | 'finally' | 'plus'
+
+# ---- clauses --------------------------------------------------------------------------------
+CL[SEM=<do(?t)>] -> Pre? Task[SEM=?t] Post?
+CL[SEM=<forbid(?t)>] -> Pre? Neg Task[SEM=?t] Post?
+CL[SEM=<forbid(?t)>] -> Pre? Avoid TaskIng[SEM=?t] Post?
+CLT[SEM=<forbid(?t)>] -> 'without' TaskIng[SEM=?t] Post?
+CLT[SEM=<forbid(?t)>] -> 'but' 'without' TaskIng[SEM=?t] Post?
+CL[SEM=<always(?p(?x))>] -> Pre? 'always'? Keep NP[SEM=?x] Pred[SEM=?p] Post?
+CL[SEM=<always(-?p(?x))>] -> Pre? Neg Keep NP[SEM=?x] Pred[SEM=?p] Post?
+CL[SEM=<always(?p(you))>] -> Pre? 'always'? Stay Pred[SEM=?p] Post?
+CL[SEM=<always(-loc_in(you,?y))>] -> Pre? 'always'? StayOut NP[SEM=?y] Post?
+CL[SEM=<always(?p(?x))>] -> NP[SEM=?x] Modal 'always' 'be' Pred[SEM=?p] Post?
+CL[SEM=<always(?p(?x))>] -> NP[SEM=?x] Modal 'always'? Stay Pred[SEM=?p] Post?
+CL[SEM=<always(-?p(?x))>] -> NP[SEM=?x] ModalNot 'be' Pred[SEM=?p] Post?
+CL[SEM=<always(-?p(?x))>] -> Pre? 'never' 'let' NP[SEM=?x] 'be'? Pred[SEM=?p] Post?
+CL[SEM=<fact(?p(?x))>] -> NP[SEM=?x, NUM=?n] Cop[NUM=?n] 'now'? Pred[SEM=?p]
+CL[SEM=<fact(?p(?x))>] -> 'there' Cop[NUM=?n] NP[SEM=?x, NUM=?n] Pred[SEM=?p]
+CL[SEM=<fact(?p(you))>] -> You Pred[SEM=?p]
+CL[SEM=<do(achieve(?p(?x)))>] -> Pre? NP[SEM=?x] Modal 'be' Pred[SEM=?p] Post?
+CL[SEM=<do(achieve(?p(?x)))>] -> Pre? IWant NP[SEM=?x] Pred[SEM=?p] Post?
+CL[SEM=<do(want(?x))>] -> Pre? IWant NP[SEM=?x] Post?
+
+Task[SEM=?v] -> VP[SEM=?v, FORM=base]
+Task[SEM=<ben(?v)>] -> VP[SEM=?v, FORM=base] Ben
+Task[SEM=<achieve(?p(?x))>] -> 'make' 'sure' 'that'? NP[SEM=?x, NUM=?n] Cop[NUM=?n] Pred[SEM=?p]
+TaskIng[SEM=?v] -> VP[SEM=?v, FORM=ing]
+TaskIng[SEM=<ben(?v)>] -> VP[SEM=?v, FORM=ing] Ben
+
+Pre -> Addr
+Pre -> Addr? Polite
+Addr -> 'robot' ','? | 'kejia' ','? | 'hey' 'robot' ','? | 'hey' 'kejia' ','?
+Polite -> 'please' | 'kindly' | 'first' | 'now' | 'go' 'and' | 'please' 'go' 'and'
+Polite -> Ask 'please'? | 'please' Ask
+Polite -> 'i' 'want' 'you' 'to' | 'i' 'need' 'you' 'to' | 'i' 'would' 'like' 'you' 'to' | "i'd" 'like' 'you' 'to'
+Polite -> 'first' 'please' | 'now' 'please' | 'please' 'first'
+Ask -> 'could' 'you' | 'can' 'you' | 'would' 'you' | 'will' 'you'
+Post -> ','? 'please' | 'now' | ','? 'thanks' | ','? 'thank' 'you' | 'first' | 'again'
+Ben -> 'for' 'me' | 'for' 'us'
+Me -> 'me' | 'us'
+Neg -> "don't" | 'do' 'not' | 'never' | "don't" 'ever' | 'do' 'not' 'ever' | 'never' 'ever'
+Neg -> 'you' ModalNot | "you're" 'not' 'allowed' 'to' | 'you' 'are' 'not' 'allowed' 'to'
+Neg -> 'make' 'sure' 'not' 'to' | 'make' 'sure' 'you' "don't" | 'be' 'careful' 'not' 'to' | 'try' 'not' 'to'
+Avoid -> 'avoid' | "don't" 'try' | 'never' 'try' | 'stop'
+Keep -> 'keep' | 'leave'
+Stay -> 'stay' | 'remain'
+StayOut -> Stay 'out' 'of' | 'keep' 'out' 'of' | Stay 'away' 'from' | 'keep' 'away' 'from'
+You -> 'you' 'are' | "you're"
+IWant -> 'i' 'want' | 'i' 'need' | 'i' 'would' 'like' | "i'd" 'like' | 'i' 'would' 'love' | "i'd" 'love'
+IWant -> 'can' 'i' 'have' | 'could' 'i' 'have' | 'may' 'i' 'have'
+Modal -> 'must' | 'should' | 'has' 'to' | 'have' 'to' | 'needs' 'to' | 'need' 'to' | 'ought' 'to' | 'will' | 'shall'
+ModalNot -> Modal 'not' | Modal 'never' | Modal 'not' 'ever' | "mustn't" | "shouldn't" | "can't" | 'cannot' | "won't"
+ModalNot -> 'may' 'not' | "mustn't" 'ever' | "shouldn't" 'ever' | 'can' 'never' | 'may' 'never'
+Cop[NUM=sg] -> 'is'
+Cop[NUM=pl] -> 'are'
+
+# ---- verb phrases (V comes from the lexicon) ----------------------------------------------------
+VP[SEM=<?v(?x)>, FORM=?f] -> V[SUB=np, FORM=?f, SEM=?v] NP[SEM=?x]
+VP[SEM=<?v(?x,?y)>, FORM=?f] -> V[SUB=np_pp, PREP=?p, FORM=?f, SEM=?v] NP[SEM=?x] P[PREP=?p] NP[SEM=?y]
+VP[SEM=<?v(?y)>, FORM=?f] -> V[SUB=pp, PREP=?p, FORM=?f, SEM=?v] P[PREP=?p] NP[SEM=?y]
+VP[SEM=<ben(?v(?x))>, FORM=?f] -> V[SUB=np, DAT=yes, FORM=?f, SEM=?v] Me NP[SEM=?x]
+VP[SEM=<ben(?v(?x))>, FORM=?f] -> V[SUB=np, DAT=yes, FORM=?f, SEM=?v] NP[SEM=?x] 'to' Me
+
+# ---- noun phrases ----------------------------------------------------------------------------
+NP[SEM=?x, NUM=?n] -> NP1[SEM=?x, NUM=?n]
+NP[SEM=<group(?a,?b)>, NUM=pl] -> NP1[SEM=?a] 'and' NP[SEM=?b]
+NP[SEM=<group(?a,?b)>, NUM=pl] -> NP1[SEM=?a] ',' NP[SEM=?b]
+NP1[SEM=<the(?n)>, NUM=sg] -> Det[DEF=yes, NUM=sg] Nom[SEM=?n, NUM=sg]
+NP1[SEM=<every(?n)>, NUM=pl] -> Det[DEF=yes, NUM=pl] Nom[SEM=?n, NUM=pl]
+NP1[SEM=<indef(?n)>, NUM=sg] -> Det[DEF=no, NUM=sg] Nom[SEM=?n, NUM=sg]
+NP1[SEM=<indef(?n)>, NUM=sg] -> Nom[SEM=?n, NUM=sg]
+NP1[SEM=<every(?n)>, NUM=pl] -> Nom[SEM=?n, NUM=pl]
+NP1[SEM=<every(?n)>, NUM=pl] -> Quant Nom[SEM=?n, NUM=pl]
+NP1[SEM=<every(?n)>, NUM=sg] -> Each Nom[SEM=?n, NUM=sg]
+NP1[SEM=<pro_it>, NUM=sg] -> 'it' | 'that' | 'this' | 'that' 'one' | 'this' 'one'
+NP1[SEM=<pro_them>, NUM=pl] -> 'them' | 'both' | 'both' 'of' 'them' | 'all' 'of' 'them' | 'these' | 'those'
+NP1[SEM=<anything>, NUM=sg] -> 'anything' | 'something' | 'any' 'object' | 'any' 'thing'
+Quant -> 'all' | 'all' 'the' | 'all' 'of' 'the' | 'both' | 'both' 'the' | 'both' 'of' 'the' | 'any'
+Each -> 'every' | 'each' | 'any'
+Det[DEF=yes, NUM=sg] -> 'the' | 'this' | 'that' | 'my' | 'your' | 'our'
+Det[DEF=yes, NUM=pl] -> 'the' | 'these' | 'those' | 'my' | 'your' | 'our'
+Det[DEF=no, NUM=sg] -> 'a' | 'an' | 'some' | 'one'
+
+Nom[SEM=?n, NUM=?m] -> N[SEM=?n, NUM=?m]
+Nom[SEM=<\x.(?a(x) & ?n(x))>, NUM=?m] -> Adj[SEM=?a] Nom[SEM=?n, NUM=?m]
+Nom[SEM=<\x.(?n(x) & ?p(x))>, NUM=?m] -> Nom[SEM=?n, NUM=?m] PP[SEM=?p]
+Nom[SEM=<\x.(?n(x) & ?p(x))>, NUM=?m] -> Nom[SEM=?n, NUM=?m] Rel Pred[SEM=?p]
+Rel -> 'that' 'is' | 'which' 'is' | 'that' 'are' | 'which' 'are'
+PP[SEM=<?p(?y)>] -> P[SEM=?p] NP[SEM=?y]
+Pred[SEM=?a] -> Adj[SEM=?a]
+Pred[SEM=<?p(?y)>] -> P[PRED=yes, SEM=?p] NP[SEM=?y]
+
+# ---- prepositions: the classes that verb forms and relations of a lexicon name ------------------
+P[PREP=in, PRED=yes, SEM=<\y x.loc_in(x,y)>] -> 'in' | 'into' | 'inside' | 'inside' 'of'
+P[PREP=on, PRED=yes, SEM=<\y x.loc_on(x,y)>] -> 'on' | 'onto' | 'on' 'top' 'of' | 'upon' | 'on' 'to'
+P[PREP=at, PRED=yes, SEM=<\y x.loc_at(x,y)>] -> 'at' | 'by' | 'near' | 'next' 'to' | 'beside' | 'in' 'front' 'of'
+P[PREP=to, PRED=no, SEM=<\y x.loc_to(x,y)>] -> 'to' | 'towards' | 'toward'
+P[PREP=from, PRED=no, SEM=<\y x.loc_from(x,y)>] -> 'from' | 'off' | 'off' 'of'
+P[PREP=out_of, PRED=no, SEM=<\y x.loc_out_of(x,y)>] -> 'out' 'of'
+P[PREP=of, PRED=no, SEM=<\y x.loc_of(x,y)>] -> 'of'
+P[PREP=through, PRED=no, SEM=<\y x.loc_through(x,y)>] -> 'through' | 'via' | 'across'
+"""
+
+#: Categories whose nodes are clauses: each output item is tagged with the span of one.
+CLAUSES = ("CL", "CLT")
+
+#: How a diagnostic names what the grammar expected next.
+_EXPECT_NAMES = {
+    "NP": "a thing", "NP1": "a thing", "Nom": "a thing", "N": "a thing", "Det": "a thing",
+    "P": "a preposition", "PP": "a preposition", "Pred": "a state or a place",
+    "V": "a verb", "VP": "a verb", "Task": "a verb", "TaskIng": "a verb in -ing",
+    "Conj": "'and' or 'then'", "ConjW": "'and' or 'then'", "Adj": "an adjective",
+}
+
+
+def _expand_optional(line: str) -> list[str]:
+    lhs, _, rhs = line.partition("->")
+    alternatives = [a.split() for a in rhs.split(" | ")]
+    out = []
+    for alt in alternatives:
+        variants: list[list[str]] = [[]]
+        for sym in alt:
+            optional = sym.endswith("?") and ("[" not in sym or sym.endswith("]?"))
+            if optional:
+                sym = sym[:-1]
+                variants = [*variants, *(v + [sym] for v in variants)]
+            else:
+                variants = [v + [sym] for v in variants]
+        out += [f"{lhs.strip()} -> {' '.join(v)}" for v in variants if v]
+    return out
+
+
+def core_rules() -> list[str]:
+    rules = []
+    for raw in CORE_GRAMMAR.splitlines():
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("%"):
+            rules.append(line)
+            continue
+        rules += _expand_optional(line)
+    return rules
+
+
+def _quote(phrase: str) -> str:
+    return " ".join(f'"{w}"' if "'" in w else f"'{w}'" for w in phrase.split())
+
+
+def _pred(prefix: str, word: str) -> str:
+    return f"{prefix}_{re.sub(r'[^a-z0-9]+', '_', word).strip('_')}"
+
+
+def lexical_rules(world: World) -> list[str]:
+    """The lexical productions of a domain: nouns and adjectives of its things, its verbs and states."""
+    lex = world.lexicon
+    rules: set[str] = set()
+    things = [e.thing for e in world.entities.values() if e.const != "robot"]
+    things += [t for c, t in lex.things.items() if c not in world.entities]  # known words, absent things
+    for thing in things:
+        for noun in thing.nouns:
+            rules.add(f"N[NUM=sg, SEM=<\\x.{_pred('n', noun)}(x)>] -> {_quote(noun)}")
+        for noun, pl in zip(thing.nouns, thing.plurals, strict=False):
+            rules.add(f"N[NUM=pl, SEM=<\\x.{_pred('n', noun)}(x)>] -> {_quote(pl)}")
+        for adj in thing.adjectives:
+            rules.add(f"Adj[KIND=prop, SEM=<\\x.{_pred('j', adj)}(x)>] -> {_quote(adj)}")
+    for state in lex.states.values():
+        for word in state.words:
+            rules.add(f"Adj[KIND=state, SEM=<\\x.s_{state.key}(x)>] -> {_quote(word)}")
+    for verb in lex.verbs.values():
+        dat = "yes" if verb.for_me else "no"
+        inflected = [("base", w) for w in verb.words]
+        inflected += [("ing", g) for g in (verb.gerunds or [gerund(w) for w in verb.words])]
+        for form in verb.forms:
+            parts = form.split()
+            if len(parts) == 1:
+                feats, sem = "SUB=np", f"\\x.a_{verb.key}(x)"
+            elif len(parts) == 3:
+                feats, sem = f"SUB=np_pp, PREP={parts[1]}", f"\\x y.a_{verb.key}(x,y)"
+            else:
+                feats, sem = f"SUB=pp, PREP={parts[0]}", f"\\x.a_{verb.key}(x)"
+            for f, word in inflected:
+                rules.add(f"V[{feats}, DAT={dat}, FORM={f}, SEM=<{sem}>] -> {_quote(word)}")
+    return sorted(rules)
+
+
+@dataclass
+class Token:
+    text: str
+    start: int
+    end: int
+
+
+_TOKEN = re.compile(r"[a-z0-9]+(?:'[a-z]+)?|'[a-z]+|[,;.!?]", re.IGNORECASE)
+
+
+def tokenize(sentence: str) -> list[Token]:
+    """Lower-case word tokens with character offsets; final ``.!?`` dropped, inner ones are ``.``."""
+    text = sentence.replace("\u2019", "'").replace("\u2018", "'")
+    tokens = [Token(m.group().lower(), m.start(), m.end()) for m in _TOKEN.finditer(text)]
+    while tokens and tokens[-1].text in ".!?":
+        tokens.pop()
+    for t in tokens:
+        if t.text in "!?":
+            t.text = "."
+    return tokens
+
+
+@dataclass
+class Parse:
+    """One reading: its logical form and the token spans of its clauses, in order."""
+
+    sem: object  # nltk.sem.logic.Expression, beta-reduced
+    clauses: list[tuple[int, int]]  # token index ranges [start, end)
+
+
+_LINK = "~"  # marks the nonterminals that stand for "any variant of a category" in the CFG
+
+
+class CompiledGrammar:
+    """A feature grammar compiled into a plain CFG, with the meaning of each ground production.
+
+    NLTK parses feature grammars by unifying feature structures on every chart edge, which
+    deep-copies the SEM terms each time (0.1-0.5 s a sentence here). The features other than
+    SEM all have finite domains, so each production is grounded over the values of its
+    variables (``VP[FORM=?f] -> V[FORM=?f] NP``: one production for ``base``, one for ``ing``);
+    a category used with fewer features (``NP`` for both ``NP[NUM=sg]`` and ``NP[NUM=pl]``)
+    becomes a link nonterminal with a unary production to each variant. The CFG parses in a few
+    milliseconds; the meaning of a tree is then composed bottom-up with the SEM features of the
+    original productions (by nltk.sem application and beta reduction), so the semantics are
+    exactly those written in the feature grammar. The JSGF grammar of the recogniser
+    (:mod:`kejia_bt.nlu.speech`) is made from the same CFG.
+    """
+
+    def __init__(self, grammar: FeatureGrammar) -> None:
+        self.source = grammar
+        domains: dict[str, set[str]] = {}
+        for prod in grammar.productions():
+            for sym in [prod.lhs(), *prod.rhs()]:
+                if isinstance(sym, str):
+                    continue
+                for feat, val in sym.items():
+                    if feat != TYPE and feat != "SEM" and not isinstance(val, FVariable):
+                        domains.setdefault(str(feat), set()).add(str(val))
+        ground: list[tuple[str, tuple, Production, dict]] = []
+        lhs_symbols: dict[str, set[str]] = {}
+        for prod in grammar.productions():
+            syms = [prod.lhs(), *(s for s in prod.rhs() if not isinstance(s, str))]
+            variables: dict[FVariable, set[str]] = {}
+            for sym in syms:
+                for feat, val in sym.items():
+                    if feat not in (TYPE, "SEM") and isinstance(val, FVariable):
+                        dom = domains.get(str(feat), set())
+                        variables[val] = variables[val] & dom if val in variables else set(dom)
+            names = list(variables)
+            for values in itertools.product(*(sorted(variables[v]) for v in names)):
+                assign = dict(zip(names, values, strict=True))
+                lhs = _ground_name(prod.lhs(), assign)
+                rhs = tuple(s if isinstance(s, str) else Nonterminal(_ground_name(s, assign)) for s in prod.rhs())
+                ground.append((lhs, rhs, prod, assign))
+                lhs_symbols.setdefault(_name_cat(lhs), set()).add(lhs)
+        productions: list[Production] = []
+        self.meanings: dict[tuple[str, tuple[str, ...]], list[Production]] = {}
+        links: dict[str, list[str]] = {}
+        for lhs, rhs, prod, _ in ground:
+            new_rhs = []
+            for nt in rhs:
+                if isinstance(nt, str):  # a terminal
+                    new_rhs.append(nt)
+                    continue
+                sym = str(nt)
+                options = [l for l in sorted(lhs_symbols.get(_name_cat(sym), ())) if _compatible(sym, l)]
+                if options == [sym]:
+                    new_rhs.append(Nonterminal(sym))
+                else:
+                    link = sym + _LINK
+                    links.setdefault(link, options)
+                    new_rhs.append(Nonterminal(link))
+            key = (lhs, tuple(s if isinstance(s, str) else str(s) for s in new_rhs))
+            if key not in self.meanings:
+                productions.append(Production(Nonterminal(lhs), new_rhs))
+            self.meanings.setdefault(key, []).append(prod)
+        for link, options in links.items():
+            productions += [Production(Nonterminal(link), [Nonterminal(o)]) for o in options]
+        start = "START" + _LINK
+        starts = sorted(lhs_symbols.get(str(grammar.start()[TYPE]), ()))
+        productions += [Production(Nonterminal(start), [Nonterminal(s)]) for s in starts]
+        self.cfg = CFG(Nonterminal(start), productions)
+        self.terminals = frozenset(t for p in productions for t in p.rhs() if isinstance(t, str))
+
+    def meanings_of(self, tree) -> list[object]:
+        """The meanings (SEM terms, not yet reduced) of a CFG tree, one per reading."""
+        label = str(tree.label())
+        if label.endswith(_LINK):
+            return self.meanings_of(tree[0])
+        key = (label, tuple(str(c.label()) if not isinstance(c, str) else c for c in tree))
+        children = [self.meanings_of(c) if not isinstance(c, str) else [None] for c in tree]
+        out = []
+        for prod in self.meanings.get(key, []):
+            sem = prod.lhs().get("SEM")
+            rhs = prod.rhs()
+            for combo in itertools.product(*children):
+                if sem is None:
+                    out.append(None)
+                    continue
+                bindings = {}
+                for sym, value in zip(rhs, combo, strict=True):
+                    if not isinstance(sym, str) and isinstance(sym.get("SEM"), FVariable) and value is not None:
+                        bindings[sym["SEM"]] = value
+                out.append(sem.substitute_bindings(bindings) if bindings else sem)
+        return out
+
+
+def _ground_name(sym, assign: dict) -> str:
+    feats = []
+    for feat, val in sorted(sym.items(), key=lambda kv: str(kv[0])):
+        if feat == TYPE or feat == "SEM":
+            continue
+        val = assign.get(val, val) if isinstance(val, FVariable) else val
+        feats.append(f"{feat}={val}")
+    cat = str(sym[TYPE])
+    return f"{cat}[{','.join(feats)}]" if feats else cat
+
+
+def _name_cat(name: str) -> str:
+    return name.partition("[")[0].rstrip(_LINK)
+
+
+def _name_feats(name: str) -> dict[str, str]:
+    inside = name.rstrip(_LINK).partition("[")[2].rstrip("]")
+    return dict(f.split("=", 1) for f in inside.split(",")) if inside else {}
+
+
+def _compatible(want: str, have: str) -> bool:
+    a, b = _name_feats(want), _name_feats(have)
+    return all(b.get(k, v) == v for k, v in a.items())
+
+
+@dataclass
+class Language:
+    """The grammar of one world (domain + instance + lexicon) and a parser for it."""
+
+    world: World
+    rules: list[str]
+    compiled: CompiledGrammar
+
+    @classmethod
+    def of(cls, world: World) -> Language:
+        rules = core_rules() + lexical_rules(world)
+        return cls(world, rules, CompiledGrammar(FeatureGrammar.fromstring("\n".join(rules))))
+
+    @property
+    def vocabulary(self) -> frozenset[str]:
+        return self.compiled.terminals
+
+    def parse(self, tokens: list[Token]) -> tuple[list[Parse], int, set[str]]:
+        """All readings; when there are none, how many tokens fit and what was expected next."""
+        words = [t.text for t in tokens]
+        parser = BottomUpLeftCornerChartParser(self.compiled.cfg)
+        chart = parser.chart_parse(words)
+        parses = []
+        seen = set()
+        for tree in chart.parses(self.compiled.cfg.start()):
+            spans = _clause_spans(tree)
+            for sem in self.compiled.meanings_of(tree):
+                reduced = sem.simplify()
+                key = (str(reduced), tuple(spans))
+                if key not in seen:
+                    seen.add(key)
+                    parses.append(Parse(reduced, spans))
+        if parses:
+            return parses, len(words), set()
+        return [], *self.diagnose(words)
+
+    def diagnose(self, words: list[str]) -> tuple[int, set[str]]:
+        """How many leading words some sentence of the grammar starts with, and what may follow."""
+        chart = EarleyChartParser(self.compiled.cfg, trace=0).chart_parse(words)
+        furthest = 0
+        for edge in chart.edges():
+            if not isinstance(edge, LeafEdge) and edge.length() > 0:
+                furthest = max(furthest, edge.end())
+        expected: set[str] = set()
+        for edge in chart.edges():
+            if isinstance(edge, LeafEdge) or edge.end() != furthest or edge.is_complete():
+                continue
+            nxt = edge.nextsym()
+            if isinstance(nxt, str):
+                expected.add(f"'{nxt}'")
+            else:
+                expected.add(_EXPECT_NAMES.get(_name_cat(str(nxt)), ""))
+        expected.discard("")
+        return furthest, expected
+
+
+def _cat(symbol) -> str:
+    return _name_cat(str(symbol))
+
+
+def _clause_spans(tree) -> list[tuple[int, int]]:
+    spans: list[tuple[int, int]] = []
+
+    def walk(node, start: int) -> int:
+        if isinstance(node, str):
+            return start + 1
+        pos = start
+        for child in node:
+            pos = walk(child, pos)
+        if _cat(node.label()) in CLAUSES:
+            spans.append((start, pos))
+        return pos
+
+    walk(tree, 0)
+    spans.sort()
+    return spans
+
+
+def preposition_words() -> dict[str, list[str]]:
+    """The words of each preposition class of the core grammar (for the lexicon's documentation)."""
+    out: dict[str, list[str]] = {k: [] for k in PREPOSITIONS}
+    for rule in core_rules():
+        m = re.match(r"P\[PREP=(\w+),", rule)
+        if m:
+            out[m.group(1)].append(" ".join(re.findall(r"'([^']+)'", rule.partition("->")[2])))
+    return out

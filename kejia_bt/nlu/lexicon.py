@@ -1,0 +1,544 @@
+"""The lexicon: the words of a domain's command language, read from a sidecar TOML file.
+
+A domain ``domains/kitchen.lp`` has its words in ``domains/kitchen.lexicon.toml``: the things
+(nouns and adjectives for the constants of its instances), the verbs (each one meaning: its
+words, the shape of its arguments, the goal fluents it achieves and the action it names), the
+states that adjectives and prepositions describe, and what each fluent excludes. The grammar
+(:mod:`kejia_bt.nlu.grammar`) holds only the domain-independent part of English (determiners,
+prepositions, "don't", "could you", conjunctions); a new domain gets a command language by
+writing a lexicon, without Python. ``kejia_bt/nlu/LEXICON.md`` documents the format.
+
+Why TOML (and not YAML, nor ASP facts in a ``.lp`` sidecar):
+
+* it is read by the standard library (``tomllib``, Python 3.11; ``tomli`` on 3.10), so the
+  lexicon adds no dependency, where YAML needs PyYAML;
+* it has no implicit typing: in YAML 1.1 the words ``on``, ``off``, ``yes`` and ``no`` — all of
+  them words of this command language — silently become booleans;
+* a lexicon is a table of phrases and templates (``"put {0} in {1}"``, ``"door_open({0})"``),
+  which ASP would have to quote everywhere and which would then be ground as part of the domain
+  program; kept apart, the domain stays plain ASP and clingo never sees the words.
+
+The world a command is understood in comes from the domain and an instance (the lexicon may name
+a default instance): which constants exist and of which type (``[types]`` maps a type to an
+ASP atom of the grounded base program), the static facts, the fluents and actions, and the
+initial state. An instance constant that the lexicon does not describe gets words from its name
+(``red_cup``: the noun "cup", the adjective "red").
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import clingo
+
+from kejia_bt.errors import DomainError
+from kejia_bt.planning.program import MessageLog
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+#: Preposition classes of the core grammar (kejia_bt/nlu/grammar.py) that verb forms and
+#: relations may name, with the words a paraphrase uses for each.
+PREPOSITIONS = {
+    "in": "in",
+    "on": "on",
+    "to": "to",
+    "from": "from",
+    "out_of": "out of",
+    "at": "at",
+    "of": "of",
+    "through": "through",
+}
+
+#: Types every domain has: the robot itself ("you") and nothing else.
+BUILTIN_TYPES = ("robot",)
+ROBOT = "robot"
+
+_SLOT = re.compile(r"\{(\d)\}")
+_WORD = re.compile(r"^[a-z][a-z0-9']*(?: [a-z][a-z0-9']*)*$")
+_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+def fill(template: str, args: Iterable[str]) -> str:
+    """``"on({0},{1})"`` with ``("cup", "table")`` -> ``"on(cup,table)"``."""
+    values = list(args)
+    return _SLOT.sub(lambda m: values[int(m.group(1))], template)
+
+
+def slots(template: str) -> set[int]:
+    return {int(m) for m in _SLOT.findall(template)}
+
+
+def plural(noun: str) -> str:
+    """English plural of a (possibly multi-word) noun: the last word inflects."""
+    head, _, last = noun.rpartition(" ")
+    if re.search(r"(s|x|z|ch|sh)$", last):
+        last += "es"
+    elif re.search(r"[^aeiou]y$", last):
+        last = last[:-1] + "ies"
+    else:
+        last += "s"
+    return f"{head} {last}".strip()
+
+
+def gerund(verb: str) -> str:
+    """``put`` -> ``putting``, ``open`` -> ``opening``, ``pick up`` -> ``picking up``."""
+    first, _, rest = verb.partition(" ")
+    if first.endswith("ie"):
+        first = first[:-2] + "ying"
+    elif first.endswith("e") and not first.endswith(("ee", "ye", "oe")) and len(first) > 2:
+        first = first[:-1] + "ing"
+    elif re.fullmatch(r"[^aeiou]*[aeiou][^aeiouwxy]", first):  # one syllable, CVC: put, grab
+        first = first + first[-1] + "ing"
+    else:
+        first += "ing"
+    return f"{first} {rest}".strip()
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """A fluent or static atom with placeholders ``{0}``, variables (``V``) and ``_``."""
+
+    text: str
+
+    def instantiate(self, args: Iterable[str]) -> str:
+        return fill(self.text, args)
+
+
+@dataclass
+class Thing:
+    """Words for one constant."""
+
+    const: str
+    nouns: list[str]
+    adjectives: list[str] = field(default_factory=list)
+    plurals: list[str] = field(default_factory=list)
+    name: str = ""
+    declared: bool = True  # False: words made from the constant's name
+
+    @property
+    def display(self) -> str:
+        return self.name or f"the {' '.join([*self.adjectives[:1], self.nouns[0]])}"
+
+
+@dataclass
+class Verb:
+    """One meaning of a verb: words, forms, argument types and what it means in the domain."""
+
+    key: str
+    words: list[str]
+    forms: list[str]
+    args: list[str]
+    goal: list[str] = field(default_factory=list)
+    for_me: list[str] = field(default_factory=list)
+    where: str = ""
+    action: str = ""
+    forbid: str = ""
+    say: str = ""
+    gerunds: list[str] = field(default_factory=list)
+
+    @property
+    def constraint_body(self) -> str:
+        return self.forbid or (f"occurs({self.action},t)" if self.action else "")
+
+    def paraphrase(self, names: list[str]) -> str:
+        if self.say:
+            return fill(self.say, names)
+        form = self.forms[0]
+        words = [names[int(m.group(1))] if (m := _SLOT.fullmatch(w)) else PREPOSITIONS.get(w, w) for w in form.split()]
+        return " ".join([self.words[0], *words])
+
+
+@dataclass
+class StateSense:
+    """What a state adjective or a preposition means for arguments of given types."""
+
+    args: list[str]
+    fluent: str = ""  # a fluent template: the state can be a fact, a goal, a constraint
+    static: list[str] = field(default_factory=list)  # static templates (any of them): only restricts
+    say: str = ""
+
+
+@dataclass
+class State:
+    """A state adjective (``open``) or a relation named by a preposition class (``on``)."""
+
+    key: str
+    words: list[str]  # adjectives; empty for relations
+    senses: list[StateSense]
+    say: str = ""  # predicate words for paraphrases: "open", "on {1}"
+
+
+@dataclass
+class FluentInfo:
+    """What a fluent pattern excludes and implies (for facts and for sequenced goals)."""
+
+    pattern: str
+    excludes: list[str] = field(default_factory=list)
+    implies: list[str] = field(default_factory=list)
+    where: str = ""
+
+
+@dataclass
+class Lexicon:
+    path: Path
+    instance: Path | None
+    types: dict[str, str]
+    things: dict[str, Thing]
+    verbs: dict[str, Verb]
+    states: dict[str, State]  # adjectives
+    relations: dict[str, State]  # by preposition class
+    fluents: list[FluentInfo]
+    desire: dict[str, str]  # type -> verb key ("I want the coffee")
+    lines: dict[str, int] = field(default_factory=dict)
+
+    def where(self, key: str) -> str:
+        """``file:line`` of a table or key of the lexicon (for messages)."""
+        return f"{self.path}:{self.lines.get(key, 1)}"
+
+
+def lexicon_path(domain: str | Path) -> Path:
+    """The lexicon of a domain: ``kitchen.lp`` -> ``kitchen.lexicon.toml`` beside it."""
+    domain = Path(domain)
+    return domain.with_name(domain.stem + ".lexicon.toml")
+
+
+def _header_lines(text: str) -> dict[str, int]:
+    lines: dict[str, int] = {}
+    table = ""
+    for i, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if m := re.match(r"^\[\[?\s*([^\]]+?)\s*\]\]?", s):
+            table = m.group(1).replace('"', "")
+            lines.setdefault(table, i)
+        elif m := re.match(r'^"?([A-Za-z0-9_(),{} ]+?)"?\s*=', s):
+            lines.setdefault(f"{table}.{m.group(1)}" if table else m.group(1), i)
+    return lines
+
+
+class _Reader:
+    """Typed access to the TOML data with located one-line errors."""
+
+    def __init__(self, path: Path, lines: dict[str, int]) -> None:
+        self.path = path
+        self.lines = lines
+
+    def fail(self, key: str, message: str) -> DomainError:
+        line = self.lines.get(key) or self.lines.get(key.rpartition(".")[0]) or 1
+        return DomainError(f"{self.path}:{line}: {key}: {message}")
+
+    def strings(self, table: dict, key: str, where: str, *, required: bool = False, words: bool = False) -> list[str]:
+        value = table.get(key, [])
+        if isinstance(value, str):
+            value = [value]
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise self.fail(f"{where}.{key}", "must be a string or a list of strings")
+        if required and not value:
+            raise self.fail(f"{where}.{key}", "must not be empty")
+        out = []
+        for v in value:
+            v = " ".join(v.lower().split()) if words else v.strip()
+            if words and not _WORD.match(v):
+                raise self.fail(f"{where}.{key}", f"{v!r} is not a word or phrase (lower-case letters, digits, apostrophes)")
+            out.append(v)
+        return out
+
+    def string(self, table: dict, key: str, where: str) -> str:
+        value = table.get(key, "")
+        if not isinstance(value, str):
+            raise self.fail(f"{where}.{key}", "must be a string")
+        return value.strip()
+
+    def table(self, data: dict, key: str, where: str = "") -> dict:
+        value = data.get(key, {})
+        if not isinstance(value, dict):
+            raise self.fail(f"{where}{key}", "must be a table")
+        return value
+
+
+def load_lexicon(path: str | Path) -> Lexicon:
+    """Read and check a lexicon file.
+
+    Raises:
+        DomainError: ``file:line: key: what is wrong`` for a missing file, bad TOML, an unknown
+            type or preposition, a template slot without an argument.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DomainError(f"{path}: no such lexicon (a domain's words live beside it, see kejia_bt/nlu/LEXICON.md)")
+    text = path.read_text(encoding="utf-8")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DomainError(f"{path}: {exc}") from None
+    lines = _header_lines(text)
+    r = _Reader(path, lines)
+
+    domain = r.table(data, "domain")
+    instance = r.string(domain, "instance", "domain")
+    types = {}
+    for name, atom in r.table(data, "types").items():
+        if not isinstance(atom, str) or not _NAME.match(name):
+            raise r.fail(f"types.{name}", "a type maps a lower-case name to an ASP atom such as \"object(X)\"")
+        tname, targs = _pattern(atom)
+        if not _NAME.match(tname) or "X" not in targs:
+            raise r.fail(f"types.{name}", f"{atom!r} is not an atom with an X (the thing of this type), such as \"object(X)\"")
+        types[name] = atom.strip()
+    known_types = {*types, *BUILTIN_TYPES}
+
+    def check_types(args: list[str], where: str) -> None:
+        for t in args:
+            if t not in known_types:
+                raise r.fail(where, f"unknown type {t!r}; types: {', '.join(sorted(known_types))}")
+
+    def check_template(template: str, n: int, where: str) -> None:
+        bad = [s for s in slots(template) if s >= n]
+        if bad:
+            raise r.fail(where, f"{template!r} uses {{{bad[0]}}} but there are only {n} argument(s)")
+
+    things = {}
+    for const, entry in r.table(data, "things").items():
+        where = f"things.{const}"
+        if not _NAME.match(const) or not isinstance(entry, dict):
+            raise r.fail(where, "a thing is a table under the ASP constant it names")
+        nouns = r.strings(entry, "nouns", where, required=True, words=True)
+        plurals = r.strings(entry, "plurals", where, words=True) or [plural(n) for n in nouns]
+        things[const] = Thing(
+            const, nouns, r.strings(entry, "adjectives", where, words=True), plurals, r.string(entry, "name", where)
+        )
+
+    verbs = {}
+    for key, entry in r.table(data, "verbs").items():
+        where = f"verbs.{key}"
+        if not _NAME.match(key) or not isinstance(entry, dict):
+            raise r.fail(where, "a verb is a table under a lower-case name")
+        args = r.strings(entry, "args", where)
+        check_types(args, f"{where}.args")
+        forms = r.strings(entry, "forms", where) or ["{0}"]
+        for form in forms:
+            parts = form.split()
+            slot_parts = [p for p in parts if _SLOT.fullmatch(p)]
+            preps = [p for p in parts if not _SLOT.fullmatch(p)]
+            shape = " ".join("S" if _SLOT.fullmatch(p) else "P" for p in parts)
+            if shape not in ("S", "S P S", "P S") or [int(p[1]) for p in slot_parts] != list(range(len(args))):
+                raise r.fail(f"{where}.forms", f"{form!r}: a form is \"{{0}}\", \"{{0}} PREP {{1}}\" or \"PREP {{0}}\" with one slot per argument")
+            for p in preps:
+                if p not in PREPOSITIONS:
+                    raise r.fail(f"{where}.forms", f"unknown preposition class {p!r}; classes: {', '.join(PREPOSITIONS)}")
+        verb = Verb(
+            key,
+            r.strings(entry, "words", where, required=True, words=True),
+            forms,
+            args,
+            r.strings(entry, "goal", where),
+            r.strings(entry, "for_me", where),
+            r.string(entry, "where", where),
+            r.string(entry, "action", where),
+            r.string(entry, "forbid", where),
+            r.string(entry, "say", where),
+            r.strings(entry, "gerunds", where, words=True),
+        )
+        for name in ("goal", "for_me", "action", "forbid", "say"):
+            for template in getattr(verb, name) if isinstance(getattr(verb, name), list) else [getattr(verb, name)]:
+                check_template(template, len(args), f"{where}.{name}")
+        if not (verb.goal or verb.constraint_body):
+            raise r.fail(where, "a verb needs a goal (what it makes true) or an action/forbid (what 'don't' forbids)")
+        verbs[key] = verb
+
+    def read_senses(entry: dict, where: str, arity: int) -> list[StateSense]:
+        raw = entry.get("senses", [])
+        if not isinstance(raw, list) or not raw or not all(isinstance(s, dict) for s in raw):
+            raise r.fail(f"{where}.senses", "must be a non-empty list of tables {args = [...], fluent = \"...\"}")
+        senses = []
+        for i, s in enumerate(raw):
+            w = f"{where}.senses[{i}]"
+            args = r.strings(s, "args", w)
+            if len(args) != arity:
+                raise r.fail(w, f"needs {arity} argument type(s), has {len(args)}")
+            check_types(args, f"{w}.args")
+            sense = StateSense(args, r.string(s, "fluent", w), r.strings(s, "static", w), r.string(s, "say", w))
+            if not (sense.fluent or sense.static):
+                raise r.fail(w, "needs a fluent (or a static atom) template")
+            for template in [sense.fluent, *sense.static]:
+                check_template(template, arity, w)
+            senses.append(sense)
+        return senses
+
+    states = {}
+    for key, entry in r.table(data, "states").items():
+        where = f"states.{key}"
+        if not _NAME.match(key) or not isinstance(entry, dict):
+            raise r.fail(where, "a state is a table under a lower-case name")
+        states[key] = State(key, r.strings(entry, "words", where, required=True, words=True), read_senses(entry, where, 1),
+                            r.string(entry, "say", where))
+    relations = {}
+    for key, entry in r.table(data, "relations").items():
+        where = f"relations.{key}"
+        if key not in PREPOSITIONS or not isinstance(entry, dict):
+            raise r.fail(where, f"a relation is named by a preposition class: {', '.join(PREPOSITIONS)}")
+        relations[key] = State(key, [], read_senses(entry, where, 2), r.string(entry, "say", where))
+
+    fluents = []
+    for pattern, entry in r.table(data, "fluents").items():
+        where = f"fluents.{pattern}"
+        if not isinstance(entry, dict):
+            raise r.fail(where, "must be a table {excludes = [...], implies = [...]}")
+        if not _NAME.match(_pattern(pattern)[0]):
+            raise r.fail(where, f"{pattern!r} is not an atom")
+        fluents.append(FluentInfo(pattern, r.strings(entry, "excludes", where), r.strings(entry, "implies", where),
+                                  r.string(entry, "where", where)))
+
+    desire = {}
+    for t, key in r.table(data, "desire").items():
+        check_types([t], f"desire.{t}")
+        if key not in verbs:
+            raise r.fail(f"desire.{t}", f"unknown verb {key!r}")
+        desire[t] = key
+
+    inst = (path.parent / instance) if instance else None
+    return Lexicon(path, inst, types, things, verbs, states, relations, fluents, desire, lines)
+
+
+# --- the world: domain + instance, grounded -----------------------------------------------------
+
+
+def _pattern(atom: str) -> tuple[str, list[str]]:
+    """``"button(X,_)"`` -> ``("button", ["X", "_"])``."""
+    name, _, rest = atom.partition("(")
+    args = [a.strip() for a in rest.rstrip(")").split(",")] if rest else []
+    return name.strip(), args
+
+
+def match(pattern: str, symbol: clingo.Symbol, binding: dict[str, str] | None = None) -> dict[str, str] | None:
+    """Match a ground symbol against ``name(A,_,c)`` (upper case: variables, ``_``: anything)."""
+    name, args = _pattern(pattern)
+    if symbol.type != clingo.SymbolType.Function or symbol.name != name or len(symbol.arguments) != len(args):
+        return None
+    out = dict(binding or {})
+    for a, s in zip(args, symbol.arguments, strict=True):
+        text = str(s)
+        if a == "_":
+            continue
+        if a[:1].isupper():
+            if out.setdefault(a, text) != text:
+                return None
+        elif a != text:
+            return None
+    return out
+
+
+def match_text(pattern: str, fluent: str) -> dict[str, str] | None:
+    try:
+        return match(pattern, clingo.parse_term(fluent))
+    except RuntimeError:
+        return None
+
+
+@dataclass
+class Entity:
+    const: str
+    types: frozenset[str]
+    thing: Thing
+
+    @property
+    def name(self) -> str:
+        return self.thing.display
+
+
+@dataclass
+class World:
+    """What a command is understood against: the lexicon, the things and the domain's facts."""
+
+    lexicon: Lexicon
+    domain: Path
+    instance: Path | None
+    entities: dict[str, Entity]
+    statics: list[clingo.Symbol]
+    fluents: frozenset[str]
+    actions: frozenset[str]
+    initial: frozenset[str]
+
+    def of_type(self, t: str) -> list[Entity]:
+        return [e for e in self.entities.values() if t in e.types]
+
+    def static_holds(self, pattern: str) -> bool:
+        return any(match(pattern, s) is not None for s in self.statics)
+
+    def lookup(self, pattern: str) -> list[dict[str, str]]:
+        """All bindings of the variables of ``pattern`` among the static facts."""
+        return [b for s in self.statics if (b := match(pattern, s)) is not None]
+
+
+def _derived(const: str) -> Thing:
+    words = [w for w in const.split("_") if w]
+    noun = words[-1] if words and words[-1].isalpha() else const.replace("_", " ")
+    adjectives = [w for w in words[:-1] if w.isalpha()]
+    return Thing(const, [noun], adjectives, [plural(noun)], declared=False)
+
+
+def _ground(domain: Path, instance: Path | None) -> list[clingo.Symbol]:
+    from kejia_bt.planning.program import add_statements, parse_file
+
+    log = MessageLog()
+    ctl = clingo.Control(["--warn=none"], logger=log)
+    try:
+        statements = parse_file(domain) + (parse_file(instance) if instance else [])
+        add_statements(ctl, statements)
+        ctl.ground([("base", [])])
+    except RuntimeError as exc:
+        raise DomainError(log.errors[0] if log.errors else f"{domain}: {exc}") from None
+    return [a.symbol for a in ctl.symbolic_atoms]
+
+
+@lru_cache(maxsize=32)
+def _load_world(domain: Path, instance: Path | None, lexicon_file: Path, stamp: tuple[float, ...]) -> World:
+    lexicon = load_lexicon(lexicon_file)
+    instance = instance or lexicon.instance
+    if instance is not None and not instance.is_file():
+        raise DomainError(f"{instance}: no such instance")
+    atoms = _ground(domain, instance)
+    entities: dict[str, Entity] = {}
+    types: dict[str, set[str]] = {}
+    for tname, pattern in lexicon.types.items():
+        for sym in atoms:
+            b = match(pattern, sym)
+            if b is not None and "X" in b:
+                types.setdefault(b["X"], set()).add(tname)
+    for const, ts in types.items():
+        thing = lexicon.things.get(const) or _derived(const)
+        entities[const] = Entity(const, frozenset(ts), thing)
+    robot = Thing(ROBOT, ["robot"], [], ["robots"], "you")
+    entities[ROBOT] = Entity(ROBOT, frozenset({ROBOT}), robot)
+    fluents = frozenset(str(s.arguments[0]) for s in atoms if s.match("fluent", 1))
+    actions = frozenset(str(s.arguments[0]) for s in atoms if s.match("action", 1))
+    initial = frozenset(
+        str(s.arguments[0]) for s in atoms if s.match("h", 2) and s.arguments[1] == clingo.Number(0)
+    )
+    statics = [s for s in atoms if not s.match("h", 2) and not s.match("fluent", 1) and not s.match("action", 1)]
+    return World(lexicon, domain, instance, entities, statics, fluents, actions, initial)
+
+
+def load_world(domain: str | Path, instance: str | Path | None = None, lexicon: str | Path | None = None) -> World:
+    """The domain's lexicon and the things of ``instance`` (or the lexicon's default instance).
+
+    Cached on the files' paths and modification times: a second command is parsed without
+    reading or grounding anything again.
+
+    Raises:
+        DomainError: a missing or bad domain, instance or lexicon file.
+    """
+    domain = Path(domain)
+    if not domain.is_file():
+        raise DomainError(f"{domain}: no such domain")
+    lex = Path(lexicon) if lexicon else lexicon_path(domain)
+    inst = Path(instance) if instance else None
+    files = [domain, lex, *([inst] if inst else [])]
+    stamp = tuple(f.stat().st_mtime if f.is_file() else 0.0 for f in files)
+    return _load_world(domain, inst, lex, stamp)

@@ -1,0 +1,688 @@
+"""From logical forms to ASP: reference resolution, verb meanings, goals, constraints and facts.
+
+A reading's logical form (see :mod:`kejia_bt.nlu.grammar`) is interpreted against the world of
+the domain and instance, clause by clause, left to right:
+
+* descriptions are resolved model-theoretically: ``the(\\x.(n_cup(x) & j_red(x)))`` is the one
+  thing of which the body is true, where ``n_``/``j_`` are the lexicon's nouns and adjectives,
+  ``s_`` states and ``loc_`` relations are read in the current state (the instance's initial
+  state, updated by the facts said earlier in the command) or its static facts; the type the
+  verb wants for the argument narrows the candidates ("open the door": doors, not the fridge);
+* pronouns refer back to the most recent thing of the right type and number;
+* a verb meaning gives goals (its ``goal`` templates, or ``for_me`` when the user is the
+  beneficiary) and, under negation, a constraint (``:- occurs(ACTION,t).`` or its ``forbid``);
+* states give facts (``h(F,0).``), goals (``make sure ...``) and constraints over every step
+  (``always``: ``:- not h(F,t).``; ``never``: ``:- h(F,t).``);
+* a goal that a later goal of the same command undoes ("open the fridge, take out the milk and
+  close the fridge") becomes a sub-goal: it must hold at some step, not at the end.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from dataclasses import dataclass, field
+
+from nltk.sem.logic import (
+    AndExpression,
+    ApplicationExpression,
+    ConstantExpression,
+    Expression,
+    LambdaExpression,
+    NegatedExpression,
+    OrExpression,
+)
+
+from kejia_bt.nlu.command import CONSTRAINT, FACT, GOAL, Item, Span
+from kejia_bt.nlu.errors import (
+    AmbiguousReferenceError,
+    MeaningError,
+    NLUError,
+    NoReferentError,
+)
+from kejia_bt.nlu.grammar import Parse, Token
+from kejia_bt.nlu.lexicon import PREPOSITIONS, ROBOT, Entity, State, StateSense, Verb, World, fill, match_text
+from kejia_bt.planning.plan import Constraint
+
+_VAR = re.compile(r"\b([A-Z][A-Za-z0-9_]*)\b")
+
+
+def head(expr: Expression) -> tuple[str, list[Expression]]:
+    """``f(a,b)`` -> ``("f", [a, b])``; a constant -> ``(name, [])``."""
+    if isinstance(expr, ApplicationExpression):
+        fn, args = expr.uncurry()
+        if isinstance(fn, ConstantExpression):
+            return fn.variable.name, list(args)
+        return "", [expr]
+    if isinstance(expr, ConstantExpression):
+        return expr.variable.name, []
+    return "", []
+
+
+def _words(pred: str) -> str:
+    return pred.split("_", 1)[1].replace("_", " ")
+
+
+@dataclass
+class Ref:
+    """A resolved noun phrase."""
+
+    entities: list[Entity]
+    plural: bool = False
+    var: bool = False  # "anything": an ASP variable
+    text: str = ""
+
+    @property
+    def name(self) -> str:
+        if self.var:
+            return "anything"
+        names = [e.name for e in self.entities]
+        return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+class _TypeClash(Exception):
+    """A description that names things, none of the type an argument needs."""
+
+    def __init__(self, ref: Ref, wanted: set[str]) -> None:
+        super().__init__(ref.text)
+        self.ref = ref
+        self.wanted = wanted
+
+
+_RANK = {AmbiguousReferenceError: 3, NoReferentError: 2, MeaningError: 1}
+
+
+def best_error(errors: list[NLUError]) -> NLUError:
+    """The most telling of the errors of several readings (an ambiguity over a type mismatch)."""
+    return max(errors, key=lambda e: _RANK.get(type(e), 0))
+
+
+@dataclass
+class Reading:
+    """The interpretation of one parse of a sentence."""
+
+    world: World
+    sentence: str
+    tokens: list[Token]
+    parse: Parse
+    state: set[str] = field(default_factory=set)
+    history: list[Ref] = field(default_factory=list)
+    items: list[Item] = field(default_factory=list)
+    clauses: list[tuple[Span, str]] = field(default_factory=list)
+    _inner_errors: list[NLUError] = field(default_factory=list)
+    _last_subject: Ref = field(default_factory=lambda: Ref([]))
+
+    def __post_init__(self) -> None:
+        self.state = set(self.world.initial)
+        lex = self.world.lexicon
+        self._words = {
+            e.const: {f"n_{_slug(n)}" for n in e.thing.nouns} | {f"j_{_slug(a)}" for a in e.thing.adjectives}
+            for e in self.world.entities.values()
+        }
+        self._lex = lex
+
+    # --- driver ----------------------------------------------------------------------------------
+
+    def run(self) -> list[Item]:
+        clauses = _flatten(self.parse.sem)
+        spans = self.parse.clauses
+        if len(spans) != len(clauses):  # the grammar keeps one CL/CLT node per clause meaning
+            spans = [(0, len(self.tokens))] * len(clauses)
+        for sem, (a, b) in zip(clauses, spans, strict=True):
+            start, end = self.tokens[a].start, self.tokens[b - 1].end
+            span = Span(start, end, self.sentence[start:end])
+            self._clause(sem, span)
+        self._subgoals()
+        return self.items
+
+    def _clause(self, sem: Expression, span: Span) -> None:
+        name, args = head(sem)
+        if name == "do":
+            self._task(args[0], span)
+        elif name == "forbid":
+            self._forbid(args[0], span)
+        elif name == "always":
+            arg = args[0]
+            if isinstance(arg, NegatedExpression):
+                self._always(arg.term, span, negative=True)
+            else:
+                self._always(arg, span, negative=False)
+        elif name == "fact":
+            self._fact(args[0], span)
+        else:  # pragma: no cover - the grammar makes no other clause
+            raise MeaningError(f'I cannot use "{span.text}" ({sem})', span.text)
+
+    # --- tasks -----------------------------------------------------------------------------------
+
+    def _task(self, sem: Expression, span: Span, ben: bool = False) -> None:
+        name, args = head(sem)
+        if name == "ben":
+            return self._task(args[0], span, ben=True)
+        if name == "achieve":
+            fluents, phrase = self._state(args[0], span, negative=False, use="goal")
+            self._goals(fluents, span, f"I will make sure {phrase}")
+            return None
+        if name == "want":
+            return self._want(args[0], span)
+        verb = self._verb(name, span)
+        refs = self._args(verb, args, span, negative=False)
+        templates = verb.for_me if (ben and verb.for_me) else verb.goal
+        phrase = verb.paraphrase([r.name for r in refs])
+        if ben and verb.for_me and verb.for_me != verb.goal:
+            phrase += f" and bring {'them' if any(r.plural for r in refs) else 'it'} to you"
+        if not templates:
+            raise MeaningError(
+                f'"{span.text}" is not a task I can plan: "{verb.words[0]}" can only be forbidden '
+                f'("don\'t {verb.paraphrase([r.name for r in refs])}")',
+                span.text,
+            )
+        fluents = []
+        for combo in itertools.product(*(r.entities for r in refs)):
+            consts = [e.const for e in combo]
+            for template in templates:
+                fluents += self._where(fill(template, consts), verb.where and fill(verb.where, consts), span)
+        self._goals(fluents, span, f"I will {phrase}")
+        return None
+
+    def _want(self, np: Expression, span: Span) -> None:
+        desire = self._lex.desire
+        if not desire:
+            raise MeaningError(f'"{span.text}": this domain has no verb for wanting a thing; say what to do with it', span.text)
+        try:
+            ref = self.resolve(np, set(desire))
+        except _TypeClash as clash:
+            raise MeaningError(
+                f'"{span.text}": I can get you {self._type_words(set(desire))}, not {clash.ref.text}', span.text
+            ) from None
+        for t in sorted(ref.entities[0].types):
+            if t in desire:
+                verb = self._lex.verbs[desire[t]]
+                break
+        fluents = []
+        for e in ref.entities:
+            for template in verb.for_me or verb.goal:
+                fluents += self._where(fill(template, [e.const]), verb.where and fill(verb.where, [e.const]), span)
+        self._goals(fluents, span, f"I will {verb.paraphrase([ref.name])}")
+
+    def _verb(self, name: str, span: Span) -> Verb:
+        if not name.startswith("a_") or name[2:] not in self._lex.verbs:  # pragma: no cover
+            raise MeaningError(f'I cannot use "{span.text}" as a task', span.text)
+        return self._lex.verbs[name[2:]]
+
+    def _args(self, verb: Verb, args: list[Expression], span: Span, negative: bool) -> list[Ref]:
+        refs = []
+        for i, (np, t) in enumerate(zip(args, verb.args, strict=True)):
+            try:
+                refs.append(self.resolve(np, {t}, negative=negative, exclude=[e for r in refs for e in r.entities]))
+            except _TypeClash as clash:
+                things = self._type_words({t})
+                word = _said(verb.words, span.text)
+                which = "" if len(args) == 1 else ("first " if i == 0 else "second ")
+                raise MeaningError(
+                    f'"{word}" does not apply to {clash.ref.text}, which is {self._types_of(clash.ref)}: '
+                    f"its {which}argument must be {_a(t)}" + (f" ({things})" if things else "") + f' (in "{span.text}")',
+                    clash.ref.text,
+                    tuple(e.name for e in self.world.of_type(t)),
+                ) from None
+        return refs
+
+    def _where(self, fluent: str, where: str, span: Span) -> list[str]:
+        if not where:
+            return [self._check_fluent(fluent, span)]
+        bindings = self.world.lookup(where)
+        if not bindings:
+            raise MeaningError(f'"{span.text}": nothing here satisfies {where}', span.text)
+        return [self._check_fluent(_VAR.sub(lambda m, b=b: b.get(m.group(1), m.group(1)), fluent), span) for b in bindings]
+
+    def _check_fluent(self, fluent: str, span: Span) -> str:
+        if fluent not in self.world.fluents:
+            raise MeaningError(
+                f'"{span.text}" would mean {fluent}, which is not a fluent of {self.world.domain} '
+                f"(check {self._lex.path})",
+                span.text,
+            )
+        return fluent
+
+    def _goals(self, fluents: list[str], span: Span, phrase: str) -> None:
+        self.clauses.append((span, phrase))
+        for f in fluents:
+            self.items.append(Item(GOAL, f"goal({f}).", span, fluent=f, paraphrase=phrase))
+
+    # --- constraints -----------------------------------------------------------------------------
+
+    def _forbid(self, sem: Expression, span: Span) -> None:
+        name, args = head(sem)
+        while name == "ben":
+            name, args = head(args[0])
+        if name == "achieve":
+            fluents, phrase = self._state(args[0], span, negative=False, use="constraint")
+            self._constraints([f"h({f},t)" for f in fluents], span, f"I will never make sure {phrase}")
+            return
+        if name == "want":
+            raise MeaningError(f'"{span.text}": say what I must not do', span.text)
+        verb = self._verb(name, span)
+        body = verb.constraint_body
+        refs = self._args(verb, args, span, negative=True)
+        phrase = verb.paraphrase([r.name for r in refs])
+        if not body:
+            raise MeaningError(f'"{span.text}": I cannot be told not to {verb.words[0]} (the lexicon gives it no action)', span.text)
+        bodies = []
+        unsafe = body.lstrip().startswith("not ")
+        pools = []
+        for ref, t in zip(refs, verb.args, strict=True):
+            if ref.var and unsafe:
+                pools.append([e.const for e in self.world.of_type(t)])
+            elif ref.var:
+                pools.append(["XYZ"[len(pools)]])
+            else:
+                pools.append([e.const for e in ref.entities])
+        for consts in itertools.product(*pools):
+            bodies.append(fill(body, consts))
+        for b in bodies:
+            self._check_body(b, span)
+        self._constraints(bodies, span, f"I will never {phrase}")
+
+    def _always(self, sem: Expression, span: Span, negative: bool) -> None:
+        fluents, phrase = self._state(sem, span, negative=negative, use="constraint")
+        subject = self._last_subject
+        if negative:
+            bodies = [f"h({f},t)" for f in fluents]
+            if subject.entities and subject.entities[0].const == ROBOT:
+                words = phrase.split(" ", 2)[2]  # "I am in the bedroom" -> "in the bedroom"
+                said = f"I will stay out of {words[3:]}" if words.startswith("in ") else f"I will never be {words}"
+            else:
+                said = f"I will never let {phrase.replace(' is ', ' be ', 1).replace(' are ', ' be ', 1)}"
+        else:
+            bodies = [f"not h({f},t)" for f in fluents]
+            if subject.entities and subject.entities[0].const == ROBOT:
+                said = f"I will always stay {phrase.split(' ', 2)[2]}"
+            else:
+                said = f"I will keep {_drop_copula(phrase)}"
+        self._constraints(bodies, span, said)
+
+    def _constraints(self, bodies: list[str], span: Span, phrase: str) -> None:
+        self.clauses.append((span, phrase))
+        for body in bodies:
+            rule = f":- {body}."
+            self.items.append(Item(CONSTRAINT, rule, span, constraint=Constraint(rule, span.text), paraphrase=phrase))
+
+    def _check_body(self, body: str, span: Span) -> None:
+        for kind, term in _atoms(body):
+            if _VAR.search(term):
+                continue
+            known = self.world.actions if kind == "occurs" else self.world.fluents
+            if term not in known:
+                raise MeaningError(
+                    f'"{span.text}" would forbid {kind}({term},t), but {term} is not '
+                    f"{'an action' if kind == 'occurs' else 'a fluent'} of {self.world.domain} (check {self._lex.path})",
+                    span.text,
+                )
+
+    # --- facts -----------------------------------------------------------------------------------
+
+    def _fact(self, sem: Expression, span: Span) -> None:
+        fluents, phrase = self._state(sem, span, negative=False, use="fact")
+        self.clauses.append((span, f"I note that {phrase}"))
+        for f in fluents:
+            excludes, implies = self._effects(f)
+            self.items.append(Item(FACT, f"h({f},0).", span, fluent=f, paraphrase=f"I note that {phrase}",
+                                   excludes=tuple(excludes), implies=tuple(implies)))
+            self.state = {g for g in self.state if not any(match_text(p, g) is not None for p in excludes)}
+            self.state |= {f, *implies}
+
+    def _effects(self, fluent: str) -> tuple[list[str], list[str]]:
+        for info in self._lex.fluents:
+            b = match_text(info.pattern, fluent)
+            if b is None:
+                continue
+            sub = lambda t, b=b: _VAR.sub(lambda m: b.get(m.group(1), m.group(1)), t)  # noqa: E731
+            excludes = [sub(p) for p in info.excludes]
+            implies = []
+            bindings = [b]
+            if info.where:
+                bindings = [{**b, **extra} for extra in self.world.lookup(sub(info.where))] or [b]
+            for bb in bindings:
+                implies += [_VAR.sub(lambda m, bb=bb: bb.get(m.group(1), m.group(1)), t) for t in info.implies]
+            implies = [i for i in implies if not _VAR.search(i) and i in self.world.fluents]
+            return excludes, implies
+        return [], []
+
+    # --- states ----------------------------------------------------------------------------------
+
+    def _state(self, sem: Expression, span: Span, negative: bool, use: str) -> tuple[list[str], str]:
+        """The fluents of a state atom (``s_open(NP)``, ``loc_on(NP,NP)``) and its words."""
+        name, args = head(sem)
+        state = self._state_entry(name, span)
+        errors: list[NLUError] = []
+        results = []
+        for sense in state.senses:
+            try:
+                refs = []
+                for np, t in zip(args, sense.args, strict=True):
+                    refs.append(self.resolve(np, {t}, negative=negative, exclude=[e for r in refs for e in r.entities]))
+            except _TypeClash as clash:
+                errors.append(MeaningError(
+                    f'"{span.text}": {self._state_words(state)} does not apply to {clash.ref.text} ({self._types_of(clash.ref)})'
+                    + (f"; it applies to {self._sense_types(state)}" if state.senses else ""),
+                    clash.ref.text,
+                ))
+                continue
+            except NLUError as exc:
+                errors.append(exc)
+                continue
+            results.append((sense, refs))
+        if not results:
+            raise best_error(errors)
+        sense, refs = results[0]
+        if not sense.fluent:
+            raise MeaningError(
+                f'"{span.text}" is not something that changes: I cannot use it as a {use}', span.text
+            )
+        if any(r.var for r in refs):
+            raise MeaningError(f'"{span.text}": say which thing', span.text)
+        fluents = []
+        for combo in itertools.product(*(r.entities for r in refs)):
+            fluents.append(self._check_fluent(fill(sense.fluent, [e.const for e in combo]), span))
+        self._last_subject = refs[0]
+        subject = refs[0]
+        pred = fill(sense.say or state.say or self._default_say(state), [r.name for r in refs])
+        if subject.entities and subject.entities[0].const == ROBOT:
+            phrase = f"I am {pred}"
+        else:
+            phrase = f"{subject.name} {'are' if subject.plural else 'is'} {pred}"
+        return fluents, phrase
+
+    def _state_entry(self, name: str, span: Span) -> State:
+        if name.startswith("s_") and name[2:] in self._lex.states:
+            return self._lex.states[name[2:]]
+        if name.startswith("loc_") and name[4:] in self._lex.relations:
+            return self._lex.relations[name[4:]]
+        prep = PREPOSITIONS.get(name[4:], name[4:])
+        known = [PREPOSITIONS[k] for k in self._lex.relations]
+        raise MeaningError(
+            f'"{span.text}": I do not know what "{prep}" means as a state here; I know {", ".join(known)}',
+            prep, tuple(known),
+        )
+
+    def _default_say(self, state: State) -> str:
+        return state.words[0] if state.words else f"{PREPOSITIONS[state.key]} {{1}}"
+
+    def _state_words(self, state: State) -> str:
+        return f'"{state.words[0]}"' if state.words else f'"{PREPOSITIONS[state.key]}"'
+
+    def _sense_types(self, state: State) -> str:
+        return " or ".join(sorted({" and ".join(s.args) for s in state.senses}))
+
+    # --- reference -------------------------------------------------------------------------------
+
+    def resolve(self, np: Expression, types: set[str] | None, negative: bool = False,
+                exclude: list[Entity] | None = None, record: bool = True) -> Ref:
+        """Resolve a noun phrase to things of ``types``.
+
+        Raises:
+            NoReferentError, AmbiguousReferenceError: the description fits nothing, or several.
+            _TypeClash: it fits things, none of the wanted type.
+        """
+        name, args = head(np)
+        if name == "group":
+            a = self.resolve(args[0], types, negative, exclude, record=False)
+            b = self.resolve(args[1], types, negative, exclude, record=False)
+            ref = Ref(a.entities + [e for e in b.entities if e not in a.entities], True, text=f"{a.text} and {b.text}")
+        elif name in ("the", "indef", "every"):
+            ref = self._describe(name, args[0], types, negative)
+        elif name == "pro_it":
+            ref = self._pronoun(types, plural=False, exclude=exclude or [])
+        elif name == "pro_them":
+            ref = self._pronoun(types, plural=True, exclude=exclude or [])
+        elif name == "anything":
+            if not negative:
+                raise MeaningError('"anything": say which thing', "anything")
+            return Ref([], var=True, text="anything")
+        elif name == "you":
+            ref = Ref([self.world.entities[ROBOT]], text="you")
+        else:  # pragma: no cover
+            raise MeaningError(f"I cannot resolve {np}")
+        if types is not None and any(not (e.types & types) for e in ref.entities):
+            raise _TypeClash(ref, types)
+        if record and ref.entities and ref.entities[0].const != ROBOT:
+            self.history.append(ref)
+        return ref
+
+    def _describe(self, det: str, pred: Expression, types: set[str] | None, negative: bool) -> Ref:
+        text = self.description(det, pred)
+        self._inner_errors = []
+        things = [e for e in self.world.entities.values() if e.const != ROBOT]
+        candidates = [e for e in things if self._holds(pred, e)]
+        if not candidates:
+            if self._inner_errors:
+                raise best_error(self._inner_errors)
+            nouns = _nouns(pred)
+            similar = [e for e in things if nouns & self._words[e.const]]
+            if similar:
+                known = tuple(f"{e.name} ({self._where_is(e)})" if self._where_is(e) else e.name for e in similar)
+                raise NoReferentError(f'there is no {text.split(" ", 1)[1]} here; I know {_join(known)}', text, known)
+            known = tuple(e.name for e in things)
+            raise NoReferentError(f'there is no {text.split(" ", 1)[1]} here; things here: {_join(known)}', text, known)
+        typed = [e for e in candidates if types is None or e.types & types]
+        if not typed:
+            raise _TypeClash(Ref(candidates[:1], text=text), types or set())
+        if det == "every" or (det == "indef" and negative):
+            return Ref(typed, plural=len(typed) > 1 or det == "every", text=text)
+        if len(typed) > 1:
+            names = tuple(e.name for e in typed)
+            raise AmbiguousReferenceError(
+                f'"{text}" is ambiguous: it could be {_join(names, "or")}; say which one', text, names
+            )
+        return Ref(typed, text=text)
+
+    def _pronoun(self, types: set[str] | None, plural: bool, exclude: list[Entity]) -> Ref:
+        word = "them" if plural else "it"
+        for ref in reversed(self.history):
+            if ref.plural != plural:
+                continue
+            if any(e in exclude for e in ref.entities):
+                continue
+            if types is None or all(e.types & types for e in ref.entities):
+                return Ref(list(ref.entities), plural, text=ref.text)
+        if not plural:  # "it" for one of a group: the most recent single thing that fits
+            for ref in reversed(self.history):
+                fits = [e for e in ref.entities if e not in exclude and (types is None or e.types & types)]
+                if len(fits) == 1 and not ref.plural:
+                    return Ref(fits, text=ref.text)
+        said = [r.text for r in self.history]
+        raise NoReferentError(
+            f'I do not know what "{word}" refers to' + (f" (I heard {_join(tuple(said))}, none fits)" if said else
+                                                         "; name the thing first"),
+            word, tuple(said),
+        )
+
+    def _holds(self, expr: Expression, entity: Entity, env: dict | None = None) -> bool:
+        if isinstance(expr, LambdaExpression):
+            return self._holds(expr.term, entity, {expr.variable: entity})
+        env = env or {}
+        if isinstance(expr, AndExpression):
+            return self._holds(expr.first, entity, env) and self._holds(expr.second, entity, env)
+        if isinstance(expr, OrExpression):
+            return self._holds(expr.first, entity, env) or self._holds(expr.second, entity, env)
+        if isinstance(expr, NegatedExpression):
+            return not self._holds(expr.term, entity, env)
+        name, args = head(expr)
+        if not args:
+            return False
+        subject = env.get(getattr(args[0], "variable", None), entity)
+        if name.startswith(("n_", "j_")):
+            return name in self._words[subject.const]
+        if name.startswith("s_"):
+            state = self._lex.states.get(name[2:])
+            return bool(state) and any(
+                s.fluent and s.args[0] in subject.types and fill(s.fluent, [subject.const]) in self.state
+                for s in state.senses
+            )
+        if name.startswith("loc_"):
+            relation = self._lex.relations.get(name[4:])
+            if relation is None:
+                self._inner_errors.append(self._unknown_relation(name))
+                return False
+            for sense in relation.senses:
+                if sense.args[0] not in subject.types:
+                    continue
+                try:
+                    inner = self.resolve(args[1], {sense.args[1]}, record=False)
+                except _TypeClash:
+                    continue
+                except NLUError as exc:
+                    self._inner_errors.append(exc)
+                    continue
+                if any(self._sense_holds(sense, [subject.const, e.const]) for e in inner.entities):
+                    return True
+            return False
+        return False
+
+    def _unknown_relation(self, name: str) -> MeaningError:
+        prep = PREPOSITIONS.get(name[4:], name[4:])
+        return MeaningError(f'I do not know what "{prep}" means for things here', prep)
+
+    def _sense_holds(self, sense: StateSense, consts: list[str]) -> bool:
+        if sense.fluent:
+            return fill(sense.fluent, consts) in self.state
+        return any(self.world.static_holds(fill(s, consts)) for s in sense.static)
+
+    def _where_is(self, entity: Entity) -> str:
+        for rel in self._lex.relations.values():
+            for sense in rel.senses:
+                if not sense.fluent or sense.args[0] not in entity.types:
+                    continue
+                for other in self.world.of_type(sense.args[1]):
+                    if fill(sense.fluent, [entity.const, other.const]) in self.state:
+                        return f"{PREPOSITIONS[rel.key]} {other.name}"
+        return ""
+
+    # --- words -----------------------------------------------------------------------------------
+
+    def description(self, det: str, pred: Expression) -> str:
+        """The words of a description, e.g. ``the red cup on the table``."""
+        adjectives, nouns, mods = [], [], []
+
+        def walk(e: Expression) -> None:
+            if isinstance(e, LambdaExpression):
+                walk(e.term)
+            elif isinstance(e, AndExpression):
+                walk(e.first)
+                walk(e.second)
+            else:
+                name, args = head(e)
+                if name.startswith("n_"):
+                    nouns.append(_words(name))
+                elif name.startswith("j_"):
+                    adjectives.append(_words(name))
+                elif name.startswith("s_"):
+                    state = self._lex.states.get(name[2:])
+                    adjectives.append(state.words[0] if state else _words(name))
+                elif name.startswith("loc_") and len(args) == 2:
+                    inner_name, inner_args = head(args[1])
+                    inner = self.description(inner_name, inner_args[0]) if inner_args else _pronoun_word(inner_name)
+                    mods.append(f"{PREPOSITIONS.get(name[4:], name[4:])} {inner}")
+
+        walk(pred)
+        article = {"the": "the", "indef": "a", "every": "every"}.get(det, "the")
+        return " ".join([article, *adjectives, *nouns[:1], *mods])
+
+    def _types_of(self, ref: Ref) -> str:
+        types = sorted({t for e in ref.entities for t in e.types})
+        return " and ".join(_a(t) for t in types) if types else "nothing"
+
+    def _type_words(self, types: set[str]) -> str:
+        return _join(tuple(e.name for t in sorted(types) for e in self.world.of_type(t)), "or")
+
+    # --- sequencing ------------------------------------------------------------------------------
+
+    def _subgoals(self) -> None:
+        """A goal undone by a later goal must hold at some step, not at the end."""
+        goals = [(i, it) for i, it in enumerate(self.items) if it.kind == GOAL]
+        seen: set[str] = set()
+        out = list(self.items)
+        drop = set()
+        for n, (i, item) in enumerate(goals):
+            if item.fluent in seen:
+                drop.add(i)
+                continue
+            seen.add(item.fluent)
+            later = [g for _, g in goals[n + 1:] if g.fluent != item.fluent]
+            if any(match_text(p, item.fluent) is not None for g in later for p in self._effects(g.fluent)[0]):
+                f = item.fluent
+                rule = (f"nlu_reached({f},t) :- h({f},t-1). nlu_reached({f},t) :- nlu_reached({f},t-1). "
+                        f":- query(t), not nlu_reached({f},t).")
+                out[i] = Item(CONSTRAINT, rule, item.span, fluent=f, constraint=Constraint(rule, item.span.text),
+                              paraphrase=item.paraphrase, subgoal=True)
+        self.items = [it for i, it in enumerate(out) if i not in drop]
+
+
+def _flatten(sem: Expression) -> list[Expression]:
+    name, args = head(sem)
+    if name == "seq":
+        return _flatten(args[0]) + _flatten(args[1])
+    return [sem]
+
+
+def _slug(word: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", word).strip("_")
+
+
+def _nouns(pred: Expression) -> set[str]:
+    found: set[str] = set()
+
+    def walk(e: Expression) -> None:
+        if isinstance(e, LambdaExpression):
+            walk(e.term)
+        elif isinstance(e, AndExpression):
+            walk(e.first)
+            walk(e.second)
+        else:
+            name, _ = head(e)
+            if name.startswith("n_"):
+                found.add(name)
+
+    walk(pred)
+    return found
+
+
+def _pronoun_word(name: str) -> str:
+    return {"pro_it": "it", "pro_them": "them", "anything": "anything", "you": "you"}.get(name, name)
+
+
+def _join(names: tuple[str, ...], conj: str = "and") -> str:
+    names = tuple(dict.fromkeys(names))
+    if len(names) <= 1:
+        return "".join(names)
+    return ", ".join(names[:-1]) + f" {conj} " + names[-1]
+
+
+def _a(word: str) -> str:
+    return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
+
+
+def _said(words: list[str], text: str) -> str:
+    """The word of ``words`` that the user said in ``text`` (else the first)."""
+    for w in words:
+        if re.search(rf"\b{re.escape(w)}\b", text.lower()):
+            return w
+    return words[0]
+
+
+def _drop_copula(phrase: str) -> str:
+    return re.sub(r" (is|are) ", " ", phrase, count=1)
+
+
+def _atoms(body: str) -> list[tuple[str, str]]:
+    """``occurs(A,t)`` and ``h(F,t)`` atoms of a rule body: ``[("occurs", "A"), ("h", "F")]``."""
+    out = []
+    for m in re.finditer(r"\b(occurs|h)\(", body):
+        depth, i = 1, m.end()
+        while i < len(body) and depth:
+            depth += {"(": 1, ")": -1}.get(body[i], 0)
+            i += 1
+        inner = body[m.end(): i - 1]
+        term, _, step = inner.rpartition(",")
+        if step.strip() in ("t", "T", "t-1"):
+            out.append((m.group(1), term))
+    return out
