@@ -322,7 +322,7 @@ class KejiaKitchenEnv(BaseEnv):
                     break
             spots.append(p)
         heights = {"cup": CUP_HEIGHT / 2, "pen": PEN_RADIUS, "box": BOX_HALF[2]}
-        for name, spot in zip(("cup", "pen", "box"), spots):
+        for name, spot in zip(("cup", "pen", "box"), spots, strict=True):
             yaw = u((-np.pi, np.pi)) if name != "cup" else 0.0
             q = yaw_quat(yaw)
             self.objects[name].set_pose(Pose.create_from_pq(p=[spot[0], spot[1], th + heights[name] + 0.002], q=q))
@@ -347,7 +347,7 @@ class KejiaKitchenEnv(BaseEnv):
             for m in mats:
                 m.base_color = [*color, 1.0]
         scale = u(R.light_intensity)
-        for component, base, direction, pose in self._lights:
+        for component, base, direction, _pose in self._lights:
             tint = np.array([u(R.light_tint) for _ in range(3)])
             component.color = np.clip(base * scale * (1 + tint), 0, None).tolist()
             if direction is not None:

@@ -23,15 +23,16 @@ from sim.params import OvenSpec
 IDLE, HEATING, DONE = 0, 1, 2
 DISPLAY_NAMES = ("idle", "heating", "done")
 #: display colours (RGB) and their emission strength: the panel glows, so lighting hardly matters
-DISPLAY_COLORS = {IDLE: (0.06, 0.07, 0.08), HEATING: (1.0, 0.55, 0.05), DONE: (0.10, 0.90, 0.25)}
+DISPLAY_COLORS = {IDLE: (0.01, 0.012, 0.015), HEATING: (1.0, 0.55, 0.05), DONE: (0.10, 0.90, 0.25)}
 DISPLAY_EMISSION = {IDLE: 0.0, HEATING: 2.0, DONE: 2.0}
 
 _Q_X_TO_NEG_Z = [np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0]  # rotation about y by +90 deg: x -> -z
 _Q_X_TO_NEG_X = [0.0, 0.0, 0.0, 1.0]  # rotation about z by 180 deg: x -> -x
 
 
-def material(rgb, roughness=0.6, metallic=0.0, emission=0.0) -> sapien.render.RenderMaterial:
-    m = sapien.render.RenderMaterial(base_color=[*rgb[:3], 1.0], roughness=roughness, metallic=metallic)
+def material(rgb, roughness=0.6, metallic=0.0, emission=0.0, specular=0.5) -> sapien.render.RenderMaterial:
+    m = sapien.render.RenderMaterial(base_color=[*rgb[:3], 1.0], roughness=roughness, metallic=metallic,
+                                     specular=specular)
     if emission:
         m.emission = [*rgb[:3], emission]
     return m
@@ -85,7 +86,7 @@ def build_oven(scene, spec: OvenSpec, colors: dict, name: str = "oven", initial_
         "handle": material(colors["oven_handle"], roughness=0.3, metallic=0.6),
         "button": material(colors["oven_button"], roughness=0.4),
         "bezel": material((0.02, 0.02, 0.02), roughness=0.8),
-        "display": material(DISPLAY_COLORS[IDLE], roughness=0.2),
+        "display": material(DISPLAY_COLORS[IDLE], roughness=1.0, specular=0.0),  # a matte screen
         "feet": material((0.05, 0.05, 0.05), roughness=0.9),
         "cavity": material((0.85, 0.85, 0.80), roughness=0.7),
     }
