@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from kejia_bt import __version__
 from kejia_bt.errors import KejiaError
 
-COMMANDS = ("plan", "check", "run", "render", "parse")
+COMMANDS = ("plan", "check", "run", "render", "parse", "sim")
 
 
 class _Parser(argparse.ArgumentParser):
