@@ -1,0 +1,127 @@
+"""The likelihood field of a map: distance from any point to the nearest obstacle hit point."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from kejia_bt.navigation.occupancy import MapGeometry, OccupancyMap, unpack_offsets
+from kejia_bt.navigation.quadtree import QuadTree
+
+
+class LikelihoodField:
+    """Distance to the nearest obstacle, and the beam end point model of Thrun et al.
+
+    The nearest occupied cell of every cell comes from one labelled distance transform; the
+    distance is then measured to that cell's mean hit point (GMapping's
+    ``PointAccumulator::mean``), free of the half-cell bias of cell centres, and along the local
+    surface normal (principal axes of the hit points of the 3x3 occupied neighbourhood): to a
+    segment of half-length ``segment`` cells through the hit point, so that beams falling between
+    two sparse hit points of a wall still read zero. ``log p(z) = log(z_hit * exp(-d^2 / 2 sigma^2) + z_rand)`` for a beam ending ``d``
+    metres from it; points off the map count as ``max_dist`` away.
+
+    Args:
+        geometry: where the grid lies.
+        occupied: boolean grid of obstacle cells.
+        hits: the packed hit-point offsets (int16, see
+            :func:`~kejia_bt.navigation.occupancy.pack_offsets`) as a grid or a quadtree;
+            cell centres if None.
+        sigma: end point noise, metres (sensor noise plus map error).
+        max_dist: distances are capped here.
+    """
+
+    def __init__(self, geometry: MapGeometry, occupied: np.ndarray, hits: np.ndarray | QuadTree | None = None, sigma: float = 0.05,
+                 z_hit: float = 0.9, z_rand: float = 0.05, max_dist: float = 1.0, segment: float = 1.0) -> None:
+        self.geometry = geometry
+        self.sigma = sigma
+        self.z_hit, self.z_rand = z_hit, z_rand
+        self.max_dist = max_dist
+        rows, cols = geometry.shape
+        # only surface cells (next to a cell that is not occupied) can stop a beam
+        occ8 = occupied.astype(np.uint8)
+        surface = occupied & (cv2.erode(occ8, _CROSS, borderType=cv2.BORDER_CONSTANT, borderValue=1) == 0)
+        # table row 0: far away, for the border of cells around the map (points off the map)
+        table = np.array([[1e4, 1e4, 1.0, 0.0, 0.0]], np.float32)
+        labels = np.zeros((rows + 2, cols + 2), np.int32)
+        if surface.any():
+            _, lab = cv2.distanceTransformWithLabels((~surface).astype(np.uint8), cv2.DIST_L2, 5,
+                                                     labelType=cv2.DIST_LABEL_PIXEL)
+            labels[1:-1, 1:-1] = lab
+            r, c = np.nonzero(surface)  # labels number the zero pixels in this (raster) order
+            q = geometry.centre(r, c)
+            if hits is not None:
+                words = hits.lookup(r, c) if isinstance(hits, QuadTree) else hits[r, c]
+                dx, dy = unpack_offsets(words)
+                q = q + np.column_stack((dx, dy)) * geometry.resolution
+            tx, ty, half = _tangents(q, r, c, occupied.shape, geometry.resolution, segment * geometry.resolution)
+            table = np.vstack((table, np.column_stack((q, tx, ty, half)).astype(np.float32)))
+        self._labels = labels.ravel()
+        self._table = table
+        self._cols = cols + 2
+        self._hi = np.array([cols + 1, rows + 1])
+        self._origin = np.array(geometry.origin) - geometry.resolution  # of the border cell
+        self._inv = 1.0 / geometry.resolution
+        self.floor = math.log(z_rand)
+
+    @classmethod
+    def of(cls, m: OccupancyMap, **kwargs) -> LikelihoodField:
+        return cls(m.geometry, m.occupied(), m.hits, **kwargs)
+
+    def distance(self, xy: np.ndarray) -> np.ndarray:
+        """Distance to the nearest obstacle (a segment along the surface through the nearest
+        cell's hit point) from points ``(..., 2)``, capped at ``max_dist``."""
+        f = np.clip(((xy - self._origin) * self._inv).astype(np.intp), 0, self._hi)
+        near = self._table[self._labels[f[..., 1] * self._cols + f[..., 0]]]
+        vx, vy = xy[..., 0] - near[..., 0], xy[..., 1] - near[..., 1]
+        along = np.abs(vx * near[..., 2] + vy * near[..., 3]) - near[..., 4]
+        across = vx * near[..., 3] - vy * near[..., 2]
+        return np.minimum(np.hypot(across, np.maximum(along, 0.0)), self.max_dist)
+
+    def log_likelihood(self, xy: np.ndarray) -> np.ndarray:
+        """Per-point log-likelihood of beam end points ``(..., 2)``."""
+        d = self.distance(xy)
+        return np.log(self.z_hit * np.exp(-0.5 * (d / self.sigma) ** 2) + self.z_rand)
+
+    def score(self, xy: np.ndarray) -> np.ndarray:
+        """GMapping's matching score per point: ``exp(-d^2 / sigma^2)``."""
+        d = self.distance(xy)
+        return np.exp(-((d / self.sigma) ** 2))
+
+
+_CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+_NEIGHBOURS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
+
+
+def _tangents(q: np.ndarray, r: np.ndarray, c: np.ndarray, shape: tuple[int, int], resolution: float,
+              half: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Surface tangent at each surface cell ``(r, c)`` (hit point ``q``) from the hit points of
+    its 8 surface neighbours that lie within 1.5 cells of its own (so the far face of a thin
+    wall does not count), and the half-length of the segment to measure against (0 where the
+    neighbourhood is not a line: corners, isolated hits)."""
+    rows, cols = shape
+    index = np.full((rows + 2, cols + 2), -1, np.intp)
+    index[r + 1, c + 1] = np.arange(len(r))
+    nb = index[r[:, None] + 1 + _NEIGHBOURS[:, 0], c[:, None] + 1 + _NEIGHBOURS[:, 1]]  # (K, 8)
+    d = q[nb] - q[:, None, :]
+    ok = (nb >= 0) & ((d**2).sum(axis=2) < (1.5 * resolution) ** 2)
+    d *= ok[..., None]
+    n = ok.sum(axis=1) + 1.0
+    mx, my = d[..., 0].sum(axis=1) / n, d[..., 1].sum(axis=1) / n
+    cxx = (d[..., 0] ** 2).sum(axis=1) / n - mx * mx
+    cyy = (d[..., 1] ** 2).sum(axis=1) / n - my * my
+    cxy = (d[..., 0] * d[..., 1]).sum(axis=1) / n - mx * my
+    angle = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
+    spread = np.sqrt((cxx - cyy) ** 2 + 4 * cxy**2)
+    major, minor = (cxx + cyy + spread) / 2, (cxx + cyy - spread) / 2
+    line = (n >= 2) & (minor < 0.05 * np.maximum(major, 1e-12))
+    return np.cos(angle), np.sin(angle), np.where(line, half, 0.0)
+
+
+def transform_points(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Base-frame points ``(B, 2)`` seen from each pose ``(N, 3)``: ``(N, B, 2)`` in the map frame."""
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    x = poses[:, 0:1] + c * points[None, :, 0] - s * points[None, :, 1]
+    y = poses[:, 1:2] + s * points[None, :, 0] + c * points[None, :, 1]
+    return np.stack((x, y), axis=-1)
