@@ -38,37 +38,67 @@ class ArmKinematics:
         q[finite] = np.clip(q[finite], self.lower[finite], self.upper[finite])
         return q
 
-    def solve(self, target: sapien.Pose, q_init, use_torso: bool = False, tries: int = 8, pos_tol: float = 0.003,
+    #: arm configurations (URDF order) to start IK from besides the current one: reaching
+    #: forward at table/oven height, elbow up; forward and low; to the side
+    SEEDS = (
+        np.array([0.0, 0.3, 0.0, -1.2, 0.0, 0.9, 0.0]),
+        np.array([0.0, -0.3, 0.0, 1.2, 0.0, 0.6, 0.0]),
+        np.array([0.5, 0.2, 1.5, 1.2, 0.0, 0.8, 0.0]),
+        np.array([-0.5, 0.2, -1.5, 1.2, 0.0, 0.8, 0.0]),
+    )
+
+    def _error(self, q, target) -> tuple[float, float]:
+        pose = self.fk(q)
+        dp = float(np.linalg.norm(pose.p - target.p))
+        rel = _qmul(pose.q * np.array([1, -1, -1, -1]), target.q)
+        return dp, float(2 * np.arccos(min(1.0, abs(rel[0]))))
+
+    def solve(self, target: sapien.Pose, q_init, use_torso: bool = False, tries: int = 10, pos_tol: float = 0.003,
               rot_tol: float = 0.03, seed: int = 0):
         """Arm (and optionally torso) joints putting the gripper at ``target``; None if none found.
 
-        Returns the full 15-D qpos (the other joints as in ``q_init``)."""
+        Starts from ``q_init``, then from :attr:`SEEDS`, then from random configurations; each
+        result is wrapped and clipped to the joint limits and refined from there (IK that
+        ignores limits, projected back, converges inside them), then checked by forward
+        kinematics. Returns the full 15-D qpos (the other joints as in ``q_init``), preferring
+        the solution closest to ``q_init``."""
         q_init = np.asarray(q_init, dtype=np.float64)
         mask = np.zeros(len(q_init), dtype=np.int32)
         mask[Q_ARM] = 1
         if use_torso:
             mask[Q_TORSO] = 1
         rng = np.random.default_rng(seed)
-        best, best_err = None, np.inf
-        for attempt in range(tries):
-            start = q_init.copy()
-            if attempt:
-                start[Q_ARM] += rng.normal(0.0, 0.6, len(Q_ARM))
-            q, _ok, _err = self.model.compute_inverse_kinematics(self.ee_index, target, initial_qpos=start,
-                                                                 active_qmask=mask, max_iterations=200)
-            q = self._legal(np.asarray(q))
-            q[mask == 0] = q_init[mask == 0]
-            pose = self.fk(q)
-            dp = np.linalg.norm(pose.p - target.p)
-            dq = pose.q * np.array([1, -1, -1, -1])  # conjugate
-            rel = _qmul(dq, target.q)
-            drot = 2 * np.arccos(min(1.0, abs(rel[0])))
-            err = dp + 0.1 * drot
-            if dp <= pos_tol and drot <= rot_tol and err < best_err:
-                best, best_err = q, err
-                if attempt == 0:
+        starts = [q_init[Q_ARM]] + list(self.SEEDS)
+        while len(starts) < tries:
+            lo = np.where(np.isfinite(self.lower[Q_ARM]), self.lower[Q_ARM], -np.pi)
+            hi = np.where(np.isfinite(self.upper[Q_ARM]), self.upper[Q_ARM], np.pi)
+            starts.append(rng.uniform(lo, hi))
+        best, best_cost = None, np.inf
+        for arm in starts[:tries]:
+            q = q_init.copy()
+            q[Q_ARM] = arm
+            for _round in range(3):
+                q, _ok, _err = self.model.compute_inverse_kinematics(self.ee_index, target, initial_qpos=q,
+                                                                     active_qmask=mask, max_iterations=150)
+                q = self._legal(np.asarray(q))
+                q[mask == 0] = q_init[mask == 0]
+                dp, drot = self._error(q, target)
+                if dp <= pos_tol and drot <= rot_tol:
                     break
+            else:
+                continue
+            cost = float(np.abs(wrap_angles(q[Q_ARM] - q_init[Q_ARM])).sum())
+            if cost < best_cost:
+                best, best_cost = q, cost
+            if best is not None and arm is starts[0]:
+                break  # the current configuration's own neighbourhood: take it
+            if best is not None:
+                break
         return best
+
+
+def wrap_angles(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
 def _qmul(a, b):

@@ -67,7 +67,7 @@ class Layout:
     places: dict[str, tuple[float, float, float]] = field(
         default_factory=lambda: {
             "table": (0.0, 0.45, 1.5707963267948966),
-            "counter": (0.35, -1.30, -1.5707963267948966),
+            "counter": (0.32, -1.10, -1.5707963267948966),
         }
     )
     start_place: str = "table"

@@ -1,0 +1,520 @@
+"""SapienWorld: the simulated kitchen behind :class:`kejia_bt.world.World`.
+
+One tick is one control step of the env (``dt`` = 0.05 s). The robot is driven by low-level
+controllers whose targets persist between ticks (:class:`Controllers`: base velocity, arm joint
+targets with a speed limit, gripper, head look-at, torso); :meth:`SapienWorld.step` turns the
+targets into the env's ``pd_joint_pos`` action and advances the physics.
+
+Perception (:meth:`SapienWorld.perceive`) renders the head RGB-D camera and runs
+:mod:`sim.perception` on it, then merges what it saw into a memory of the scene, because the
+executive compares a *complete* percept with its belief: a place in view is re-read (objects
+seen there are ``on`` it, objects no longer seen there are not), the oven's door and display
+are re-read when the oven is in view, and everything out of view keeps its last perceived
+value (initially the ``prior`` state, e.g. what the user said). The gripper's state comes from
+its finger joints, the robot's place from its base pose (odometry). No ground truth is used.
+
+Skills implemented so far: ``navigate(P)`` (turn, drive, turn to the place's pose of the map),
+``wait(V)`` (watch the display until the oven stops heating), ``press(B)`` (look at the oven,
+IK to 10 cm in front of the perceived button, advance until contact, retract). The other
+kitchen actions (grasp, place, open, close, put_in, take_out) have no simulated skill yet:
+``world.skills.missing(...)`` lists them.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kejia_bt.planning.state import WorldState
+from kejia_bt.skills.base import Skill, SkillRegistry, SkillStatus
+from sim.agent import HEAD_CAMERA, Q_ARM, Q_BASE, Q_FINGERS, Q_HEAD, Q_TORSO, TUCK_ARM
+from sim.perception import Frame, OvenPercept, PlaceRegion, perceive
+
+GRIPPER_OPEN, GRIPPER_CLOSED = 0.04, 0.0  # finger joint targets (m, each finger)
+
+
+def wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass
+class Controllers:
+    """Targets of the robot's low-level controllers, kept between ticks."""
+
+    base_v: float = 0.0  # m/s forward
+    base_w: float = 0.0  # rad/s
+    arm: np.ndarray = field(default_factory=lambda: TUCK_ARM.copy())  # joint targets now
+    arm_goal: np.ndarray = field(default_factory=lambda: TUCK_ARM.copy())  # where `arm` is heading
+    arm_speed: float = 0.8  # rad/s, the most any arm joint target moves
+    finger: float = GRIPPER_OPEN
+    head: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.7]))  # pan, tilt
+    torso: float = 0.2
+
+    def arm_to(self, q, speed: float | None = None) -> None:
+        self.arm_goal = np.asarray(q, float).copy()
+        if speed is not None:
+            self.arm_speed = speed
+
+    def arm_settled(self, tol: float = 1e-6) -> bool:
+        return bool(np.abs(self.arm_goal - self.arm).max() <= tol)
+
+    def advance(self, dt: float) -> None:
+        step = self.arm_speed * dt
+        self.arm = self.arm + np.clip(self.arm_goal - self.arm, -step, step)
+
+    def action(self) -> np.ndarray:
+        gripper = float(np.clip((self.finger + 0.01) / 0.03 - 1.0, -1.0, 1.0))  # [-0.01, 0.05] -> [-1, 1]
+        return np.concatenate([self.arm, [gripper], self.head, [self.torso], [self.base_v, self.base_w]]).astype(np.float32)
+
+
+class SapienWorld:
+    """The simulated kitchen as a :class:`kejia_bt.world.World` for the ``kitchen`` domain.
+
+    Args:
+        seed: the episode's seed (layout, colours, lights, camera mounts).
+        prior: what the robot believes before it looks (observable fluents), e.g. the
+            instance's initial state; perception overrides it where it sees.
+        env_kwargs: passed to ``gym.make`` (``randomization``, ``oven_spec``, ...).
+    """
+
+    domains = ("kitchen",)
+    OBJECTS = ("cup", "bottle", "pen", "box")
+    FOOD = {"corn": "cup"}
+    OVEN, BUTTON = "oven", "button"
+
+    def __init__(self, seed: int = 0, prior: WorldState | None = None, env=None, **env_kwargs) -> None:
+        if env is None:
+            import gymnasium as gym
+
+            import sim
+
+            env_kwargs.setdefault("obs_mode", "none")
+            env = gym.make(sim.ENV_ID, **env_kwargs)
+            self._owns_env = True
+        else:
+            self._owns_env = False
+        self.gym_env = env
+        self.env = env.unwrapped
+        self.gym_env.reset(seed=seed)
+        self.dt = float(self.env.control_timestep)
+        self.tick = 0
+        self.ctl = Controllers()
+        q = self.qpos()
+        self.ctl.arm = q[Q_ARM].copy()
+        self.ctl.arm_goal = q[Q_ARM].copy()
+        self.ctl.head = q[Q_HEAD].copy()
+        self.ctl.torso = float(q[Q_TORSO])
+        self.held: str | None = None  # what the grasp skill last closed the gripper on
+        self.memory: set[str] = set(prior.fluents) if prior is not None else set()
+        self.oven_percept: OvenPercept | None = None
+        self.positions: dict[str, np.ndarray] = {}  # where each object was last seen
+        self.last_percept = None
+        self.perceive_seconds: list[float] = []
+        L = self.env.layout
+        self.places = {name: pose for name, pose in L.places.items()}
+        self.place_regions = [
+            PlaceRegion("table", _span(L.table_center[0], L.table_size[0]), _span(L.table_center[1], L.table_size[1]),
+                        L.table_size[2]),
+            PlaceRegion("counter", _span(L.counter_center[0], L.counter_size[0]),
+                        _span(L.counter_center[1], L.counter_size[1]), L.counter_size[2]),
+        ]
+        self.skills = SkillRegistry()
+        for name, cls in SKILLS.items():
+            self.skills.register(name, cls)
+
+    @classmethod
+    def around(cls, env, seed: int = 0, prior: WorldState | None = None) -> SapienWorld:
+        """A world on an env that already exists (reset with ``seed``); :meth:`close` leaves it open."""
+        return cls(seed=seed, prior=prior, env=env)
+
+    # ---- the World protocol -------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.tick * self.dt
+
+    def skill(self, action: str) -> Skill:
+        return self.skills.create(action, self)
+
+    def step(self) -> None:
+        self.ctl.advance(self.dt)
+        self.gym_env.step(self.ctl.action())
+        self.tick += 1
+
+    def close(self) -> None:
+        if self._owns_env:
+            self.gym_env.close()
+
+    def perceive(self) -> WorldState:
+        t0 = _time.perf_counter()
+        frame = self.head_frame()
+        percept = perceive(frame, self.place_regions, self.env.oven_geom, oven_name=self.OVEN)
+        self.last_percept = percept
+        mem = self.memory
+        seen_objects = {d.category for d in percept.detections if d.category}
+        # places in view: an object remembered there but not seen is gone, if the spot where it
+        # was is in the picture and not hidden behind something nearer
+        for place in percept.seen_places:
+            for obj in self.OBJECTS:
+                if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj):
+                    mem.discard(f"on({obj},{place})")
+        for det in percept.detections:
+            if det.category:
+                self.positions[det.category] = det.position.copy()
+        for obj in seen_objects:  # an object seen somewhere is nowhere else
+            mem -= {f"on({obj},{p})" for p in self.places} | {f"in({obj},{self.OVEN})"}
+        mem |= {f for f in percept.fluents if f.startswith("on(")}
+        if percept.oven is not None:
+            self.oven_percept = percept.oven
+            if percept.oven.door_angle is not None:
+                mem -= {f"door_open({self.OVEN})", f"door_close({self.OVEN})"}
+                mem |= {f for f in percept.fluents if f.startswith("door_")}
+            if percept.oven.display is not None:
+                was_heating = f"heating({self.OVEN})" in mem
+                mem.discard(f"heating({self.OVEN})")
+                if percept.oven.display == "heating":
+                    mem.add(f"heating({self.OVEN})")
+                if percept.oven.display == "done" or (was_heating and percept.oven.display == "idle"
+                                                       and f"door_close({self.OVEN})" in mem):
+                    for food, container in self.FOOD.items():
+                        if f"in({container},{self.OVEN})" in mem:
+                            mem.add(f"cooked({food})")
+        # the gripper, from its finger joints
+        holding = self.holding()
+        for obj in self.OBJECTS:
+            mem -= {f"inagent({obj})", f"outagent({obj})"}
+            mem.add(f"inagent({obj})" if holding == obj else f"outagent({obj})")
+            if holding == obj:
+                mem -= {f"on({obj},{p})" for p in self.places} | {f"in({obj},{self.OVEN})"}
+        # the robot's place, from its base pose
+        mem -= {f"robot_at({p})" for p in self.places}
+        mem.add(f"robot_at({self.nearest_place()})")
+        self.perceive_seconds.append(_time.perf_counter() - t0)
+        return WorldState.of(mem)
+
+    def _should_see(self, frame: Frame, obj: str) -> bool:
+        pos = self.positions.get(obj)
+        if pos is None:
+            return False
+        u, v, depth = frame.project(pos)
+        h, w = frame.depth.shape
+        if depth <= 0 or not (2 <= u < w - 2 and 2 <= v < h - 2):
+            return False
+        measured = float(frame.depth[int(v), int(u)])
+        return measured <= 0 or measured > depth - 0.05  # nothing nearer hides the spot
+
+    # ---- sensing ------------------------------------------------------------------------------
+    def qpos(self) -> np.ndarray:
+        return self.env.agent.robot.get_qpos()[0].cpu().numpy().astype(np.float64)
+
+    def base_pose(self) -> tuple[float, float, float]:
+        q = self.qpos()
+        return float(q[Q_BASE[0]]), float(q[Q_BASE[1]]), float(q[Q_BASE[2]])
+
+    def nearest_place(self) -> str:
+        x, y, _ = self.base_pose()
+        return min(self.places, key=lambda p: math.hypot(self.places[p][0] - x, self.places[p][1] - y))
+
+    def finger_gap(self) -> float:
+        return float(self.qpos()[Q_FINGERS].sum())
+
+    def holding(self) -> str | None:
+        """The object in the gripper: the gripper was closed on ``held`` and the fingers stopped
+        apart (an empty gripper closes fully)."""
+        if self.held is None or self.ctl.finger > 0.01:
+            return None
+        return self.held if self.finger_gap() > 0.008 else None
+
+    def head_frame(self) -> Frame:
+        env = self.env
+        env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
+        cam = env._sensors[HEAD_CAMERA]
+        cam.capture()
+        obs = cam.get_obs(rgb=True, depth=True, segmentation=False, position=False)
+        params = cam.get_params()
+        return Frame(rgb=obs["rgb"][0].cpu().numpy(), depth=obs["depth"][0, ..., 0].cpu().numpy().astype(np.float32) / 1000.0,
+                     intrinsic=params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
+                     extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64), time=self.time)
+
+    def hand_image(self, size: int | None = None) -> np.ndarray:
+        """The gripper camera's RGB picture (optionally resized to ``size`` x ``size``)."""
+        from sim.agent import HAND_CAMERA
+
+        env = self.env
+        env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
+        cam = env._sensors[HAND_CAMERA]
+        cam.capture()
+        rgb = cam.get_obs(rgb=True, depth=False, segmentation=False, position=False)["rgb"][0].cpu().numpy()
+        if size is not None and rgb.shape[0] != size:
+            import cv2
+
+            rgb = cv2.resize(rgb, (size, size), interpolation=cv2.INTER_AREA)
+        return rgb
+
+    # ---- controllers ----------------------------------------------------------------------------
+    def look_at(self, point) -> None:
+        """Point the head camera at a world point (pan and tilt from the head's joints' poses)."""
+        robot = self.env.agent.robot
+        links = {link.name: link for link in robot.get_links()}
+        pan_link = _link_pose(links, "head_pan_link")
+        tilt_link = _link_pose(links, "head_tilt_link")
+        x, y, yaw = self.base_pose()
+        d = np.asarray(point, float) - pan_link[:3]
+        pan = wrap(math.atan2(d[1], d[0]) - yaw)
+        dt = np.asarray(point, float) - tilt_link[:3]
+        tilt = math.atan2(-dt[2], math.hypot(dt[0], dt[1]))
+        self.ctl.head = np.array([np.clip(pan, -1.5, 1.5), np.clip(tilt, -0.7, 1.4)])
+
+    def ik(self, target, q_init=None, use_torso: bool = False):
+        from sim.kinematics import ArmKinematics
+
+        if not hasattr(self, "_kin"):
+            self._kin = ArmKinematics(self.env.agent.robot)
+        q = self.qpos() if q_init is None else q_init
+        q = q.copy()
+        q[Q_TORSO] = self.ctl.torso
+        return self._kin.solve(target, q, use_torso=use_torso)
+
+    def arm_effort_error(self) -> float:
+        """Largest gap between the arm's joint targets and positions (rad): a contact shows as
+        a jump, the simulated counterpart of the paper's motor-current spike."""
+        return float(np.abs(self.ctl.arm - self.qpos()[Q_ARM]).max())
+
+
+def _span(centre: float, size: float) -> tuple[float, float]:
+    return centre - size / 2, centre + size / 2
+
+
+def _link_pose(links: dict, suffix: str) -> np.ndarray:
+    link = next(v for k, v in links.items() if k.endswith(suffix))
+    return link.pose.raw_pose[0].cpu().numpy()
+
+
+# ---- skills ----------------------------------------------------------------------------------------
+class Navigate(Skill):
+    """``navigate(P)``: turn towards the place's pose, drive there, turn to its heading."""
+
+    name = "navigate"
+    max_v, max_w = 0.5, 1.2
+    pos_tol, yaw_tol = 0.03, 0.03
+    timeout = 60.0
+
+    def on_start(self) -> None:
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        (place,) = self.args
+        if place not in world.places:
+            self.goal = None
+            return
+        self.goal = world.places[place]
+        world.ctl.arm_to(TUCK_ARM)
+        self.phase = "turn"
+        self.started = world.time
+
+    def on_step(self) -> SkillStatus:
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        if self.goal is None:
+            return self.fail(f"no place {self.args[0]} on the map")
+        if world.time - self.started > self.timeout:
+            self.on_stop()
+            return self.fail(f"navigate({self.args[0]}): not there after {self.timeout:.0f} s")
+        gx, gy, gyaw = self.goal
+        x, y, yaw = world.base_pose()
+        dist = math.hypot(gx - x, gy - y)
+        heading = math.atan2(gy - y, gx - x)
+        ctl = world.ctl
+        if self.phase == "turn":
+            err = wrap(heading - yaw) if dist > self.pos_tol else 0.0
+            if abs(err) < 0.02:
+                self.phase = "drive" if dist > self.pos_tol else "align"
+            ctl.base_v, ctl.base_w = 0.0, float(np.clip(2.5 * err, -self.max_w, self.max_w))
+        if self.phase == "drive":
+            err = wrap(heading - yaw)
+            if dist <= self.pos_tol or abs(err) > 0.5:
+                self.phase = "align" if dist <= self.pos_tol else "turn"
+                ctl.base_v = 0.0
+            else:
+                ctl.base_v = float(np.clip(1.5 * dist, 0.05, self.max_v))
+                ctl.base_w = float(np.clip(3.0 * err, -self.max_w, self.max_w))
+        if self.phase == "align":
+            err = wrap(gyaw - yaw)
+            ctl.base_v = 0.0
+            ctl.base_w = float(np.clip(2.5 * err, -self.max_w, self.max_w))
+            if abs(err) < self.yaw_tol:
+                self.on_stop()
+                return SkillStatus.SUCCESS
+        self.feedback = f"navigate to {self.args[0]}: {dist:.2f} m, {self.phase}"
+        self.progress = max(0.0, 1.0 - dist / 5.0)
+        return SkillStatus.RUNNING
+
+    def on_stop(self) -> None:
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        world.ctl.base_v = world.ctl.base_w = 0.0
+
+
+class Wait(Skill):
+    """``wait(V)``: look at the oven and watch its display until it stops heating."""
+
+    name = "wait"
+    timeout = 120.0
+    look_every = 10  # ticks between looks at the display
+
+    def on_start(self) -> None:
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        self.started = world.time
+        self.ticks = 0
+        _look_at_oven(world)
+
+    def on_step(self) -> SkillStatus:
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        self.ticks += 1
+        if world.time - self.started > self.timeout:
+            return self.fail(f"wait: still heating after {self.timeout:.0f} s")
+        if self.ticks % self.look_every:
+            return SkillStatus.RUNNING
+        state = world.perceive()
+        oven = world.last_percept.oven if world.last_percept else None
+        if oven is None or oven.display is None:
+            return self.fail("wait: the oven's display is not in view")
+        self.feedback = f"waiting: display {oven.display}, {world.time - self.started:.1f} s"
+        if not state.holds(f"heating({self.args[0]})"):
+            return SkillStatus.SUCCESS
+        return SkillStatus.RUNNING
+
+
+def _look_at_oven(world: SapienWorld) -> None:
+    oven = world.oven_percept
+    if oven is not None:
+        world.look_at([oven.position[0], oven.position[1], oven.top - 0.1])
+    else:
+        x, y = world.env.layout.oven_xy
+        world.look_at([x, y, world.env.layout.counter_size[2] + 0.15])
+
+
+class Press(Skill):
+    """``press(B)``: look at the oven, put the closed gripper 10 cm in front of the perceived
+    button by IK, advance along the button's axis until the arm meets resistance (or the travel
+    is used up), back off, tuck the arm."""
+
+    name = "press"
+    standoff = 0.10  # m in front of the button before the approach
+    finger_reach = 0.035  # m from gripper_link's origin to the closed finger tips
+    approach_speed = 0.03  # m/s
+    contact_error = 0.01  # rad of arm joint tracking error that means contact
+    torso = 0.3
+    timeout = 40.0
+
+    def on_start(self) -> None:
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        self.started = world.time
+        self.phase = "look"
+        self.wait_ticks = 8
+        world.ctl.finger = GRIPPER_CLOSED
+        world.ctl.torso = self.torso
+        _look_at_oven(world)
+
+    def _button(self, world: SapienWorld):
+        oven = world.oven_percept
+        g = world.env.oven_geom
+        c, s = math.cos(oven.yaw), math.sin(oven.yaw)
+        local = g.button_point()
+        base = oven.top - (g.s.feet + g.s.height)
+        point = np.array([oven.position[0] + local[0] * c - local[1] * s, oven.position[1] + local[0] * s + local[1] * c,
+                          base + local[2]])
+        return point, np.array([c, s, 0.0])
+
+    def on_step(self) -> SkillStatus:
+        from sim.kinematics import look_pose
+
+        world: SapienWorld = self.world  # type: ignore[assignment]
+        if world.time - self.started > self.timeout:
+            self._retract(world)
+            return self.fail(f"press: not done after {self.timeout:.0f} s")
+        if self.wait_ticks > 0:
+            self.wait_ticks -= 1
+            return SkillStatus.RUNNING
+        if self.phase == "look":
+            world.perceive()
+            if world.oven_percept is None:
+                return self.fail("press: the oven is not in view")
+            self.button, self.front = self._button(world)
+            self.offset = self.standoff
+            target = look_pose(self.button + self.front * (self.offset + self.finger_reach), -self.front)
+            q = world.ik(target, use_torso=False)
+            if q is None:
+                return self.fail("press: the button is out of the arm's reach from here")
+            world.ctl.arm_to(q[Q_ARM], speed=0.8)
+            self.phase = "reach"
+            self.feedback = "press: reaching in front of the button"
+            return SkillStatus.RUNNING
+        if self.phase == "reach":
+            if not world.ctl.arm_settled() or world.arm_effort_error() > 0.02:
+                return SkillStatus.RUNNING
+            self.phase = "approach"
+        if self.phase == "approach":
+            if world.arm_effort_error() > self.contact_error and self.offset < 0.02:
+                self.phase = "back"
+                self.feedback = "press: contact"
+                self.hold = 4
+                return SkillStatus.RUNNING
+            self.offset -= self.approach_speed * world.dt
+            if self.offset < -0.012:  # past the button's travel and more: nothing met
+                self.phase = "back"
+                self.hold = 0
+                return SkillStatus.RUNNING
+            target = look_pose(self.button + self.front * (self.offset + self.finger_reach), -self.front)
+            q = world.ik(target, q_init=_with_arm(world.qpos(), world.ctl.arm))
+            if q is None:
+                self._retract(world)
+                return self.fail("press: lost IK on the approach")
+            world.ctl.arm = q[Q_ARM]
+            world.ctl.arm_goal = q[Q_ARM]
+            self.feedback = f"press: {self.offset * 100:.1f} cm to the button"
+            return SkillStatus.RUNNING
+        if self.phase == "back":
+            if self.hold > 0:
+                self.hold -= 1
+                return SkillStatus.RUNNING
+            target = look_pose(self.button + self.front * (self.standoff + self.finger_reach), -self.front)
+            q = world.ik(target)
+            if q is not None:
+                world.ctl.arm_to(q[Q_ARM], speed=0.5)
+            self.phase = "tuck"
+            return SkillStatus.RUNNING
+        if self.phase == "tuck":
+            if not world.ctl.arm_settled():
+                return SkillStatus.RUNNING
+            world.ctl.arm_to(TUCK_ARM, speed=0.8)
+            self.phase = "check"
+            return SkillStatus.RUNNING
+        if self.phase == "check":
+            if not world.ctl.arm_settled():
+                return SkillStatus.RUNNING
+            _look_at_oven(world)
+            self.phase = "see"
+            self.wait_ticks = 4
+            return SkillStatus.RUNNING
+        if self.phase == "see":
+            world.perceive()
+            oven = world.last_percept.oven if world.last_percept else None
+            display = oven.display if oven is not None else None
+            if display in ("heating", "done"):  # "done": a short heating already finished
+                return SkillStatus.SUCCESS
+            return self.fail(f"press: the display shows {display or 'nothing'}, not heating")
+        return SkillStatus.RUNNING
+
+    def _retract(self, world: SapienWorld) -> None:
+        world.ctl.arm_to(TUCK_ARM, speed=0.5)
+
+    def on_stop(self) -> None:
+        self._retract(self.world)  # type: ignore[arg-type]
+
+
+def _with_arm(q: np.ndarray, arm: np.ndarray) -> np.ndarray:
+    q = q.copy()
+    q[Q_ARM] = arm
+    return q
+
+
+SKILLS = {"navigate": Navigate, "wait": Wait, "press": Press}

@@ -1,0 +1,150 @@
+"""Perception from the head RGB-D camera, and SapienWorld's controllers and skills."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore::DeprecationWarning")]
+
+
+def _frame(env):
+    from sim.agent import HEAD_CAMERA
+    from sim.perception import Frame
+
+    env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
+    cam = env._sensors[HEAD_CAMERA]
+    cam.capture()
+    obs = cam.get_obs(rgb=True, depth=True, segmentation=False, position=False)
+    params = cam.get_params()
+    return Frame(rgb=obs["rgb"][0].numpy(), depth=obs["depth"][0, ..., 0].numpy().astype(np.float32) / 1000.0,
+                 intrinsic=params["intrinsic_cv"][0].numpy().astype(np.float64),
+                 extrinsic=params["extrinsic_cv"][0].numpy().astype(np.float64))
+
+
+def _places(env):
+    from sim.perception import PlaceRegion
+
+    L = env.layout
+    return [PlaceRegion("table", (L.table_center[0] - L.table_size[0] / 2, L.table_center[0] + L.table_size[0] / 2),
+                        (L.table_center[1] - L.table_size[1] / 2, L.table_center[1] + L.table_size[1] / 2),
+                        L.table_size[2])]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 3])
+def test_objects_on_the_table(kitchen, Driver, seed):
+    from sim.perception import perceive
+
+    Driver(kitchen, seed=seed)
+    percept = perceive(_frame(kitchen), _places(kitchen))
+    assert {"on(cup,table)", "on(box,table)", "on(pen,table)"} <= percept.fluents
+    for det in percept.detections:
+        if det.category:
+            truth = kitchen.objects[det.category].pose.p[0].numpy()
+            assert np.linalg.norm(det.position[:2] - truth[:2]) < 0.04, det.category
+
+
+def _at_counter(kitchen, door: float):
+    from sim.agent import qpos_from
+
+    bx, by, byaw = kitchen.layout.places["counter"]
+    q = qpos_from(base=(bx, by, byaw), head=(0.0, 0.40), torso=0.3)
+    kitchen.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
+    kitchen.oven.set_qpos(torch.tensor([[door, 0.0]]))
+
+
+@pytest.mark.parametrize("door", [0.0, 0.5, 1.2])
+def test_oven_pose_and_door_angle(kitchen, Driver, door):
+    from sim.perception import find_oven
+
+    Driver(kitchen, seed=4)
+    _at_counter(kitchen, door)
+    oven = find_oven(_frame(kitchen), kitchen.oven_geom)
+    assert oven is not None
+    truth = kitchen.oven.pose.sp
+    assert np.linalg.norm(oven.position - truth.p[:2]) < 0.02
+    assert abs(oven.yaw - truth.rpy[2]) < 0.03
+    assert abs(oven.door_angle - door) < 0.12
+    assert oven.display == "idle"
+
+
+def test_display_states(kitchen, Driver):
+    from sim.perception import find_oven
+
+    Driver(kitchen, seed=0)
+    _at_counter(kitchen, 0.0)
+    m = kitchen.mechanics
+    seen = {}
+    for name, heating, done in (("idle", False, False), ("heating", True, False), ("done", False, True)):
+        m.heating[:], m.done[:] = heating, done
+        kitchen._shown = None
+        kitchen._draw_state()
+        seen[name] = find_oven(_frame(kitchen), kitchen.oven_geom).display
+    assert seen == {"idle": "idle", "heating": "heating", "done": "done"}
+
+
+@pytest.fixture
+def world(kitchen):
+    """A SapienWorld around the shared env (no second renderer)."""
+    from kejia_bt.planning.state import WorldState
+    from sim.world import SapienWorld
+
+    prior = WorldState.of(["robot_at(table)", "on(cup,table)", "on(bottle,counter)", "on(pen,table)",
+                           "on(box,table)", "door_close(oven)"])
+    return SapienWorld.around(kitchen, seed=0, prior=prior)
+
+
+def _run(world, action, limit=1500):
+    from kejia_bt.skills.base import SkillStatus
+
+    skill = world.skill(action)
+    skill.start(action)
+    for _ in range(limit):
+        status = skill.step()
+        world.step()
+        if status is not SkillStatus.RUNNING:
+            return status, skill
+    return SkillStatus.RUNNING, skill
+
+
+def test_world_protocol_and_first_percept(world):
+    from kejia_bt.world import World
+
+    assert isinstance(world, World)
+    assert world.skills.missing(["navigate", "press", "wait"]) == []
+    state = world.perceive()
+    for fluent in ("robot_at(table)", "on(cup,table)", "on(box,table)", "on(pen,table)", "door_close(oven)",
+                   "on(bottle,counter)", "outagent(cup)"):
+        assert state.holds(fluent), fluent  # the bottle and the door: remembered from the prior
+    t0 = world.time
+    world.step()
+    assert world.tick == 1 and math.isclose(world.time - t0, world.dt)
+
+
+def test_navigate_press_wait(world):
+    """Drive to the counter, press the perceived button (cup put in by hand), wait for popcorn."""
+    import sapien
+
+    from kejia_bt.skills.base import SkillStatus
+
+    status, skill = _run(world, "navigate(counter)")
+    assert status is SkillStatus.SUCCESS, skill.failure
+    x, y, yaw = world.base_pose()
+    gx, gy, gyaw = world.places["counter"]
+    assert math.hypot(x - gx, y - gy) < 0.05 and abs(yaw - gyaw) < 0.05
+    env = world.env
+    g = env.oven_geom
+    c = (g.cavity_lo + g.cavity_hi) / 2
+    c[2] = g.cavity_lo[2] + 0.048
+    env.cup.set_pose(sapien.Pose(p=env.oven_world_point(c)))  # a person helps
+    world.memory = (world.memory - {"on(cup,table)"}) | {"in(cup,oven)"}
+    status, skill = _run(world, "press(button)")
+    assert status is SkillStatus.SUCCESS, skill.failure
+    status, skill = _run(world, "wait(oven)")
+    assert status is SkillStatus.SUCCESS, skill.failure
+    state = world.perceive()
+    assert state.holds("cooked(corn)") and not state.holds("heating(oven)")
+    assert bool(env.evaluate()["cooked"][0])
