@@ -93,7 +93,7 @@ class Rect:
         """Euclidean distance from points to the rectangle (0 inside), vectorised."""
         dx = np.maximum(np.maximum(self.x0 - x, x - self.x1), 0.0)
         dy = np.maximum(np.maximum(self.y0 - y, y - self.y1), 0.0)
-        return np.hypot(dx, dy)
+        return np.sqrt(dx * dx + dy * dy)
 
 
 @dataclass(frozen=True)
@@ -116,7 +116,7 @@ class Circle:
         return (x - self.cx) ** 2 + (y - self.cy) ** 2 <= self.r**2
 
     def distance(self, x, y):
-        return np.maximum(np.hypot(x - self.cx, y - self.cy) - self.r, 0.0)
+        return np.maximum(np.sqrt((x - self.cx) ** 2 + (y - self.cy) ** 2) - self.r, 0.0)
 
 
 Shape = Rect | Circle

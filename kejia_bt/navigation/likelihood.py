@@ -58,7 +58,8 @@ class LikelihoodField:
             tx, ty, half = _tangents(q, r, c, occupied.shape, geometry.resolution, segment * geometry.resolution)
             table = np.vstack((table, np.column_stack((q, tx, ty, half)).astype(np.float32)))
         self._labels = labels.ravel()
-        self._table = table
+        self._points = np.ascontiguousarray(table[:, :4])  # hit point, tangent
+        self._half = np.ascontiguousarray(table[:, 4])
         self._cols = cols + 2
         self._hi = np.array([cols + 1, rows + 1])
         self._origin = np.array(geometry.origin) - geometry.resolution  # of the border cell
@@ -72,12 +73,28 @@ class LikelihoodField:
     def distance(self, xy: np.ndarray) -> np.ndarray:
         """Distance to the nearest obstacle (a segment along the surface through the nearest
         cell's hit point) from points ``(..., 2)``, capped at ``max_dist``."""
-        f = np.clip(((xy - self._origin) * self._inv).astype(np.intp), 0, self._hi)
-        near = self._table[self._labels[f[..., 1] * self._cols + f[..., 0]]]
-        vx, vy = xy[..., 0] - near[..., 0], xy[..., 1] - near[..., 1]
-        along = np.abs(vx * near[..., 2] + vy * near[..., 3]) - near[..., 4]
-        across = vx * near[..., 3] - vy * near[..., 2]
-        return np.minimum(np.hypot(across, np.maximum(along, 0.0)), self.max_dist)
+        x, y = xy[..., 0], xy[..., 1]
+        fx = (x - self._origin[0]) * self._inv
+        fy = (y - self._origin[1]) * self._inv
+        np.minimum(np.maximum(fx, 0.0, out=fx), self._hi[0], out=fx)  # (np.clip is slower)
+        np.minimum(np.maximum(fy, 0.0, out=fy), self._hi[1], out=fy)
+        label = self._labels[fy.astype(np.intp) * self._cols + fx.astype(np.intp)]
+        near = self._points[label]
+        vx, vy = x - near[..., 0], y - near[..., 1]
+        tx, ty = near[..., 2], near[..., 3]
+        along = np.abs(vx * tx + vy * ty) - self._half[label]
+        across = vx * ty - vy * tx
+        np.maximum(along, 0.0, out=along)
+        return np.minimum(np.sqrt(across * across + along * along), self.max_dist)  # (np.hypot is slower)
+
+    def nearest(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For points ``(K, 2)``: the nearest cell's hit point ``(K, 2)``, its surface tangent
+        ``(K, 2)`` and the segment's half-length ``(K,)`` (what :meth:`distance` measures to)."""
+        fx = np.clip((xy[:, 0] - self._origin[0]) * self._inv, 0, self._hi[0])
+        fy = np.clip((xy[:, 1] - self._origin[1]) * self._inv, 0, self._hi[1])
+        label = self._labels[fy.astype(np.intp) * self._cols + fx.astype(np.intp)]
+        near = self._points[label]
+        return near[:, :2].astype(float), near[:, 2:4].astype(float), self._half[label].astype(float)
 
     def log_likelihood(self, xy: np.ndarray) -> np.ndarray:
         """Per-point log-likelihood of beam end points ``(..., 2)``."""

@@ -39,6 +39,7 @@ class MclConfig:
         update_min_d, update_min_a: motion (m, rad) before the next update.
         recovery_alpha_slow, recovery_alpha_fast: averaging rates of the likelihood for injecting
             random particles (0 disables it).
+        fit_quantile: the fit (see :meth:`MonteCarloLocaliser._fit`) reads the best beams only.
         expected_fit: where both averages start (the fit of a localised robot is about 0.9, a
             wrong pose's 0.2-0.4): a filter that converges on a wrong pose injects at once.
         kld_err, kld_z: KLD-sampling's bound and quantile; kld_bin: its bins (m, m, rad).
@@ -49,7 +50,7 @@ class MclConfig:
 
     min_particles: int = 300
     max_particles: int = 5000
-    beams: int = 60
+    beams: int = 48
     sigma: float = 0.05
     sigma_max: float = 0.3
     anneal: float = 0.25
@@ -62,6 +63,7 @@ class MclConfig:
     recovery_alpha_slow: float = 0.001
     recovery_alpha_fast: float = 0.1
     expected_fit: float = 0.7
+    fit_quantile: float = 0.6
     kld_err: float = 0.02
     kld_z: float = 2.33
     kld_bin: tuple[float, float, float] = (0.2, 0.2, math.radians(10))
@@ -167,10 +169,9 @@ class MonteCarloLocaliser:
         sigma = float(np.clip(self.spread()[0] * c.anneal, c.sigma, c.sigma_max))
         sigma = self.sigma = max(sigma, c.anneal_decay * self.sigma)
         d = self.field.distance(transform_points(self.poses, pts))
-        loglik = np.log(c.z_hit * np.exp(-0.5 * (d / sigma) ** 2) + c.z_rand).sum(axis=1)
-        # a fit in 0..1 per particle: the geometric mean of the beam likelihoods against the best
-        fit = np.exp(loglik / len(pts) - self._best_loglik)
-        self.fit = float((self.weights * fit).sum())
+        beam = np.log(c.z_hit * np.exp(-0.5 * (d / sigma) ** 2) + c.z_rand)
+        loglik = beam.sum(axis=1)
+        self.fit = self._fit(beam, loglik)
         if c.recovery_alpha_slow > 0:
             self.w_slow += c.recovery_alpha_slow * (self.fit - self.w_slow)
             self.w_fast += c.recovery_alpha_fast * (self.fit - self.w_fast)
@@ -184,6 +185,21 @@ class MonteCarloLocaliser:
             self._resample(inject)
         return True
 
+    def _fit(self, beam: np.ndarray, loglik: np.ndarray) -> float:
+        """How well the scan fits the map where the particles think the robot is, 0..1: over the
+        (at most 64) particles of highest posterior weight, the geometric mean likelihood of the
+        best ``fit_quantile`` of the beams, against a perfect beam's. Trimming keeps a chair or a
+        person that the map does not show from looking like a kidnapping."""
+        c = self.config
+        post = np.log(np.maximum(self.weights, 1e-300)) + loglik / c.temperature
+        top = np.argsort(post)[-64:]
+        w = np.exp(post[top] - post[top].max())
+        w /= w.sum()
+        keep = max(1, int(round(c.fit_quantile * beam.shape[1])))
+        best = -np.partition(-beam[top], keep - 1, axis=1)[:, :keep]
+        per = np.exp(best.mean(axis=1) - self._best_loglik)
+        return float((w * per).sum())
+
     @property
     def injection_rate(self) -> float:
         """The fraction of random particles the next resampling adds: ``1 - w_fast / w_slow``."""
@@ -193,7 +209,8 @@ class MonteCarloLocaliser:
 
     def _resample(self, inject: float) -> None:
         c = self.config
-        pool = low_variance(self.weights, c.max_particles, self.rng)
+        # the pool is as large as the set may become: the set only grows by injection
+        pool = low_variance(self.weights, c.max_particles if inject > 0.02 else len(self.poses), self.rng)
         candidates = self.poses[pool]
         b = np.floor(candidates / np.array(c.kld_bin)).astype(np.int64)
         k = len(np.unique(b[:, 0] * 1_000_003 + b[:, 1] * 1_009 + b[:, 2]))
@@ -214,7 +231,7 @@ class MonteCarloLocaliser:
     def _cluster(self) -> np.ndarray:
         """Mask of the particles near the heaviest one (the main mode)."""
         best = self.poses[int(np.argmax(self.weights))]
-        dxy = np.hypot(self.poses[:, 0] - best[0], self.poses[:, 1] - best[1])
+        dxy = np.sqrt((self.poses[:, 0] - best[0]) ** 2 + (self.poses[:, 1] - best[1]) ** 2)
         dth = np.abs(wrap(self.poses[:, 2] - best[2]))
         return (dxy < 0.5) & (dth < 0.5)
 

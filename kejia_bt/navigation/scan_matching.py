@@ -1,4 +1,4 @@
-"""GMapping's scan matcher: hill climbing on the match score, halving the step when stuck."""
+"""Scan matching: GMapping's hill climbing on the match score, then a point-to-line refinement."""
 
 from __future__ import annotations
 
@@ -35,3 +35,37 @@ def match(field: LikelihoodField, pose: np.ndarray, points: np.ndarray, linear: 
             step = step / 2
             level += 1
     return best, best_score
+
+
+def refine(field: LikelihoodField, pose: np.ndarray, points: np.ndarray, iterations: int = 4, inlier: float = 0.08,
+           min_points: int = 20) -> np.ndarray:
+    """Polish a matched pose by Gauss-Newton on point-to-line distances (point-to-plane ICP):
+    each base-frame point's residual is its distance along the surface normal to the segment
+    the field measures it against; points farther than ``inlier`` metres are left out.
+
+    The hill climber stops on a lattice of step sizes and on a score that is flat near its top;
+    the least-squares step lands on the optimum (a fraction of a millimetre and a few hundredths
+    of a degree on this map), which a mapper needs, since each match becomes part of the map.
+    """
+    x = np.asarray(pose, float).copy()
+    for _ in range(iterations):
+        c, s = np.cos(x[2]), np.sin(x[2])
+        p = np.column_stack((x[0] + c * points[:, 0] - s * points[:, 1], x[1] + s * points[:, 0] + c * points[:, 1]))
+        q, t, half = field.nearest(p)
+        v = p - q
+        along = v[:, 0] * t[:, 0] + v[:, 1] * t[:, 1]
+        n = np.column_stack((-t[:, 1], t[:, 0]))
+        r = v[:, 0] * n[:, 0] + v[:, 1] * n[:, 1]
+        ok = (np.abs(r) < inlier) & (np.abs(along) <= half + 0.5 * field.geometry.resolution) & (half > 0)
+        if ok.sum() < min_points:
+            break
+        rel = p[ok] - x[:2]
+        J = np.column_stack((n[ok, 0], n[ok, 1], n[ok, 0] * -rel[:, 1] + n[ok, 1] * rel[:, 0]))
+        H = J.T @ J + np.diag([1e-6, 1e-6, 1e-6])
+        delta = -np.linalg.solve(H, J.T @ r[ok])
+        if np.abs(delta[:2]).max() > 0.05 or abs(delta[2]) > 0.05:  # not a polish: keep the match
+            break
+        x += delta
+        if np.abs(delta[:2]).max() < 1e-4 and abs(delta[2]) < 1e-4:
+            break
+    return x

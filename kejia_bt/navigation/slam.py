@@ -6,7 +6,8 @@ trajectory. On every update (after the base moved ``linear_update`` metres or tu
 
 1. its pose is drawn from the odometry motion model;
 2. the scan matcher moves it to where the scan best fits its own map (the improved proposal of
-   Grisetti et al. 2007: the matched pose replaces the odometry guess when the match is good);
+   Grisetti et al. 2007: the matched pose replaces the odometry guess when the match is good),
+   and a point-to-line least-squares step polishes the match;
 3. its weight grows by the scan's log-likelihood at that pose in its map;
 4. when the effective sample size drops below ``resample_threshold * N``, particles are
    resampled (low variance), copies sharing the parent's quadtree until it changes;
@@ -29,7 +30,7 @@ from kejia_bt.navigation.likelihood import LikelihoodField, transform_points
 from kejia_bt.navigation.motion import MotionNoise, moved, sample
 from kejia_bt.navigation.occupancy import LogOdds, MapGeometry, OccupancyMap, ScanRays, apply_scan
 from kejia_bt.navigation.quadtree import QuadTree, morton
-from kejia_bt.navigation.scan_matching import match
+from kejia_bt.navigation.scan_matching import match, refine
 
 
 @dataclass
@@ -60,12 +61,15 @@ class GMapping:
         sigma_match: GMapping's ``sigma`` (matching score), metres.
         sigma_likelihood: GMapping's ``lsigma`` (weights), metres.
         gain: GMapping's ``ogain``: weights are ``exp((l - max) / (gain * N))``-smoothed.
+        refine: polish each match by point-to-line least squares (see
+            :func:`~kejia_bt.navigation.scan_matching.refine`); GMapping stops at the hill climb.
     """
 
     def __init__(self, geometry: MapGeometry, start: Pose2D = Pose2D(), *, particles: int = 30, model: LogOdds | None = None,
                  motion: MotionNoise | None = None, match_beams: int = 90, weight_beams: int = 90, sigma_match: float = 0.05,
                  sigma_likelihood: float = 0.075, gain: float = 3.0, min_score: float = 0.0, linear_update: float = 0.25,
-                 angular_update: float = 0.25, resample_threshold: float = 0.5, max_free: float | None = None, seed: int = 0) -> None:
+                 angular_update: float = 0.25, resample_threshold: float = 0.5, max_free: float | None = None, refine: bool = True,
+                 seed: int = 0) -> None:
         self.geometry = geometry
         self.model = model or LogOdds()
         self.motion = motion or MotionNoise()
@@ -77,6 +81,7 @@ class GMapping:
         self.linear_update, self.angular_update = linear_update, angular_update
         self.resample_threshold = resample_threshold
         self.max_free = max_free
+        self.refine = refine
         self.rng = np.random.default_rng(seed)
         empty = OccupancyMap(geometry, None, self.model)
         self.particles = [SlamParticle(start.as_array(), empty.tree, empty.hits) for _ in range(particles)]
@@ -134,7 +139,7 @@ class GMapping:
             fieldm = LikelihoodField(self.geometry, grid >= occ_units, p.hits, sigma=self.sigma_match)
             matched, score = match(fieldm, pose, mpts)
             if score > self.min_score * len(mpts):
-                pose = matched
+                pose = refine(fieldm, matched, pts) if self.refine else matched
             p.pose = pose
             # GMapping's likelihood: a Gaussian in the end point's distance to the map's obstacle
             d = fieldm.distance(transform_points(pose[None], wpts))[0]

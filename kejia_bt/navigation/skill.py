@@ -1,0 +1,76 @@
+"""The ``navigate(P)`` skill: drive to place P through the world's navigation stack, one step a tick."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Protocol, runtime_checkable
+
+from kejia_bt.errors import KejiaError, close_matches
+from kejia_bt.navigation.geometry import Pose2D, Rect
+from kejia_bt.navigation.navigator import Navigator, NavState
+from kejia_bt.skills.base import Skill, SkillStatus
+
+
+@runtime_checkable
+class NavigationWorld(Protocol):
+    """What a world offers :class:`NavigateSkill`.
+
+    Attributes:
+        navigator: the navigation stack, bound to the world's base (it persists between skills,
+            so the localiser keeps tracking).
+        places: the map-frame pose of each place the domains name ("table": in front of the
+            table, facing it); rooms may be places too.
+        regions: named areas ("bedroom") that "don't enter" constraints refer to.
+        forbidden_regions: the names of the regions the robot may not enter now.
+    """
+
+    navigator: Navigator
+    places: Mapping[str, Pose2D]
+    regions: Mapping[str, Rect]
+    forbidden_regions: Sequence[str]
+
+
+class NavigateSkill(Skill):
+    """``navigate(P)``: drive to ``places[P]``; each step is one control step of the navigator.
+
+    Succeeds when the base stands at the place (within the navigator's acceptance: 2 cm,
+    1.5 deg by default); fails with the navigator's reason ("no path ...", "blocked ...",
+    "lost ...", "timed out ..."). Stopping cancels the drive and stops the base. An unknown
+    place or region is a fault (:class:`~kejia_bt.errors.KejiaError`), not a failure.
+    """
+
+    name = "navigate"
+
+    def on_start(self) -> None:
+        world = self.world
+        if not isinstance(world, NavigationWorld):
+            raise KejiaError(f"navigate needs a world with a navigator, places and regions; {type(world).__name__} has none")
+        if not self.args:
+            raise KejiaError(f"{self.action}: navigate takes the place to drive to, e.g. navigate(table)")
+        place = self.args[0]
+        if place not in world.places:
+            raise KejiaError(f"{self.action}: {type(world).__name__} has no pose for place {place!r}{close_matches(place, world.places)}")
+        forbidden = []
+        for name in world.forbidden_regions:
+            if name not in world.regions:
+                raise KejiaError(f"{self.action}: no region {name!r} to keep out of{close_matches(name, world.regions)}")
+            forbidden.append(world.regions[name])
+        self.nav: Navigator = world.navigator
+        self.place = place
+        self.nav.go_to(world.places[place], place, forbidden)
+        self.feedback = self.nav.feedback
+
+    def on_step(self) -> SkillStatus:
+        state = self.nav.step()
+        self.feedback = self.nav.feedback
+        self.progress = self.nav.progress
+        if state is NavState.SUCCEEDED:
+            return SkillStatus.SUCCESS
+        if state is NavState.FAILED:
+            return self.fail(f"navigate({self.place}) failed: {self.nav.failure}")
+        if state is NavState.IDLE:
+            return self.fail(f"navigate({self.place}) was cancelled")
+        return SkillStatus.RUNNING
+
+    def on_stop(self) -> None:
+        self.nav.cancel()
