@@ -13,6 +13,9 @@ are re-read when the oven is in view, and everything out of view keeps its last 
 value (initially the ``prior`` state, e.g. what the user said). The gripper's state comes from
 its finger joints, the robot's place from its base pose (odometry). No ground truth is used.
 
+It also offers the navigation stack's interface (``laser_scan()`` from PhysX raycasts,
+``odometry()``, ``set_velocity()``, ``stop()``; see :mod:`kejia_bt.navigation.interfaces`).
+
 Skills implemented so far: ``navigate(P)`` (turn, drive, turn to the place's pose of the map),
 ``wait(V)`` (watch the display until the oven stops heating), ``press(B)`` (look at the oven,
 IK to 10 cm in front of the perceived button, advance until contact, retract). The other
@@ -252,6 +255,28 @@ class SapienWorld:
 
             rgb = cv2.resize(rgb, (size, size), interpolation=cv2.INTER_AREA)
         return rgb
+
+    # ---- the navigation stack's interface (kejia_bt.navigation.interfaces.BaseController) -----
+    def laser_scan(self):
+        """A sweep of the simulated laser (PhysX raycasts at Fetch's laser_link)."""
+        if not hasattr(self, "_laser"):
+            from sim.laser import PhysxLaser
+
+            self._laser = PhysxLaser(self.env)
+        return self._laser.scan(time=self.time)
+
+    def odometry(self):
+        """The base's pose from its joints (exact: the simulated wheels do not slip)."""
+        from kejia_bt.navigation.geometry import Pose2D
+        from kejia_bt.navigation.interfaces import Odometry
+
+        return Odometry(Pose2D(*self.base_pose()), time=self.time)
+
+    def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
+        self.ctl.base_v, self.ctl.base_w = float(linear), float(angular)  # a differential drive: no lateral
+
+    def stop(self) -> None:
+        self.set_velocity(0.0, 0.0)
 
     # ---- controllers ----------------------------------------------------------------------------
     def look_at(self, point) -> None:

@@ -148,3 +148,22 @@ def test_navigate_press_wait(world):
     state = world.perceive()
     assert state.holds("cooked(corn)") and not state.holds("heating(oven)")
     assert bool(env.evaluate()["cooked"][0])
+
+
+def test_laser_scan_and_base_interface(world):
+    from kejia_bt.navigation.interfaces import BaseController
+
+    assert isinstance(world, BaseController)
+    scan = world.laser_scan()
+    assert len(scan.ranges) == 221 and scan.valid.mean() > 0.9
+    x, y, yaw = world.base_pose()
+    ahead = scan.ranges[len(scan.ranges) // 2]  # along +y, under the table: the +y wall
+    expect = world.env.layout.room_y[1] - (y + 0.235 * math.sin(yaw))
+    assert abs(ahead - expect) < 0.03
+    world.set_velocity(0.3, 0.0)
+    for _ in range(10):
+        world.step()
+    world.stop()
+    world.step()
+    moved = world.odometry().pose
+    assert 0.08 < math.hypot(moved.x - x, moved.y - y) < 0.2
