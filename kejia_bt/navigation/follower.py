@@ -45,6 +45,10 @@ class FollowConfig:
         stop_distance: stop when the free distance ahead falls below this (m).
         turn_gain: yaw rate per radian of heading error.
         turn_in_place: above this heading error (rad) the base only turns.
+        creep_speed, creep_angle: where VFH* finds no opening, or steers more than
+            ``creep_angle`` off the path, but an opening without the safety distance lies within
+            ``creep_angle`` of the path (a narrow gap), the base creeps through it at
+            ``creep_speed``.
     """
 
     lookahead: float = 0.8
@@ -55,6 +59,8 @@ class FollowConfig:
     stop_distance: float = 0.06
     turn_gain: float = 1.8
     turn_in_place: float = math.radians(50)
+    creep_speed: float = 0.15
+    creep_angle: float = math.radians(45)
 
 
 class PolylinePath:
@@ -112,6 +118,8 @@ class PathFollower:
     def __init__(self, config: FollowConfig | None = None, vfh: VfhConfig | None = None) -> None:
         self.config = config or FollowConfig()
         self.vfh = VFHStar(vfh)
+        v = self.vfh.config
+        self.tight = VFHStar(VfhConfig(**{**v.__dict__, "safety": v.margin}))
         self.path: PolylinePath | None = None
         self.s = 0.0
         self.previous: float | None = None
@@ -121,6 +129,7 @@ class PathFollower:
         self.s = 0.0
         self.previous = None
         self.vfh.reset()
+        self.tight.reset()
 
     def step(self, pose: Pose2D, obstacles: np.ndarray, speed_cap: float | None = None) -> FollowCommand:
         c = self.config
@@ -135,18 +144,30 @@ class PathFollower:
             lookahead = float(np.clip(2.0 * (nearest - self.vfh.config.robot_radius), c.min_lookahead, c.lookahead))
         carrot = self.path.at(self.s + lookahead)
         st = self.vfh.steer(pose.x, pose.y, pose.theta, obstacles, carrot, self.previous)
-        if st.direction is None:
-            return FollowCommand(0.0, 0.0, None, 0.0, remaining, True)
-        self.previous = st.direction
-        err = wrap(st.direction - pose.theta)
+        direction, clearance, creep = st.direction, st.clearance, False
+        # VFH* keeps a safety distance that a narrow gap (one the planner found) does not have:
+        # when it blocks, or steers far off the path, ask again with no safety distance beyond
+        # the margin, and creep through if that opening lies along the path
+        near = self.path.at(self.s + c.min_lookahead)
+        toward = math.atan2(near[1] - pose.y, near[0] - pose.x)
+        if direction is None or clearance - c.stop_distance <= 0.0 or abs(wrap(direction - toward)) > c.creep_angle:
+            tight = self.tight.steer(pose.x, pose.y, pose.theta, obstacles, near, self.previous)
+            if (tight.direction is not None and tight.clearance - c.stop_distance > 0.0
+                    and abs(wrap(tight.direction - toward)) <= c.creep_angle):
+                direction, clearance, creep = tight.direction, tight.clearance, True
+            elif direction is None or clearance - c.stop_distance <= 0.0:
+                return FollowCommand(0.0, 0.0, None, 0.0, remaining, True)
+        self.previous = direction
+        err = wrap(direction - pose.theta)
         w = float(np.clip(c.turn_gain * err, -c.max_turn, c.max_turn))
         if abs(err) > c.turn_in_place:
-            return FollowCommand(0.0, w, st.direction, st.clearance, remaining, False)
-        free = st.clearance - c.stop_distance
+            return FollowCommand(0.0, w, direction, clearance, remaining, False)
+        free = clearance - c.stop_distance
         v = c.max_speed * math.cos(err) ** 2
         v = min(v, math.sqrt(max(0.0, 2 * c.accel * free)))
         v = min(v, math.sqrt(2 * c.accel * max(remaining, 0.0)) + 0.05)
+        if creep:
+            v = min(v, c.creep_speed)
         if speed_cap is not None:
             v = min(v, speed_cap)
-        blocked = free <= 0.0
-        return FollowCommand(0.0 if blocked else v, w, st.direction, st.clearance, remaining, blocked)
+        return FollowCommand(v, w, direction, clearance, remaining, False)

@@ -60,7 +60,10 @@ class NavConfig:
         block_timeout: fail "blocked" after this long without a way through.
         lost_spread, lost_heading: the localiser counts as lost beyond this spread (m, rad) or
             when it injects random particles; the base then turns in place.
+        lost_fit: the localiser also counts as lost while its short-term fit (``w_fast``) is
+            below this: the scans do not fit the map anywhere the particles are.
         lost_timeout: fail "lost" after this long lost.
+        found_after: relocalised once not lost for this long.
         time_limit: fail "timed out" after this long on one goal.
         unexplained: scan points farther than this from the map's obstacles are new obstacles
             (a chair, a person) when replanning.
@@ -85,6 +88,8 @@ class NavConfig:
     lost_spread: float = 0.25
     lost_heading: float = math.radians(12)
     lost_timeout: float = 30.0
+    lost_fit: float = 0.35
+    found_after: float = 1.0
     relocalise_turn: float = 0.5
     time_limit: float = 240.0
     unexplained: float = 0.12
@@ -133,12 +138,13 @@ class Navigator:
         self._progress_mark = (0.0, math.inf)  # (time, remaining) of the last progress
         self._blocked_since: float | None = None
         self._lost_since: float | None = None
+        self._found_since: float | None = None
         self._next_retry = 0.0
         self._with_obstacles = False
         self._settle = 0
         self._docking = 0
         self._initial_length = 0.0
-        self._resume = NavState.PLANNING
+        self._closest, self._closest_time = math.inf, 0.0  # nearest approach to the goal, and when
 
     # -- commands ------------------------------------------------------------------------------
     def go_to(self, goal: Pose2D, name: str = "", forbidden: Sequence[Rect] = ()) -> None:
@@ -150,7 +156,7 @@ class Navigator:
         self.failure = ""
         self.progress = 0.0
         odom = self.base.odometry()
-        self._started = odom.time
+        self._started = self._closest_time = odom.time
         self.pose = self.localiser.estimate(odom)
         self._plan(with_obstacles=False)
 
@@ -186,6 +192,12 @@ class Navigator:
             return self._fail(f"timed out after {c.time_limit:.0f} s on the way to {self.goal_name}")
         if self._lost(now):
             return self.state
+        d = self._distance_to_goal()
+        if d < self._closest - 0.2:
+            self._closest, self._closest_time = d, now
+        elif now - self._closest_time > c.block_timeout and self.state in (NavState.FOLLOWING, NavState.PLANNING):
+            return self._fail(f"blocked: no progress towards {self.goal_name} for {c.block_timeout:.0f} s "
+                              f"(still {d:.1f} m away)")
         handler = {
             NavState.PLANNING: self._planning,
             NavState.FOLLOWING: self._following,
@@ -199,22 +211,32 @@ class Navigator:
 
     # -- localisation health -------------------------------------------------------------------
     def _lost(self, now: float) -> bool:
+        """Whether the localiser is lost; while it is, turn in place (new views for it) and fail
+        after ``lost_timeout``. It counts as found again after ``found_after`` seconds in a row."""
         c = self.config
         sxy, sth = self.localiser.spread()
-        lost = sxy > c.lost_spread or sth > c.lost_heading or self.localiser.injection_rate > 0.3
-        if not lost:
-            if self.state is NavState.RELOCALISING:
-                self._lost_since = None
+        lost = (sxy > c.lost_spread or sth > c.lost_heading or self.localiser.injection_rate > 0.3
+                or self.localiser.w_fast < c.lost_fit)
+        if self.state is not NavState.RELOCALISING and not lost:
+            return False
+        if lost:
+            self._found_since = None
+            if self._lost_since is None:
+                self._lost_since = now
+                self.obstacles.clear()
+            self.state = NavState.RELOCALISING
+        else:
+            if self._found_since is None:
+                self._found_since = now
+            if now - self._found_since >= c.found_after:
+                self._lost_since = self._found_since = None
                 self.feedback = "localised again: replanning"
                 self._plan(with_obstacles=False)
-            return False
-        if self._lost_since is None:
-            self._lost_since = now
-            self.obstacles.clear()
-        if self.state is not NavState.RELOCALISING:
-            self.state = NavState.RELOCALISING
+                return False
+        assert self._lost_since is not None
         if now - self._lost_since > c.lost_timeout:
-            self._fail(f"lost: could not localise for {c.lost_timeout:.0f} s (particle spread {sxy:.2f} m, {math.degrees(sth):.0f} deg)")
+            self._fail(f"lost: could not localise for {c.lost_timeout:.0f} s (particle spread {sxy:.2f} m, "
+                       f"{math.degrees(sth):.0f} deg, fit {self.localiser.w_fast:.2f})")
             return True
         self.feedback = f"lost: turning in place to relocalise ({now - self._lost_since:.0f} s)"
         self.base.set_velocity(0.0, c.relocalise_turn)
