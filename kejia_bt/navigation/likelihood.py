@@ -61,8 +61,9 @@ class LikelihoodField:
         self._points = np.ascontiguousarray(table[:, :4])  # hit point, tangent
         self._half = np.ascontiguousarray(table[:, 4])
         self._cols = cols + 2
-        self._hi = np.array([cols + 1, rows + 1])
-        self._origin = np.array(geometry.origin) - geometry.resolution  # of the border cell
+        self._hi = (float(cols + 1), float(rows + 1))
+        # plain floats: they keep float32 points in float32 (numpy scalars would promote them)
+        self._origin = (geometry.origin[0] - geometry.resolution, geometry.origin[1] - geometry.resolution)  # of the border cell
         self._inv = 1.0 / geometry.resolution
         self.floor = math.log(z_rand)
 
@@ -90,8 +91,8 @@ class LikelihoodField:
     def nearest(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For points ``(K, 2)``: the nearest cell's hit point ``(K, 2)``, its surface tangent
         ``(K, 2)`` and the segment's half-length ``(K,)`` (what :meth:`distance` measures to)."""
-        fx = np.clip((xy[:, 0] - self._origin[0]) * self._inv, 0, self._hi[0])
-        fy = np.clip((xy[:, 1] - self._origin[1]) * self._inv, 0, self._hi[1])
+        fx = np.clip((xy[:, 0] - self._origin[0]) * self._inv, 0.0, self._hi[0])
+        fy = np.clip((xy[:, 1] - self._origin[1]) * self._inv, 0.0, self._hi[1])
         label = self._labels[fy.astype(np.intp) * self._cols + fx.astype(np.intp)]
         near = self._points[label]
         return near[:, :2].astype(float), near[:, 2:4].astype(float), self._half[label].astype(float)
@@ -136,9 +137,13 @@ def _tangents(q: np.ndarray, r: np.ndarray, c: np.ndarray, shape: tuple[int, int
     return np.cos(angle), np.sin(angle), np.where(line, half, 0.0)
 
 
-def transform_points(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Base-frame points ``(B, 2)`` seen from each pose ``(N, 3)``: ``(N, B, 2)`` in the map frame."""
-    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
-    x = poses[:, 0:1] + c * points[None, :, 0] - s * points[None, :, 1]
-    y = poses[:, 1:2] + s * points[None, :, 0] + c * points[None, :, 1]
-    return np.stack((x, y), axis=-1)
+def transform_points(poses: np.ndarray, points: np.ndarray, dtype=np.float64) -> np.ndarray:
+    """Base-frame points ``(B, 2)`` seen from each pose ``(N, 3)``: ``(N, B, 2)`` in the map frame
+    (float32 halves the time of the many-particle lookups; a micrometre at 10 m)."""
+    p = poses.astype(dtype, copy=False)
+    q = points.astype(dtype, copy=False)
+    c, s = np.cos(p[:, 2])[:, None], np.sin(p[:, 2])[:, None]
+    out = np.empty((len(p), len(q), 2), dtype)
+    out[..., 0] = p[:, 0:1] + c * q[None, :, 0] - s * q[None, :, 1]
+    out[..., 1] = p[:, 1:2] + s * q[None, :, 0] + c * q[None, :, 1]
+    return out

@@ -76,9 +76,9 @@ class NavConfig:
     expansions_per_step: int = 400
     approach_radius: float = 0.35
     approach_speed: float = 0.2
-    position_tolerance: float = 0.008
+    position_tolerance: float = 0.005
     heading_tolerance: float = math.radians(0.6)
-    accept_position: float = 0.02
+    accept_position: float = 0.012
     accept_heading: float = math.radians(1.5)
     settle_steps: int = 3
     max_docking_attempts: int = 4
@@ -93,7 +93,7 @@ class NavConfig:
     relocalise_turn: float = 0.5
     time_limit: float = 240.0
     unexplained: float = 0.12
-    stationary_update_every: float = 0.3
+    stationary_update_every: float = 0.2
 
 
 class Navigator:
@@ -179,7 +179,9 @@ class Navigator:
         c = self.config
         odom, scan = self.base.odometry(), self.base.laser_scan()
         now = odom.time
-        still = self.state in (NavState.IDLE, NavState.SETTLING, NavState.WAITING, NavState.PLANNING, NavState.SUCCEEDED, NavState.FAILED)
+        # standing or docking, the base moves too little for the localiser's motion thresholds:
+        # update it on a timer instead (docking needs the freshest estimate)
+        still = self.state not in (NavState.FOLLOWING, NavState.RELOCALISING)
         force = still and now - self._last_update_time >= c.stationary_update_every
         if self.localiser.update(odom, scan, force=force):
             self._last_update_time = now
@@ -383,7 +385,7 @@ class Navigator:
         backwards = abs(bearing) > math.pi / 2 and d < 0.15
         if backwards:
             bearing = wrap(bearing - math.pi)
-        if abs(bearing) > math.radians(25) and d > 0.03:
+        if abs(bearing) > math.radians(25):
             self.base.set_velocity(0.0, float(np.clip(2.0 * bearing, -0.8, 0.8)))
             self.feedback = f"turning towards {self.goal_name}"
             return

@@ -349,7 +349,7 @@ def integrate_into(grid: np.ndarray, hits: np.ndarray | None, geometry: MapGeome
 
 
 def apply_scan(logodds: np.ndarray, hits: np.ndarray | None, free: np.ndarray, occ: np.ndarray, occ_cells: np.ndarray,
-               mean: np.ndarray, geometry: MapGeometry, model: LogOdds, hit_rate: float = 0.3) -> None:
+               mean: np.ndarray, geometry: MapGeometry, model: LogOdds, hit_rate: float = 0.05) -> None:
     """Apply one scan's cells to flat arrays in place (row-major or Z-order: ``free`` and ``occ``
     index them); ``occ_cells`` are the occupied cells' row-major indices, ``mean`` their mean end
     points. Hit points move by a running mean with weight ``hit_rate`` in cells already occupied

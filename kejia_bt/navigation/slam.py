@@ -61,6 +61,7 @@ class GMapping:
         sigma_match: GMapping's ``sigma`` (matching score), metres.
         sigma_likelihood: GMapping's ``lsigma`` (weights), metres.
         gain: GMapping's ``ogain``: weights are ``exp((l - max) / (gain * N))``-smoothed.
+        hit_rate: weight of a new scan in a cell's running mean hit point.
         refine: polish each match by point-to-line least squares (see
             :func:`~kejia_bt.navigation.scan_matching.refine`); GMapping stops at the hill climb.
     """
@@ -69,6 +70,7 @@ class GMapping:
                  motion: MotionNoise | None = None, match_beams: int = 90, weight_beams: int = 90, sigma_match: float = 0.05,
                  sigma_likelihood: float = 0.075, gain: float = 3.0, min_score: float = 0.0, linear_update: float = 0.25,
                  angular_update: float = 0.25, resample_threshold: float = 0.5, max_free: float | None = None, refine: bool = True,
+                 hit_rate: float = 0.05,
                  seed: int = 0) -> None:
         self.geometry = geometry
         self.model = model or LogOdds()
@@ -82,6 +84,7 @@ class GMapping:
         self.resample_threshold = resample_threshold
         self.max_free = max_free
         self.refine = refine
+        self.hit_rate = hit_rate
         self.rng = np.random.default_rng(seed)
         empty = OccupancyMap(geometry, None, self.model)
         self.particles = [SlamParticle(start.as_array(), empty.tree, empty.hits) for _ in range(particles)]
@@ -177,7 +180,7 @@ class GMapping:
                 zfree = morton(free // cols, free % cols).astype(np.intp)
                 zocc = morton(occ // cols, occ % cols).astype(np.intp)
                 logodds, hits = tree.to_zorder(), p.hits.to_zorder()
-                apply_scan(logodds, hits, zfree, zocc, occ, mean, self.geometry, self.model)
+                apply_scan(logodds, hits, zfree, zocc, occ, mean, self.geometry, self.model, self.hit_rate)
                 done[key] = (QuadTree.from_zorder(self._depth, logodds), QuadTree.from_zorder(self._depth, hits))
             p.tree, p.hits = done[key]
 
