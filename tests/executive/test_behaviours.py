@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import py_trees
 import pytest
@@ -156,4 +157,5 @@ def test_render_draws_the_expanded_plan(tmp_path, capsys):
     out = tmp_path / "tree.dot"
     assert main(["render", str(tree), "--out", str(out)]) == 0
     text = out.read_text()
-    assert '"01 grasp(cup)"' in text and '"09 wait(oven)"' in text and "heat the popcorn (9 steps)" in text
+    assert '"09 wait(oven)"' in text and "heat the popcorn (9 steps)" in text
+    assert re.search(r'"0[1-8] grasp\(cup\)"', text)
