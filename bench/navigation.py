@@ -164,6 +164,15 @@ def unmapped_obstacles(start: Pose2D, goal: Pose2D, k: int, rng: np.random.Gener
     return out
 
 
+def make_pairs(rng: np.random.Generator, n: int) -> list[tuple[Pose2D, Pose2D]]:
+    """Start in one room, goal in the other, alternating."""
+    pairs = []
+    for k in range(n):
+        a, b = ("kitchen", "bedroom") if k % 2 == 0 else ("bedroom", "kitchen")
+        pairs.append((free_pose(rng, a), free_pose(rng, b)))
+    return pairs
+
+
 def run_pair(m: OccupancyMap, start: Pose2D, goal: Pose2D, obstacles: list[Obstacle], seed: int, keep_trail: bool = False) -> dict:
     world = FlatWorld(PLAN, start, map=m, obstacles=obstacles, seed=seed)
     world.places["goal"] = goal
@@ -240,18 +249,15 @@ def main() -> None:
     m, mapping, map_trail = build_map(args.particles, args.seed)
     print(json.dumps(mapping, indent=1), flush=True)
     print("global localisation ...", flush=True)
-    glob = global_localisation(m, 10, rng)
+    glob = global_localisation(m, 10, np.random.default_rng(args.seed + 7))
     print(glob, flush=True)
 
-    pairs = []
-    for k in range(args.pairs):
-        a, b = ("kitchen", "bedroom") if k % 2 == 0 else ("bedroom", "kitchen")
-        pairs.append((free_pose(rng, a), free_pose(rng, b)))
+    pairs = make_pairs(rng, args.pairs)
     conditions: dict[str, list[dict]] = {"as mapped": [], "unmapped obstacles": []}
     example = None
     for k, (start, goal) in enumerate(pairs):
         conditions["as mapped"].append(run_pair(m, start, goal, [], seed=1000 + k))
-        obst = unmapped_obstacles(start, goal, k, rng)
+        obst = unmapped_obstacles(start, goal, k, np.random.default_rng(1000 * args.seed + k))
         r = run_pair(m, start, goal, obst, seed=2000 + k, keep_trail=example is None)
         if example is None and r["success"] and len(obst) == 2:
             example = (r["trail"], obst)

@@ -294,8 +294,9 @@ def waypoints(grid: PlanningGrid, cells: list[tuple[int, int]]) -> np.ndarray:
     while i < len(cells) - 1:
         j = len(cells) - 1
         while j > i + 1:
-            limit = path_cost[i : j + 1].max() + 1e-9
-            if _segment_ok(cost, cells[i], cells[j], limit):
+            between = path_cost[i : j + 1]
+            # never cut across lethal cells (an escape from a start too near an obstacle)
+            if np.isfinite(between).all() and _segment_ok(cost, cells[i], cells[j], between.max() + 1e-9):
                 break
             j -= 1
         keep.append(j)

@@ -48,7 +48,10 @@ class FollowConfig:
         creep_speed, creep_angle: where VFH* finds no opening, or steers more than
             ``creep_angle`` off the path, but an opening without the safety distance lies within
             ``creep_angle`` of the path (a narrow gap), the base creeps through it at
-            ``creep_speed``.
+            ``creep_speed``; only on paths planned with the live obstacles (:attr:`PathFollower.creep`).
+        escape_turn: with no way ahead, the base turns towards the path at up to this rate.
+        near_speed, near_gain: speed limit ``near_speed + near_gain * gap`` where ``gap`` is the
+            distance from the robot's safety circle to the nearest scan point.
     """
 
     lookahead: float = 0.8
@@ -61,6 +64,9 @@ class FollowConfig:
     turn_in_place: float = math.radians(50)
     creep_speed: float = 0.15
     creep_angle: float = math.radians(45)
+    escape_turn: float = 0.5
+    near_speed: float = 0.15
+    near_gain: float = 1.5
 
 
 class PolylinePath:
@@ -121,6 +127,7 @@ class PathFollower:
         v = self.vfh.config
         self.tight = VFHStar(VfhConfig(**{**v.__dict__, "safety": v.margin}))
         self.path: PolylinePath | None = None
+        self.creep = False  # set by the navigator: only on paths planned around what the laser sees
         self.s = 0.0
         self.previous: float | None = None
 
@@ -138,25 +145,34 @@ class PathFollower:
         remaining = self.path.length - self.s
         # in narrow places the carrot comes closer, so the robot keeps to the planned line
         lookahead = c.lookahead
+        nearest = math.inf
         if len(obstacles):
             ox, oy = obstacles[:, 0] - pose.x, obstacles[:, 1] - pose.y
             nearest = math.sqrt(float(np.min(ox * ox + oy * oy)))
             lookahead = float(np.clip(2.0 * (nearest - self.vfh.config.robot_radius), c.min_lookahead, c.lookahead))
         carrot = self.path.at(self.s + lookahead)
-        st = self.vfh.steer(pose.x, pose.y, pose.theta, obstacles, carrot, self.previous)
+        # the carrot is the goal: only obstacles before it count
+        vc = self.vfh.config
+        horizon = remaining + vc.robot_radius + vc.safety if remaining <= lookahead else None
+        st = self.vfh.steer(pose.x, pose.y, pose.theta, obstacles, carrot, self.previous, horizon)
         direction, clearance, creep = st.direction, st.clearance, False
         # VFH* keeps a safety distance that a narrow gap (one the planner found) does not have:
         # when it blocks, or steers far off the path, ask again with no safety distance beyond
         # the margin, and creep through if that opening lies along the path
         near = self.path.at(self.s + c.min_lookahead)
         toward = math.atan2(near[1] - pose.y, near[0] - pose.x)
-        if direction is None or clearance - c.stop_distance <= 0.0 or abs(wrap(direction - toward)) > c.creep_angle:
-            tight = self.tight.steer(pose.x, pose.y, pose.theta, obstacles, near, self.previous)
+        stuck = direction is None or clearance - c.stop_distance <= 0.0
+        if self.creep and (stuck or abs(wrap(direction - toward)) > c.creep_angle):
+            tight = self.tight.steer(pose.x, pose.y, pose.theta, obstacles, near, self.previous, horizon)
             if (tight.direction is not None and tight.clearance - c.stop_distance > 0.0
                     and abs(wrap(tight.direction - toward)) <= c.creep_angle):
-                direction, clearance, creep = tight.direction, tight.clearance, True
-            elif direction is None or clearance - c.stop_distance <= 0.0:
-                return FollowCommand(0.0, 0.0, None, 0.0, remaining, True)
+                direction, clearance, creep, stuck = tight.direction, tight.clearance, True, False
+        if stuck:
+            # no way ahead: turn on the spot towards the path (a disc turning touches nothing),
+            # so that the laser sees round the corner and the planner gets a fresh view
+            err = wrap(toward - pose.theta)
+            w = float(np.clip(c.turn_gain * err, -c.escape_turn, c.escape_turn)) if abs(err) > 0.1 else 0.0
+            return FollowCommand(0.0, w, None, 0.0, remaining, True)
         self.previous = direction
         err = wrap(direction - pose.theta)
         w = float(np.clip(c.turn_gain * err, -c.max_turn, c.max_turn))
@@ -164,6 +180,8 @@ class PathFollower:
             return FollowCommand(0.0, w, direction, clearance, remaining, False)
         free = clearance - c.stop_distance
         v = c.max_speed * math.cos(err) ** 2
+        # slow down near anything, whatever the direction: turning at speed cuts corners
+        v = min(v, c.near_speed + c.near_gain * max(0.0, nearest - vc.robot_radius - vc.safety))
         v = min(v, math.sqrt(max(0.0, 2 * c.accel * free)))
         v = min(v, math.sqrt(2 * c.accel * max(remaining, 0.0)) + 0.05)
         if creep:

@@ -34,6 +34,7 @@ class NavState(enum.Enum):
     ALIGNING = "aligning"
     SETTLING = "settling"
     WAITING = "waiting"
+    BACKING_UP = "backing up"
     RELOCALISING = "relocalising"
     SUCCEEDED = "succeeded"
     FAILED = "failed"
@@ -56,6 +57,9 @@ class NavConfig:
         accept_position, accept_heading: after settling, the goal counts as reached within these.
         settle_steps: control steps standing still (the localiser updates) before checking.
         replan_after: without progress for this long, replan around what the laser sees.
+        max_deviation: replan so too when VFH* has led the base this far from the path.
+        backup_after, backup_distance, backup_speed: wedged in (no opening, facing the path) for
+            this long, the base backs off this far, if the sweep behind is clear, and replans.
         retry_every: while no path exists, retry planning this often.
         block_timeout: fail "blocked" after this long without a way through.
         lost_spread, lost_heading: the localiser counts as lost beyond this spread (m, rad) or
@@ -74,7 +78,7 @@ class NavConfig:
     follow: FollowConfig = field(default_factory=FollowConfig)
     vfh: VfhConfig = field(default_factory=VfhConfig)
     expansions_per_step: int = 400
-    approach_radius: float = 0.35
+    approach_radius: float = 0.45
     approach_speed: float = 0.2
     position_tolerance: float = 0.005
     heading_tolerance: float = math.radians(0.6)
@@ -83,6 +87,10 @@ class NavConfig:
     settle_steps: int = 3
     max_docking_attempts: int = 4
     replan_after: float = 3.0
+    max_deviation: float = 0.7
+    backup_after: float = 2.0
+    backup_distance: float = 0.25
+    backup_speed: float = 0.12
     retry_every: float = 2.0
     block_timeout: float = 30.0
     lost_spread: float = 0.25
@@ -143,6 +151,9 @@ class Navigator:
         self._with_obstacles = False
         self._settle = 0
         self._docking = 0
+        self._stuck_since: float | None = None
+        self._backup_from: Pose2D | None = None
+        self._backup_until = 0.0
         self._initial_length = 0.0
         self._closest, self._closest_time = math.inf, 0.0  # nearest approach to the goal, and when
 
@@ -207,6 +218,7 @@ class Navigator:
             NavState.APPROACHING: self._approaching,
             NavState.ALIGNING: self._aligning,
             NavState.SETTLING: self._settling,
+            NavState.BACKING_UP: self._backing_up,
         }[self.state]
         handler(now)
         return self.state
@@ -305,6 +317,7 @@ class Navigator:
         pts = np.vstack(([[self.pose.x, self.pose.y]], pts))
         self.path = path
         self.follower.set_path(pts)
+        self.follower.creep = self._with_obstacles
         if self._initial_length == 0.0:
             self._initial_length = max(self.follower.path.length, 1e-6)
         self._progress_mark = (now, self.follower.path.length)
@@ -333,13 +346,30 @@ class Navigator:
             self.state = NavState.APPROACHING
             self._approaching(now)
             return
+        path = self.follower.path
+        if path is not None:
+            px, py = path.at(self.follower.s)
+            if math.hypot(px - self.pose.x, py - self.pose.y) > c.max_deviation:
+                # VFH* has led far off the path (round something that blocks it): let the planner
+                # decide the detour, or that there is none
+                self._plan(with_obstacles=True)
+                return
         cmd = self.follower.step(self.pose, self.obstacles.points())
         if cmd.blocked:
-            self.base.set_velocity(0.0, cmd.angular if cmd.direction is not None else 0.0)
+            self.base.set_velocity(0.0, cmd.angular)
             self.feedback = f"avoiding an obstacle on the way to {self.goal_name}"
             if self._blocked_since is None:
                 self._blocked_since = now
+            if self._stuck_since is None:
+                self._stuck_since = now
+            if now - self._stuck_since > c.backup_after and cmd.angular == 0.0 and self._front_clear(c.backup_distance, backwards=True):
+                # wedged in (VFH* sees no opening from here): back off and plan again
+                self.state = NavState.BACKING_UP
+                self._backup_from = self.pose
+                self._backup_until = now + c.backup_distance / c.backup_speed + 1.0
+                return
         else:
+            self._stuck_since = None
             self.base.set_velocity(cmd.linear, cmd.angular)
             self.feedback = f"driving to {self.goal_name}: {cmd.remaining:.1f} m left"
             if cmd.linear > 0.05:
@@ -356,17 +386,33 @@ class Navigator:
                 self._blocked_since = mark_time
             self._plan(with_obstacles=True)
 
+    def _backing_up(self, now: float) -> None:
+        c = self.config
+        assert self._backup_from is not None
+        done = self._backup_from.distance(self.pose) >= c.backup_distance or now > self._backup_until
+        if done or not self._front_clear(0.05, backwards=True):
+            self.base.stop()
+            self._stuck_since = None
+            self._plan(with_obstacles=True)
+            return
+        self.base.set_velocity(-c.backup_speed, 0.0)
+        self.feedback = f"backing away from an obstacle on the way to {self.goal_name}"
+
     # -- docking -------------------------------------------------------------------------------
     def _front_clear(self, distance: float, backwards: bool = False) -> bool:
-        """No scan point in the corridor the base sweeps over the next ``distance`` metres."""
+        """No scan point within the robot's radius (plus 2 cm) of the disc's sweep over the next
+        ``distance`` metres straight ahead (or back), leaving out points it already overlaps."""
         pts = self.obstacles.points()
         if len(pts) == 0:
             return True
         local = self.pose.inverse().transform(pts)
         x = -local[:, 0] if backwards else local[:, 0]
+        y = local[:, 1]
         r = self.config.cost.robot_radius + 0.02
-        ahead = (x > 0) & (x < r + distance) & (np.abs(local[:, 1]) < r)
-        return not bool((ahead & (local[:, 0] ** 2 + local[:, 1] ** 2 > (r - 0.03) ** 2)).any())
+        t = np.clip(x, 0.0, distance)
+        swept = (x - t) ** 2 + y**2 < r * r
+        inside = x * x + y * y < (r - 0.03) ** 2  # seen through the robot itself (noise, a person touching)
+        return not bool((swept & ~inside & (x > 0)).any())
 
     def _approaching(self, now: float) -> None:
         c = self.config
@@ -391,7 +437,7 @@ class Navigator:
             return
         v = min(c.approach_speed, 0.8 * d + 0.01) * math.cos(bearing)
         w = float(np.clip(2.0 * bearing, -0.6, 0.6)) if d > 0.03 else 0.0
-        if not self._front_clear(max(v, 0.02) * 1.5 + 0.03, backwards):
+        if not self._front_clear(min(max(v, 0.02) * 1.5 + 0.03, d + 0.02), backwards):  # up to the goal, not beyond
             self.base.stop()
             self.feedback = f"waiting: something stands where {self.goal_name} is"
             if self._blocked_since is None:

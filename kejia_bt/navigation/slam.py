@@ -27,7 +27,7 @@ import numpy as np
 from kejia_bt.navigation.geometry import Pose2D
 from kejia_bt.navigation.interfaces import LaserScan, Odometry
 from kejia_bt.navigation.likelihood import LikelihoodField, transform_points
-from kejia_bt.navigation.motion import MotionNoise, moved, sample
+from kejia_bt.navigation.motion import MotionNoise, decompose, moved, sample
 from kejia_bt.navigation.occupancy import LogOdds, MapGeometry, OccupancyMap, ScanRays, apply_scan
 from kejia_bt.navigation.quadtree import QuadTree, morton
 from kejia_bt.navigation.scan_matching import match, refine
@@ -62,6 +62,10 @@ class GMapping:
         sigma_likelihood: GMapping's ``lsigma`` (weights), metres.
         gain: GMapping's ``ogain``: weights are ``exp((l - max) / (gain * N))``-smoothed.
         hit_rate: weight of a new scan in a cell's running mean hit point.
+        match_step: the hill climber's first step (m and rad).
+        prior_xy, prior_theta: how far the match may stray from the particle's odometry pose
+            (standard deviations, metres: ``a + b * trans``; radians: ``a + b * turn + c * trans``),
+            weighed in the match; the particle's own motion noise already spreads the guesses.
         refine: polish each match by point-to-line least squares (see
             :func:`~kejia_bt.navigation.scan_matching.refine`); GMapping stops at the hill climb.
     """
@@ -70,7 +74,8 @@ class GMapping:
                  motion: MotionNoise | None = None, match_beams: int = 90, weight_beams: int = 90, sigma_match: float = 0.05,
                  sigma_likelihood: float = 0.075, gain: float = 3.0, min_score: float = 0.0, linear_update: float = 0.25,
                  angular_update: float = 0.25, resample_threshold: float = 0.5, max_free: float | None = None, refine: bool = True,
-                 hit_rate: float = 0.05,
+                 hit_rate: float = 0.05, match_step: float = 0.03, prior_xy: tuple[float, float] = (0.01, 0.05),
+                 prior_theta: tuple[float, float, float] = (0.01, 0.05, 0.02),
                  seed: int = 0) -> None:
         self.geometry = geometry
         self.model = model or LogOdds()
@@ -85,6 +90,8 @@ class GMapping:
         self.max_free = max_free
         self.refine = refine
         self.hit_rate = hit_rate
+        self.match_step = match_step
+        self.prior_xy, self.prior_theta = prior_xy, prior_theta
         self.rng = np.random.default_rng(seed)
         empty = OccupancyMap(geometry, None, self.model)
         self.particles = [SlamParticle(start.as_array(), empty.tree, empty.hits) for _ in range(particles)]
@@ -137,12 +144,16 @@ class GMapping:
         wpts = _subsample(pts, self.weight_beams)
         rows, cols = self.geometry.shape
         occ_units = self.model.units(self.model.occupied_above)
+        rot1, trans, rot2 = decompose(before, odom.pose)
+        sxy = self.prior_xy[0] + self.prior_xy[1] * abs(trans)
+        sth = self.prior_theta[0] + self.prior_theta[1] * (abs(rot1) + abs(rot2)) + self.prior_theta[2] * abs(trans)
+        prior = (sxy, sth)
         for p, pose in zip(self.particles, poses, strict=True):
             grid = p.tree.to_grid((rows, cols))
             fieldm = LikelihoodField(self.geometry, grid >= occ_units, p.hits, sigma=self.sigma_match)
-            matched, score = match(fieldm, pose, mpts)
+            matched, score = match(fieldm, pose, mpts, self.match_step, self.match_step, prior=prior)
             if score > self.min_score * len(mpts):
-                pose = refine(fieldm, matched, pts) if self.refine else matched
+                pose = refine(fieldm, matched, pts, prior=(pose, prior)) if self.refine else matched
             p.pose = pose
             # GMapping's likelihood: a Gaussian in the end point's distance to the map's obstacle
             d = fieldm.distance(transform_points(pose[None], wpts))[0]

@@ -178,11 +178,15 @@ class VFHStar:
 
     # -- VFH* -----------------------------------------------------------------------------------
     def steer(self, x: float, y: float, heading: float, points: np.ndarray, target: tuple[float, float],
-              previous: float | None = None) -> Steering:
+              previous: float | None = None, horizon: float | None = None) -> Steering:
         """Pick the direction to drive in from ``(x, y)`` facing ``heading`` towards ``target``,
-        around the obstacle ``points`` ``(K, 2)`` (all in one frame)."""
+        around the obstacle ``points`` ``(K, 2)`` (all in one frame). With a ``horizon``, points
+        farther than it are left out (the target is the goal, beside a table: what lies beyond it
+        must not block the way to it)."""
         c = self.config
         points = _thin(points, 0.04)
+        if horizon is not None and len(points):
+            points = points[(points[:, 0] - x) ** 2 + (points[:, 1] - y) ** 2 <= horizon * horizon]
         blocked = self.binary(self.polar(x, y, points), self._previous_binary)
         self._previous_binary = blocked
         tdir = math.atan2(target[1] - y, target[0] - x)

@@ -49,7 +49,8 @@ class Obstacle:
     """Something that is not on the map: a chair moved into the way, a person.
 
     It exists from ``appear`` to ``vanish`` (world time); from ``start`` on it walks along
-    ``route`` at ``speed`` m/s, waits there, and stops while its next step would touch the robot.
+    ``route`` at ``speed`` m/s, waits there, and stops while its next step would bring it
+    within ``berth`` metres of the robot (people do not walk into robots).
     """
 
     shape: Shape
@@ -58,6 +59,7 @@ class Obstacle:
     route: Sequence[tuple[float, float]] = ()
     speed: float = 0.0
     start: float = 0.0
+    berth: float = 0.2
     _walked: float = field(default=0.0, repr=False)
 
     def active(self, t: float) -> bool:
@@ -184,7 +186,7 @@ class World2D:
         for o in self.obstacles:
             if o.route and o.active(t) and t >= o.start:
                 nxt = o._walked + o.speed * dt
-                if not _penetrates(o.shape_at(nxt), self.pose.x, self.pose.y, self.radius + 0.02):
+                if not _penetrates(o.shape_at(nxt), self.pose.x, self.pose.y, self.radius + o.berth):
                     o._walked = nxt
         self.tick += 1
         self._scan = None
