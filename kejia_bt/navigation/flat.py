@@ -63,6 +63,10 @@ class FlatWorld:
     def tick(self) -> int:
         return self.sim.tick
 
+    @tick.setter
+    def tick(self, value: int) -> None:
+        self.sim.tick = value
+
     @property
     def time(self) -> float:
         return self.sim.time

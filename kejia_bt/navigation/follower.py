@@ -131,6 +131,10 @@ class PathFollower:
         self.s = 0.0
         self.previous: float | None = None
 
+    @property
+    def length(self) -> float:
+        return self.path.length if self.path is not None else 0.0
+
     def set_path(self, points: np.ndarray) -> None:
         self.path = PolylinePath(points)
         self.s = 0.0
@@ -162,12 +166,12 @@ class PathFollower:
         near = self.path.at(self.s + c.min_lookahead)
         toward = math.atan2(near[1] - pose.y, near[0] - pose.x)
         stuck = direction is None or clearance - c.stop_distance <= 0.0
-        if self.creep and (stuck or abs(wrap(direction - toward)) > c.creep_angle):
+        if self.creep and (direction is None or stuck or abs(wrap(direction - toward)) > c.creep_angle):
             tight = self.tight.steer(pose.x, pose.y, pose.theta, obstacles, near, self.previous, horizon)
             if (tight.direction is not None and tight.clearance - c.stop_distance > 0.0
                     and abs(wrap(tight.direction - toward)) <= c.creep_angle):
                 direction, clearance, creep, stuck = tight.direction, tight.clearance, True, False
-        if stuck:
+        if stuck or direction is None:
             # no way ahead: turn on the spot towards the path (a disc turning touches nothing),
             # so that the laser sees round the corner and the planner gets a fresh view
             err = wrap(toward - pose.theta)

@@ -168,8 +168,8 @@ class MonteCarloLocaliser:
         # truth (but not on it) outweigh good fits elsewhere
         sigma = float(np.clip(self.spread()[0] * c.anneal, c.sigma, c.sigma_max))
         sigma = self.sigma = max(sigma, c.anneal_decay * self.sigma)
-        d = self.field.distance(transform_points(self.poses, pts, np.float32))
-        beam = np.log(c.z_hit * np.exp(-0.5 * (d / sigma) ** 2) + c.z_rand)
+        dist = self.field.distance(transform_points(self.poses, pts, np.float32))
+        beam = np.log(c.z_hit * np.exp(-0.5 * (dist / sigma) ** 2) + c.z_rand)
         loglik = beam.sum(axis=1)
         self.fit = self._fit(beam, loglik)
         if c.recovery_alpha_slow > 0:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kejia_bt.navigation.astar import AStar, CostParams, PlanningGrid
+from kejia_bt.navigation.astar import AStar, CostParams, Path, PlanningGrid
 from kejia_bt.navigation.follower import FollowConfig, LocalObstacles, PathFollower
 from kejia_bt.navigation.geometry import Pose2D, Rect, wrap
 from kejia_bt.navigation.interfaces import BaseController
@@ -131,8 +131,9 @@ class Navigator:
         self.feedback = ""
         self.failure = ""
         self.progress = 0.0
-        self.path = None
+        self.path: Path | None = None
         self.step_times: list[float] = []
+        self.step_cpu_times: list[float] = []
         self.plans = 0
         self._reset_goal_state()
         self._last_update_time = -math.inf
@@ -180,11 +181,15 @@ class Navigator:
 
     # -- one control step ----------------------------------------------------------------------
     def step(self) -> NavState:
-        t0 = _time.perf_counter()
+        """One control step (see the module's docstring). Its wall and CPU seconds are appended to
+        :attr:`step_times` and :attr:`step_cpu_times` (for benchmarks; the loop itself runs on
+        the world's clock only)."""
+        t0, c0 = _time.perf_counter(), _time.thread_time()
         try:
             return self._step()
         finally:
             self.step_times.append(_time.perf_counter() - t0)
+            self.step_cpu_times.append(_time.thread_time() - c0)
 
     def _step(self) -> NavState:
         c = self.config
@@ -318,9 +323,10 @@ class Navigator:
         self.path = path
         self.follower.set_path(pts)
         self.follower.creep = self._with_obstacles
+        length = self.follower.length
         if self._initial_length == 0.0:
-            self._initial_length = max(self.follower.path.length, 1e-6)
-        self._progress_mark = (now, self.follower.path.length)
+            self._initial_length = max(length, 1e-6)
+        self._progress_mark = (now, length)
         self.state = NavState.FOLLOWING
         self._blocked_since = None if not self._with_obstacles else self._blocked_since
 

@@ -129,9 +129,10 @@ def pack_offsets(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
 
 def unpack_offsets(words: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """int16 words to offsets in cells."""
-    qx = words >> 8
-    qy = (words & 0xFF).astype(np.uint8).view(np.int8) if words.ndim else np.int8(np.uint8(words & 0xFF))
-    return qx / HIT_SCALE, qy.astype(np.float64) / HIT_SCALE
+    w = np.asarray(words, np.int16)
+    qx = w >> 8
+    qy = ((w & 0xFF) + 128) % 256 - 128  # the low byte as a signed one
+    return qx / HIT_SCALE, qy / HIT_SCALE
 
 
 class OccupancyMap:
@@ -249,7 +250,7 @@ class OccupancyMap:
         """A BGR image in ROS map_saver's grey levels (free 254, occupied 0, unknown 205), north up,
         ``scale`` pixels a cell, with optional trails ``(N, 2)`` in metres drawn in colour."""
         t = self.ternary()
-        img = np.full(t.shape, 205, np.uint8)
+        img: np.ndarray = np.full(t.shape, 205, np.uint8)
         img[t == FREE] = 254
         img[t == OCCUPIED] = 0
         img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
@@ -314,9 +315,9 @@ def surface_hits(plan: FloorPlan, geometry: MapGeometry, occ: np.ndarray) -> np.
     for shape in plan.obstacles:
         if isinstance(shape, Rect):
             inside = shape.contains(centre[:, 0], centre[:, 1])
-            cands = [np.column_stack((np.full(len(r), v), centre[:, 1])) for v in (shape.x0, shape.x1)]
+            cands: list[np.ndarray] = [np.column_stack((np.full(len(r), v), centre[:, 1])) for v in (shape.x0, shape.x1)]
             cands += [np.column_stack((centre[:, 0], np.full(len(r), v))) for v in (shape.y0, shape.y1)]
-            outward = [(-eps, 0), (eps, 0), (0, -eps), (0, eps)]
+            outward: list[tuple[float, float] | None] = [(-eps, 0.0), (eps, 0.0), (0.0, -eps), (0.0, eps)]
         else:
             inside = shape.contains(centre[:, 0], centre[:, 1])
             v = centre - np.array(shape.center)

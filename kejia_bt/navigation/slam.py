@@ -70,7 +70,7 @@ class GMapping:
             :func:`~kejia_bt.navigation.scan_matching.refine`); GMapping stops at the hill climb.
     """
 
-    def __init__(self, geometry: MapGeometry, start: Pose2D = Pose2D(), *, particles: int = 30, model: LogOdds | None = None,
+    def __init__(self, geometry: MapGeometry, start: Pose2D | None = None, *, particles: int = 30, model: LogOdds | None = None,
                  motion: MotionNoise | None = None, match_beams: int = 90, weight_beams: int = 90, sigma_match: float = 0.05,
                  sigma_likelihood: float = 0.075, gain: float = 3.0, min_score: float = 0.0, linear_update: float = 0.25,
                  angular_update: float = 0.25, resample_threshold: float = 0.5, max_free: float | None = None, refine: bool = True,
@@ -94,6 +94,7 @@ class GMapping:
         self.prior_xy, self.prior_theta = prior_xy, prior_theta
         self.rng = np.random.default_rng(seed)
         empty = OccupancyMap(geometry, None, self.model)
+        start = start or Pose2D()
         self.particles = [SlamParticle(start.as_array(), empty.tree, empty.hits) for _ in range(particles)]
         self.last_odom: Odometry | None = None
         self.updates = 0

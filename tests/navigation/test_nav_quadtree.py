@@ -51,3 +51,12 @@ def test_a_flat_costs_far_less_than_a_grid():
     assert m.nbytes < m.grid_nbytes / 3  # 18 kB against 84 kB for this flat
     back = OccupancyMap(m.geometry, QuadTree.from_grid(m.logodds(), depth=m.tree.depth), m.model, m.hits)
     assert np.array_equal(back.ternary(), m.ternary())
+
+
+def test_the_package_needs_no_simulator():
+    import subprocess
+    import sys
+
+    code = "import sys, kejia_bt.navigation; print(sorted({'sapien', 'mani_skill', 'torch'} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "[]"

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from kejia_bt.navigation.follower import FollowConfig, LocalObstacles, PathFollower
 from kejia_bt.navigation.floorplan import two_room_flat
+from kejia_bt.navigation.follower import FollowConfig, LocalObstacles, PathFollower
 from kejia_bt.navigation.geometry import Pose2D
 from kejia_bt.navigation.vfh import VFHStar
 from kejia_bt.navigation.world2d import Obstacle, World2D, box, circle
