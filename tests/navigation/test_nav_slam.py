@@ -39,3 +39,15 @@ def test_low_variance_resampling_keeps_proportions():
     rng = np.random.default_rng(0)
     idx = low_variance(np.array([0.5, 0.25, 0.25, 0.0]), 8, rng)
     assert np.bincount(idx, minlength=4).tolist() == [4, 2, 2, 0]
+
+
+def test_resampling_shares_maps_between_copies():
+    plan = kitchen_only()
+    start = Pose2D(3.4, 3.6, 0.0)
+    world = World2D(plan, start, seed=5)
+    # resample at every update: copies of a parent carry the same quadtrees until they diverge
+    slam = GMapping(MapGeometry.around(two_room_flat(), 0.05), start, particles=4, match_beams=60, resample_threshold=1.01, seed=5)
+    ex = explore(world, slam, [(3.6, 4.4), (2.0, 4.4)])
+    assert ex.reached and ex.resamples == ex.updates - 1
+    assert map_error(ex.map, plan)["surface_mean_m"] < 0.02
+    assert len({id(p.tree) for p in slam.particles}) <= 4
