@@ -30,11 +30,14 @@ class ArmKinematics:
         self.model.compute_forward_kinematics(np.asarray(qpos, dtype=np.float64))
         return self.model.get_link_pose(self.ee_index)
 
-    def _legal(self, q: np.ndarray) -> np.ndarray:
+    def _legal(self, q: np.ndarray, ref: np.ndarray | None = None) -> np.ndarray:
+        """Clip limited joints; put continuous ones within pi of ``ref`` (no 2 pi jumps that
+        would send a position-controlled joint the long way round)."""
         q = q.copy()
         finite = np.isfinite(self.lower)
         wrap = ~finite
-        q[wrap] = (q[wrap] + np.pi) % (2 * np.pi) - np.pi
+        centre = np.zeros_like(q) if ref is None else np.asarray(ref, float)
+        q[wrap] = centre[wrap] + (q[wrap] - centre[wrap] + np.pi) % (2 * np.pi) - np.pi
         q[finite] = np.clip(q[finite], self.lower[finite], self.upper[finite])
         return q
 
@@ -54,21 +57,25 @@ class ArmKinematics:
         return dp, float(2 * np.arccos(min(1.0, abs(rel[0]))))
 
     def solve(self, target: sapien.Pose, q_init, use_torso: bool = False, tries: int = 10, pos_tol: float = 0.003,
-              rot_tol: float = 0.03, seed: int = 0):
+              rot_tol: float = 0.03, seed: int = 0, max_jump: float | None = None):
         """Arm (and optionally torso) joints putting the gripper at ``target``; None if none found.
 
         Starts from ``q_init``, then from :attr:`SEEDS`, then from random configurations; each
         result is wrapped and clipped to the joint limits and refined from there (IK that
         ignores limits, projected back, converges inside them), then checked by forward
         kinematics. Returns the full 15-D qpos (the other joints as in ``q_init``), preferring
-        the solution closest to ``q_init``."""
+        the solution closest to ``q_init``. With ``max_jump`` (rad), only solutions within that
+        of ``q_init`` in every arm joint count, found from ``q_init`` alone (path following:
+        no jump to another branch of the arm's solutions)."""
         q_init = np.asarray(q_init, dtype=np.float64)
         mask = np.zeros(len(q_init), dtype=np.int32)
         mask[Q_ARM] = 1
         if use_torso:
             mask[Q_TORSO] = 1
         rng = np.random.default_rng(seed)
-        starts = [q_init[Q_ARM]] + list(self.SEEDS)
+        starts = [q_init[Q_ARM]] + ([] if max_jump is not None else list(self.SEEDS))
+        if max_jump is not None:
+            tries = 1
         while len(starts) < tries:
             lo = np.where(np.isfinite(self.lower[Q_ARM]), self.lower[Q_ARM], -np.pi)
             hi = np.where(np.isfinite(self.upper[Q_ARM]), self.upper[Q_ARM], np.pi)
@@ -79,15 +86,19 @@ class ArmKinematics:
             q[Q_ARM] = arm
             for _round in range(3):
                 q, _ok, _err = self.model.compute_inverse_kinematics(self.ee_index, target, initial_qpos=q,
-                                                                     active_qmask=mask, max_iterations=150)
-                q = self._legal(np.asarray(q))
+                                                                     active_qmask=mask,
+                                                                     max_iterations=150 if max_jump is None else 400)
+                q = self._legal(np.asarray(q), ref=q_init)
                 q[mask == 0] = q_init[mask == 0]
                 dp, drot = self._error(q, target)
                 if dp <= pos_tol and drot <= rot_tol:
                     break
             else:
                 continue
-            cost = float(np.abs(wrap_angles(q[Q_ARM] - q_init[Q_ARM])).sum())
+            jump = np.abs(wrap_angles(q[Q_ARM] - q_init[Q_ARM]))
+            if max_jump is not None and jump.max() > max_jump:
+                continue
+            cost = float(jump.sum())
             if cost < best_cost:
                 best, best_cost = q, cost
             if best is not None and arm is starts[0]:

@@ -70,6 +70,9 @@ TEMPLATES: dict[str, Template] = {
 }
 
 
+ROUND = ("cup", "bottle")  # upright cylinders
+
+
 @dataclass
 class Plane:
     height: float
@@ -451,7 +454,14 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
         on_place = [pl for pl in places if abs(pl.height - plane.height) < 0.03]
         if not on_place:
             continue
+        cam = _camera_xy(frame)
         for det in clusters_above(frame, plane, pts, min_pixels=min_pixels):
+            if det.category in ROUND:
+                # the camera sees a round object's near half: the visible points' centre lies
+                # 2r/pi nearer the camera than the axis
+                away = det.position[:2] - cam
+                away /= max(1e-9, np.linalg.norm(away))
+                det.position[:2] += away * (2 / math.pi) * (TEMPLATES[det.category].length / 2)
             base = det.position.copy()
             base[2] = plane.height
             place = next((pl for pl in on_place if pl.holds(base)), None)

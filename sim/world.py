@@ -16,11 +16,14 @@ its finger joints, the robot's place from its base pose (odometry). No ground tr
 It also offers the navigation stack's interface (``laser_scan()`` from PhysX raycasts,
 ``odometry()``, ``set_velocity()``, ``stop()``; see :mod:`kejia_bt.navigation.interfaces`).
 
-Skills implemented so far: ``navigate(P)`` (turn, drive, turn to the place's pose of the map),
-``wait(V)`` (watch the display until the oven stops heating), ``press(B)`` (look at the oven,
-IK to 10 cm in front of the perceived button, advance until contact, retract). The other
-kitchen actions (grasp, place, open, close, put_in, take_out) have no simulated skill yet:
-``world.skills.missing(...)`` lists them.
+Skills: ``navigate(P)`` (turn, drive, turn to the place's pose of the map), ``wait(V)`` (watch
+the display until the oven stops heating), ``press(B)`` (look at the oven, IK to 10 cm in front
+of the perceived button, advance until contact, retract), and the scripted arm skills of
+:mod:`sim.manipulation` (grasp, place, open, close, put_in, take_out). All are open loop from
+one perception (no RRT, no end-to-end layer yet). Measured on seed 0: navigate, press, wait,
+grasp(cup), put_in(cup,oven) succeed; open(oven) pulls the door to 0.6 rad and sweeps it to
+about 1 rad only (the arm's free-space moves knock it back); close(oven) shuts the door but
+backing off can pull it ajar again (the hand catches the handle).
 """
 
 from __future__ import annotations
@@ -56,8 +59,13 @@ class Controllers:
     head: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.7]))  # pan, tilt
     torso: float = 0.2
 
+    CONTINUOUS = (2, 4, 6)  # upperarm, forearm and wrist roll: no limits, go the short way round
+
     def arm_to(self, q, speed: float | None = None) -> None:
-        self.arm_goal = np.asarray(q, float).copy()
+        goal = np.asarray(q, float).copy()
+        for j in self.CONTINUOUS:
+            goal[j] = self.arm[j] + wrap(goal[j] - self.arm[j])
+        self.arm_goal = goal
         if speed is not None:
             self.arm_speed = speed
 
@@ -143,7 +151,14 @@ class SapienWorld:
 
     def step(self) -> None:
         self.ctl.advance(self.dt)
-        self.gym_env.step(self.ctl.action())
+        action = self.ctl.action()
+        # PhysX reports a continuous joint's position wrapped, and a drive target a turn away
+        # from it spins the joint round (measured: a forearm-roll target of -2 pi did): send
+        # each continuous joint the target's equivalent nearest to where the joint is
+        q = self.qpos()[Q_ARM]
+        for j in Controllers.CONTINUOUS:
+            action[j] = q[j] + wrap(float(action[j]) - q[j])
+        self.gym_env.step(action)
         self.tick += 1
 
     def close(self) -> None:
@@ -292,20 +307,31 @@ class SapienWorld:
         tilt = math.atan2(-dt[2], math.hypot(dt[0], dt[1]))
         self.ctl.head = np.array([np.clip(pan, -1.5, 1.5), np.clip(tilt, -0.7, 1.4)])
 
-    def ik(self, target, q_init=None, use_torso: bool = False):
-        from sim.kinematics import ArmKinematics
-
-        if not hasattr(self, "_kin"):
-            self._kin = ArmKinematics(self.env.agent.robot)
+    def ik(self, target, q_init=None, use_torso: bool = False, max_jump: float | None = None):
+        self._kinematics()
         q = self.qpos() if q_init is None else q_init
         q = q.copy()
         q[Q_TORSO] = self.ctl.torso
-        return self._kin.solve(target, q, use_torso=use_torso)
+        return self._kin.solve(target, q, use_torso=use_torso, max_jump=max_jump)
+
+    def _kinematics(self):
+        if not hasattr(self, "_kin"):
+            from sim.kinematics import ArmKinematics
+
+            self._kin = ArmKinematics(self.env.agent.robot)
+        return self._kin
+
+    def fk(self, q):
+        """The gripper link's world pose for a full qpos."""
+        return self._kinematics().fk(q)
 
     def arm_effort_error(self) -> float:
         """Largest gap between the arm's joint targets and positions (rad): a contact shows as
         a jump, the simulated counterpart of the paper's motor-current spike."""
-        return float(np.abs(self.ctl.arm - self.qpos()[Q_ARM]).max())
+        err = self.ctl.arm - self.qpos()[Q_ARM]
+        for j in Controllers.CONTINUOUS:  # PhysX may report these wrapped to [-pi, pi)
+            err[j] = wrap(err[j])
+        return float(np.abs(err).max())
 
 
 def _span(centre: float, size: float) -> tuple[float, float]:
@@ -333,7 +359,8 @@ class Navigate(Skill):
             self.goal = None
             return
         self.goal = world.places[place]
-        world.ctl.arm_to(TUCK_ARM)
+        if world.held is None:
+            world.ctl.arm_to(TUCK_ARM)  # a held object stays in the carry pose
         self.phase = "turn"
         self.started = world.time
 
@@ -543,3 +570,6 @@ def _with_arm(q: np.ndarray, arm: np.ndarray) -> np.ndarray:
 
 
 SKILLS = {"navigate": Navigate, "wait": Wait, "press": Press}
+from sim.manipulation import MANIPULATION_SKILLS  # noqa: E402  (they use this module's helpers)
+
+SKILLS.update(MANIPULATION_SKILLS)

@@ -167,3 +167,26 @@ def test_laser_scan_and_base_interface(world):
     world.step()
     moved = world.odometry().pose
     assert 0.08 < math.hypot(moved.x - x, moved.y - y) < 0.2
+
+
+def test_grasp_the_cup_and_put_it_into_the_open_oven(world):
+    """grasp(cup) at the table, navigate(counter), put_in(cup,oven) with the door opened by hand."""
+    from kejia_bt.skills.base import SkillStatus
+
+    env = world.env
+    env.oven.set_qpos(torch.tensor([[1.45, 0.0]]))  # a person opened the door
+    world.memory = (world.memory - {"door_close(oven)"}) | {"door_open(oven)"}
+    world.perceive()
+    status, skill = _run(world, "grasp(cup)")
+    assert status is SkillStatus.SUCCESS, skill.failure
+    assert world.perceive().holds("inagent(cup)")
+    assert float(env.cup.pose.p[0, 2]) > env.layout.table_size[2] + 0.08  # lifted
+    for action in ("navigate(counter)", "put_in(cup,oven)"):
+        status, skill = _run(world, action)
+        assert status is SkillStatus.SUCCESS, f"{action}: {skill.failure}"
+    info = env.evaluate()
+    assert bool(info["cup_in_oven"][0])
+    cup = env.cup.pose.sp
+    assert abs(cup.to_transformation_matrix()[2, 2]) > 0.95  # upright
+    state = world.perceive()
+    assert state.holds("in(cup,oven)") and state.holds("outagent(cup)")
