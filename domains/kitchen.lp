@@ -138,3 +138,81 @@ h(cooked(F), t) :- h(cooked(F), t-1).
 % ---- goal ---------------------------------------------------------------------------------------
 #external query(t).
 :- query(t), goal(F), not h(F, t).
+
+% ---- redundant constraints (speed only; they remove no shortest plan) -----------------------
+% Nothing below changes which plans are shortest: (1) states only what the rules above already
+% imply, (2) prunes only states from which the goals cannot be reached within the steps left.
+% They make the solver fail sooner on horizons that are too short, which pays for their
+% grounding only on long plans: they are grounded from horizon rc_from on (then for every step
+% so far), so plans shorter than that cost what they cost without them. bench/planning.py
+% measures each (it drops a subsection by its "% -- (n)" line to switch it off).
+#program base.
+rc_from(12).
+#program check(t).
+rc_at(T,t) :- rc_from(t), T = 0..t.     % rc_at(T,t): check(t) defines the atoms of step T
+rc_at(t,t) :- rc_from(F), t > F.
+
+% -- (1) state invariants --------------------------------------------------------------------
+% Inductive invariants: no action breaks them, so they hold at every step if they hold at 0.
+% (Written "if it holds at 0": a perceived state that breaks one still gets plans as before.)
+#program check(t).
+rc_bad(held2,T) :- rc_at(T,t), h(inagent(O),T), h(inagent(Q),T), O < Q.       % one gripper
+rc_bad(full(V),T) :- rc_at(T,t), cap(V,N), #count { O : h(in(O,V),T) } > N.    % oven capacity
+rc_bad(nowhere(O),T) :- rc_at(T,t), object(O), not h(inagent(O),T),           % every object is
+                        not h(on(O,P),T) : place(P); not h(in(O,V),T) : oven(V).  % somewhere
+rc_bad(twice(O),T) :- rc_at(T,t), h(in(O,V),T), h(in(O,W),T), V < W.
+:- rc_at(T,t), T > 0, rc_bad(B,T), not rc_bad(B,0).
+
+% -- (2) lower bound on the steps still needed -----------------------------------------------
+% rc_need(T,O,A,W): after step T the plan must still contain W actions A for object O, and no
+% action can meet two rc_need atoms. Their sum is an admissible bound on the steps still needed
+% from the state at T: a state whose bound exceeds the steps left to the horizon has no plan
+% (as A* prunes a node whose f = g + h exceeds the cost bound). Counted per object O that holds
+% food F of its own, with a goal cooked(F) ("raw") or a goal on(O,P) ("home"):
+%  - raw: wait; put_in, close and press if O is not inside (else press unless heating, close if
+%    the door is open); grasp if O stands on a place; a navigate carrying O to an oven's place
+%    if it is elsewhere; with a home: open after the heating, take_out, place, and a navigate
+%    carrying O home if home is not an oven's place. With capacity 1, O is inside alone from
+%    its put_in to its take_out: the close, press, wait and open in between are O's own.
+%  - home, not raw, not home yet: place (grasp and a navigate too, if on another place); a
+%    navigate carrying O home if it is held or inside elsewhere; take_out if inside (and open
+%    if the door is closed).
+%  - one open before the first put_in when every oven is closed and empty.
+% A navigate carries one object only, as the robot holds at most one (grasp and take_out need
+% an empty gripper): the bound is off in a state where two are held, or two share an oven, and
+% for ovens of capacity > 1 or without a place.
+#program base.
+rc_oven_place(P) :- located(V,P).
+rc_off :- cap(V,N), N > 1.
+rc_off :- oven(V), not located(V,_).
+rc_shared(F) :- food(F,O), food(F,Q), O != Q.
+rc_food(O,F) :- food(F,O), not rc_shared(F).
+rc_home(O,P) :- goal(on(O,P)), rc_food(O,_), place(P).
+rc_homed(O) :- rc_home(O,_).
+rc_far(O) :- rc_home(O,P), not rc_oven_place(P).
+#program check(t).
+rc_off(T) :- rc_at(T,t), h(inagent(O),T), h(inagent(Q),T), O < Q.
+rc_off(T) :- rc_at(T,t), h(in(O,V),T), h(in(Q,V),T), O < Q.
+rc_raw(O,T) :- rc_at(T,t), rc_food(O,F), goal(cooked(F)), not h(cooked(F),T).
+rc_in(O,T) :- rc_at(T,t), h(in(O,V),T).
+rc_at_oven(O,T) :- rc_at(T,t), rc_food(O,_), h(on(O,P),T), rc_oven_place(P).
+rc_at_oven(O,T) :- rc_at(T,t), rc_food(O,_), h(inagent(O),T), h(robot_at(P),T), rc_oven_place(P).
+rc_need(T,O,wait,1) :- rc_at(T,t), rc_raw(O,T).
+rc_need(T,O,put_in_close_press,3) :- rc_at(T,t), rc_raw(O,T), not rc_in(O,T).
+rc_need(T,O,press,1) :- rc_at(T,t), rc_raw(O,T), h(in(O,V),T), not h(heating(V),T).
+rc_need(T,O,close,1) :- rc_at(T,t), rc_raw(O,T), h(in(O,V),T), h(door_open(V),T).
+rc_need(T,O,grasp,1) :- rc_at(T,t), rc_raw(O,T), h(on(O,P),T).
+rc_need(T,O,carry,1) :- rc_at(T,t), rc_raw(O,T), not rc_in(O,T), not rc_at_oven(O,T).
+rc_need(T,O,open_take_out_place,3) :- rc_at(T,t), rc_raw(O,T), rc_homed(O).
+rc_need(T,O,carry_home,1) :- rc_at(T,t), rc_raw(O,T), rc_far(O).
+rc_away(O,T) :- rc_at(T,t), rc_home(O,P), not h(on(O,P),T), not rc_raw(O,T).
+rc_need(T,O,grasp_place_carry,3) :- rc_at(T,t), rc_away(O,T), h(on(O,P),T).
+rc_need(T,O,place,1) :- rc_at(T,t), rc_away(O,T), not h(on(O,P),T) : place(P).
+rc_need(T,O,carry_home,1) :- rc_at(T,t), rc_away(O,T), h(inagent(O),T), h(robot_at(P),T), not rc_home(O,P).
+rc_need(T,O,take_out,1) :- rc_at(T,t), rc_away(O,T), rc_in(O,T).
+rc_need(T,O,open,1) :- rc_at(T,t), rc_away(O,T), h(in(O,V),T), h(door_close(V),T).
+rc_need(T,O,carry_home,1) :- rc_at(T,t), rc_away(O,T), h(in(O,V),T), located(V,P), not rc_home(O,P).
+rc_need(T,first,open,1) :- rc_at(T,t), rc_raw(O,T), not rc_in(O,T),
+                           not h(door_open(V),T) : oven(V); not rc_in(Q,T) : object(Q).
+:- query(t), rc_from(F), t >= F, T = 0..t-1, not rc_off, not rc_off(T),
+   #sum { W,O,A : rc_need(T,O,A,W) } > t - T.

@@ -64,6 +64,10 @@ class Planner:
         instance: an instance file: static facts, ``h(F,0).`` initial state, ``goal(F).`` goals.
         extra: more static ASP text (facts from dialogue, a benchmark's objects).
         strict: treat clingo's warnings (undefined atoms) as errors.
+        ground_ahead: steps to ground per ground call, when the search needs a step not yet
+            grounded (1: one at a time). Steps past the horizon stay idle, so plans stay shortest;
+            fewer, larger ground calls make long plans faster to find (gringo's cost per call
+            is large), at the price of idle steps in every later solve (bench/planning.py).
 
     Raises:
         DomainError: a file does not parse or ground (the message is located).
@@ -77,7 +81,11 @@ class Planner:
         *,
         extra: str = "",
         strict: bool = False,
+        ground_ahead: int = 1,
     ) -> None:
+        if ground_ahead < 1:
+            raise ValueError(f"ground_ahead must be at least 1, not {ground_ahead}")
+        self._ground_ahead = ground_ahead
         self.domain_path = Path(domain)
         self.instance_path = Path(instance) if instance else None
         statements = parse_file(self.domain_path)
@@ -135,6 +143,8 @@ class Planner:
 
     def _ground_to(self, horizon: int) -> None:
         """Ground the step and check parts (and every constraint's part) up to ``horizon``."""
+        if horizon > self._grounded:
+            horizon += self._ground_ahead - 1
         parts: list[tuple[str, Sequence[clingo.Symbol]]] = []
         for k in range(self._grounded + 1, horizon + 1):
             parts += [("step", [clingo.Number(k)]), ("check", [clingo.Number(k)])]
@@ -243,9 +253,12 @@ class Planner:
             with self._ctl.solve(
                 assumptions=assumptions, on_model=on_model, on_core=on_core, async_=True  # type: ignore[arg-type]
             ) as handle:
-                if not handle.wait(max(0.0, deadline - time.perf_counter())):
-                    handle.cancel()
-                    return None, None, []
+                # wait() can return early without a result (seen once in 1,000s of calls on a
+                # loaded machine): only the deadline ends the search.
+                while not handle.wait(max(0.0, deadline - time.perf_counter())):
+                    if time.perf_counter() >= deadline:
+                        handle.cancel()
+                        return None, None, []
                 result = handle.get()
         return result, (found[0] if found else None), core
 
