@@ -183,12 +183,13 @@ def test_bad_constraint_is_a_located_error(kitchen):
 
 
 def test_timeout_is_honoured_within_ten_percent(kitchen):
-    cups = "".join(f"object(c{i}). food(f{i},c{i}). h(on(c{i},table),0). h(outagent(c{i}),0). " for i in range(4))
+    # Ten cups to cook one by one and serve back: a 100-step plan, far beyond half a second.
+    cups = "".join(f"object(c{i}). food(f{i},c{i}). h(on(c{i},table),0). h(outagent(c{i}),0). " for i in range(10))
     planner = Planner(kitchen[0], kitchen[1], extra=cups)
-    goals = [f"cooked(f{i})" for i in range(4)] + [f"on(c{i},table)" for i in range(4)]
+    goals = [f"cooked(f{i})" for i in range(10)] + [f"on(c{i},table)" for i in range(10)]
     limit = 0.5
     start = time.perf_counter()
-    result = planner.plan(goals=goals, horizon=60, timeout=limit)
+    result = planner.plan(goals=goals, horizon=120, timeout=limit)
     elapsed = time.perf_counter() - start
     assert isinstance(result, NoPlan) and result.status is PlanStatus.TIMEOUT
     assert limit * 0.9 <= elapsed <= limit * 1.1
