@@ -66,6 +66,17 @@ class ArmScript(Skill):
         self.started = world.time
         self.phase = "look"
         self.wait = 8
+        # a skill that failed half-way may have left the base off its place (a step back):
+        # first drive back onto the nearest place's pose
+        from sim.world import Navigate
+
+        place = world.nearest_place()
+        gx, gy, gyaw = world.places[place]
+        x, y, yaw = world.base_pose()
+        self.realign = None
+        if math.hypot(gx - x, gy - y) > 0.03 or abs(math.remainder(gyaw - yaw, 2 * math.pi)) > 0.05:
+            self.realign = Navigate(world)
+            self.realign.start(f"navigate({place})")
         world.ctl.torso = self.torso
         target = self.look_target()
         if target is not None:
@@ -90,11 +101,22 @@ class ArmScript(Skill):
         if world.time - self.started > self.timeout:
             self.abort()
             return self.fail(f"{self.action}: not done after {self.timeout:.0f} s")
+        if self.realign is not None:
+            status = self.realign.step()
+            if status is SkillStatus.RUNNING:
+                return SkillStatus.RUNNING
+            why, self.realign = self.realign.failure, None
+            if status is SkillStatus.FAILURE:
+                return self.fail(f"{self.action}: could not get back onto the place ({why})")
+            target = self.look_target()
+            if target is not None:
+                world.look_at(target)
+            self.wait = 8
         if self.wait > 0:
             self.wait -= 1
             return SkillStatus.RUNNING
         if self.phase == "look":
-            world.perceive()
+            world.look()
             plan = self.script()
             if isinstance(plan, str):
                 self.abort()
@@ -103,13 +125,15 @@ class ArmScript(Skill):
             return SkillStatus.RUNNING
         if self.i >= len(self.steps):
             return self.finish()
-        if world.arm_effort_error() > self.blocked_error and self.steps[self.i].optional:
+        if self.steps[self.i].kind == "base":  # the arm is still; a base move jolts it
+            pass
+        elif world.arm_effort_error() > self.blocked_error and self.steps[self.i].optional:
             world.ctl.arm = world.qpos()[Q_ARM]  # an optional step met resistance: stop it there
             world.ctl.arm_goal = world.ctl.arm.copy()
             self.i += 1
             self.wp_state = {}
             return SkillStatus.RUNNING
-        if world.arm_effort_error() > self.blocked_error:
+        elif world.arm_effort_error() > self.blocked_error:
             self.abort()
             return self.fail(f"{self.action}: the arm is blocked ({self.steps[self.i].label or self.steps[self.i].kind})")
         wp = self.steps[self.i]
@@ -515,7 +539,7 @@ class Open(_OvenSkill):
         world = self.world
         world.ctl.finger = OPEN
         world.look_at(self.look_target())
-        state = world.perceive()
+        state = world.look()
         if state.holds(f"door_open({self.args[0]})"):
             return SkillStatus.SUCCESS
         return self.fail(f"open({self.args[0]}): the door does not look open")
@@ -576,7 +600,7 @@ class Close(_OvenSkill):
         world = self.world
         world.ctl.finger = OPEN
         world.look_at(self.look_target())
-        state = world.perceive()
+        state = world.look()
         if state.holds(f"door_close({self.args[0]})"):
             return SkillStatus.SUCCESS
         return self.fail(f"close({self.args[0]}): the door does not look closed")

@@ -85,10 +85,15 @@ class SapienWorld:
     """The simulated kitchen as a :class:`kejia_bt.world.World` for the ``kitchen`` domain.
 
     Args:
+        domain, instance: the ASP files (as ``kejia run`` passes them); the instance's
+            ``h(F,0)`` facts become the prior unless ``prior`` is given.
+        scenario: a scenario file; its scripted disturbances are not simulated yet (ignored,
+            with a warning).
         seed: the episode's seed (layout, colours, lights, camera mounts).
         prior: what the robot believes before it looks (observable fluents), e.g. the
             instance's initial state; perception overrides it where it sees.
-        env_kwargs: passed to ``gym.make`` (``randomization``, ``oven_spec``, ...).
+        env: an existing env to use (see :meth:`around`); else one is made with ``env_kwargs``
+            passed to ``gym.make`` (``randomization``, ``oven_spec``, ...).
     """
 
     domains = ("kitchen",)
@@ -96,7 +101,25 @@ class SapienWorld:
     FOOD = {"corn": "cup"}
     OVEN, BUTTON = "oven", "button"
 
-    def __init__(self, seed: int = 0, prior: WorldState | None = None, env=None, **env_kwargs) -> None:
+    def __init__(self, domain=None, instance=None, *, scenario=None, seed: int = 0, prior: WorldState | None = None,
+                 env=None, **env_kwargs) -> None:
+        if domain is not None:
+            from pathlib import Path
+
+            stem = Path(domain).stem
+            if stem not in self.domains:
+                from kejia_bt.errors import KejiaError
+
+                raise KejiaError(f"the simulated kitchen runs the kitchen domain, not {stem}")
+            if prior is None and instance is not None:
+                from kejia_bt.planning.planner import Planner
+
+                prior = Planner(domain, instance).initial
+        if scenario is not None:
+            import warnings
+
+            warnings.warn("SapienWorld: scenario disturbances are not simulated yet; ignoring " + str(scenario),
+                          stacklevel=2)
         if env is None:
             import gymnasium as gym
 
@@ -122,6 +145,7 @@ class SapienWorld:
         self.memory: set[str] = set(prior.fluents) if prior is not None else set()
         self.oven_percept: OvenPercept | None = None
         self.positions: dict[str, np.ndarray] = {}  # where each object was last seen
+        self._looked_at: float | None = None  # world time of the last look
         self.last_percept = None
         self.perceive_seconds: list[float] = []
         L = self.env.layout
@@ -165,8 +189,22 @@ class SapienWorld:
         if self._owns_env:
             self.gym_env.close()
 
+    #: world seconds a percept stays fresh: the executive perceives every tick, and one look
+    #: (render + perception) costs ~50-150 ms here, against ~3 ms for a control step
+    perceive_period = 0.5
+
     def perceive(self) -> WorldState:
+        """The percept (the World protocol): a new look at most every ``perceive_period`` seconds
+        of world time; in between, the last look with the gripper and the base re-read."""
+        if self._looked_at is not None and self.time - self._looked_at < self.perceive_period:
+            return WorldState.of(self._proprioception(self.memory))
+        return self.look()
+
+    def look(self) -> WorldState:
+        """Render the head camera now and update the memory (skills call this after pointing
+        the head)."""
         t0 = _time.perf_counter()
+        self._looked_at = self.time
         frame = self.head_frame()
         percept = perceive(frame, self.place_regions, self.env.oven_geom, oven_name=self.OVEN)
         self.last_percept = percept
@@ -199,18 +237,21 @@ class SapienWorld:
                     for food, container in self.FOOD.items():
                         if f"in({container},{self.OVEN})" in mem:
                             mem.add(f"cooked({food})")
-        # the gripper, from its finger joints
+        self._proprioception(mem)
+        self.perceive_seconds.append(_time.perf_counter() - t0)
+        return WorldState.of(mem)
+
+    def _proprioception(self, mem: set[str]) -> set[str]:
+        """The gripper's state from its finger joints, the robot's place from its base pose."""
         holding = self.holding()
         for obj in self.OBJECTS:
             mem -= {f"inagent({obj})", f"outagent({obj})"}
             mem.add(f"inagent({obj})" if holding == obj else f"outagent({obj})")
             if holding == obj:
                 mem -= {f"on({obj},{p})" for p in self.places} | {f"in({obj},{self.OVEN})"}
-        # the robot's place, from its base pose
         mem -= {f"robot_at({p})" for p in self.places}
         mem.add(f"robot_at({self.nearest_place()})")
-        self.perceive_seconds.append(_time.perf_counter() - t0)
-        return WorldState.of(mem)
+        return mem
 
     def _should_see(self, frame: Frame, obj: str) -> bool:
         pos = self.positions.get(obj)
@@ -425,7 +466,7 @@ class Wait(Skill):
             return self.fail(f"wait: still heating after {self.timeout:.0f} s")
         if self.ticks % self.look_every:
             return SkillStatus.RUNNING
-        state = world.perceive()
+        state = world.look()
         oven = world.last_percept.oven if world.last_percept else None
         if oven is None or oven.display is None:
             return self.fail("wait: the oven's display is not in view")
@@ -487,7 +528,7 @@ class Press(Skill):
             self.wait_ticks -= 1
             return SkillStatus.RUNNING
         if self.phase == "look":
-            world.perceive()
+            world.look()
             if world.oven_percept is None:
                 return self.fail("press: the oven is not in view")
             self.button, self.front = self._button(world)
@@ -548,7 +589,7 @@ class Press(Skill):
             self.wait_ticks = 4
             return SkillStatus.RUNNING
         if self.phase == "see":
-            world.perceive()
+            world.look()
             oven = world.last_percept.oven if world.last_percept else None
             display = oven.display if oven is not None else None
             if display in ("heating", "done"):  # "done": a short heating already finished
