@@ -161,7 +161,9 @@ def main() -> None:
               f"p95 {pct(lat, 0.95) * 1e3:.2f} ms (the planner's share: median {statistics.median(share) * 1e3:.2f} ms).", "",
               "| scenario | median |", "|---|---|"]
     lines += [f"| {k} | {v * 1e3:.2f} ms |" for k, v in per.items()]
-    lines += ["", f"Ticks from a disturbance to its detection: {sorted(set(detect))} (1 = the first tick after it appears).", "",
+    first = sum(1 for d in detect if d == 0)
+    lines += ["", f"Detection: a disturbance applied by the world step that starts tick k was flagged at tree tick k (the first "
+              f"tick after it appeared) in {first} of {len(detect)} disturbed runs (delays seen: {sorted(set(detect))} ticks).", "",
               "Targets: <= 1 ms per tick; p95 replan latency <= 20 ms; divergence detected on the first tick after it appears."]
     text = "\n".join(lines) + "\n"
     (ROOT / "bench" / "results" / "executive.md").write_text(text)
