@@ -8,7 +8,17 @@ from typing import IO
 
 import py_trees
 
-from kejia_bt.events import ConflictDetected, Disturbance, Done, Event, NoPlanFound, PlanMade, Replanned, StepFinished, StepStarted
+from kejia_bt.events import (
+    ConflictDetected,
+    Disturbance,
+    Done,
+    Event,
+    NoPlanFound,
+    PlanMade,
+    Replanned,
+    StepFinished,
+    StepStarted,
+)
 
 
 def describe(event: Event) -> str:

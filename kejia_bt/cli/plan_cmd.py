@@ -8,6 +8,7 @@ import sys
 from kejia_bt.planning.plan import Constraint, Plan
 from kejia_bt.planning.planner import DEFAULT_HORIZON, Planner
 
+
 def add_parser(sub) -> None:
     p = sub.add_parser("plan", help="plan from an instance's state to its goals (or --goal ...)")
     p.add_argument("domain")

@@ -191,18 +191,21 @@ class Planner:
         Raises:
             UnknownNameError: naming the fluent, the domain and close matches.
         """
-        out = []
-        for text in fluents:
-            try:
-                fluent = normalise(text)
-            except ValueError:
-                raise UnknownNameError(f"{what} {text!r} is not a ground ASP term") from None
-            if fluent not in self.fluents:
-                raise UnknownNameError(
-                    f"{what} {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
-                )
-            out.append(fluent)
-        return out
+        return [self._declared(text, self.fluents, what, "a fluent") for text in fluents]
+
+    def _declared(self, text: str, universe: frozenset[str], what: str, kind: str) -> str:
+        """The canonical text of ``text`` if the domain declares it in ``universe``.
+
+        Raises:
+            UnknownNameError: ``goal cooked(popcorn) is not a fluent of kitchen.lp; close matches: ...``.
+        """
+        try:
+            name = normalise(text)
+        except ValueError:
+            raise UnknownNameError(f"{what} {text!r} is not a ground ASP term") from None
+        if name not in universe:
+            raise UnknownNameError(f"{what} {name} is not {kind} of {self.domain_path}{close_matches(name, universe)}")
+        return name
 
     def _set_state(self, state: WorldState) -> None:
         for fluent in state.fluents - self.fluents:
@@ -302,7 +305,7 @@ class Planner:
         self._set_state(state)
         for fluent, symbol in self._goal_sym.items():
             self._set(symbol, None if fluent in goal_list else False)
-        for rule, name in self._constraints.items():
+        for name in self._constraints.values():
             symbol = clingo.Function(name)
             self._set(symbol, None if symbol in guards else False)
         goal_syms = {self._goal_sym[g]: g for g in goal_list}
@@ -419,14 +422,7 @@ class Planner:
         self._set_horizon(1 if action else 0, query=False)
         assumptions: list[tuple[clingo.Symbol, bool]] = []
         if action is not None:
-            try:
-                wanted = normalise(action)
-            except ValueError:
-                raise UnknownNameError(f"action {action!r} is not a ground ASP term") from None
-            if wanted not in self.actions:
-                raise UnknownNameError(
-                    f"action {wanted} is not an action of {self.domain_path}{close_matches(wanted, self.actions)}"
-                )
+            wanted = self._declared(action, self.actions, "action", "an action")
             for atom in self._ctl.symbolic_atoms.by_signature("occurs", 2):
                 if atom.symbol.arguments[1] == clingo.Number(1):
                     assumptions.append((atom.symbol, str(atom.symbol.arguments[0]) == wanted))

@@ -32,9 +32,10 @@ closes the door, moves the cup), it acts it out physically.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import tomllib
 
 from kejia_bt.errors import KejiaError
 from kejia_bt.skills.base import parse_action
