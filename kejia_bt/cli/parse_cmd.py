@@ -15,6 +15,7 @@ def add_parser(sub) -> None:
     p.add_argument("sentence", help='the command, e.g. "heat the popcorn, but don\'t put the cup on the counter"')
     p.add_argument("--domain", required=True, help="the domain file (its words are in DOMAIN.lexicon.toml beside it)")
     p.add_argument("--instance", default=None, help="the instance whose things are meant (default: the lexicon's)")
+    p.add_argument("--lexicon", default=None, help="the lexicon (default: DOMAIN.lexicon.toml beside the domain)")
     p.add_argument("--json", action="store_true", help="print the command as JSON")
     p.set_defaults(func=run)
 
@@ -22,7 +23,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from kejia_bt.nlu import parse_command
 
-    command = parse_command(args.sentence, args.domain, args.instance)
+    command = parse_command(args.sentence, args.domain, args.instance, lexicon=args.lexicon)
     if args.json:
         print(json.dumps(command.to_json(), indent=2))
         return 0

@@ -30,29 +30,35 @@ from kejia_bt.nlu.errors import (
     UnknownWordError,
 )
 from kejia_bt.nlu.grammar import Language, Token, tokenize
-from kejia_bt.nlu.lexicon import World, load_world
+from kejia_bt.nlu.lexicon import World, check_lexicon, load_world
 from kejia_bt.nlu.semantics import Reading, best_error
 
 __all__ = [
     "CONSTRAINT", "FACT", "GOAL", "AmbiguousReferenceError", "AmbiguousSentenceError", "Command", "Item",
     "MeaningError", "NLUError", "NoReferentError", "NotUnderstoodError", "Span", "UnknownWordError",
-    "language", "paraphrase", "parse_command",
+    "check_lexicon", "language", "load_world", "paraphrase", "parse_command",
 ]
 
 _LANGUAGES: dict[int, tuple[World, Language]] = {}
 
 
-def language(domain: str | Path, instance: str | Path | None = None) -> Language:
-    """The command language (grammar and world) of a domain and instance, built once and cached."""
-    world = load_world(domain, instance)
+def language(domain: str | Path, instance: str | Path | None = None, lexicon: str | Path | None = None) -> Language:
+    """The command language (grammar and world) of a domain and instance, built once and cached.
+
+    ``lexicon`` defaults to ``DOMAIN.lexicon.toml`` beside the domain."""
+    world = load_world(domain, instance, lexicon)
     cached = _LANGUAGES.get(id(world))
     if cached is None or cached[0] is not world:
         cached = _LANGUAGES[id(world)] = (world, Language.of(world))
     return cached[1]
 
 
-def parse_command(sentence: str, domain_path: str | Path, instance_path: str | Path | None = None) -> Command:
+def parse_command(
+    sentence: str, domain_path: str | Path, instance_path: str | Path | None = None, *, lexicon: str | Path | None = None
+) -> Command:
     """Understand one command against a domain (and an instance; by default the lexicon's).
+
+    ``lexicon`` defaults to ``DOMAIN.lexicon.toml`` beside the domain.
 
     Raises:
         UnknownWordError: a word outside the domain's vocabulary (with close matches).
@@ -62,7 +68,7 @@ def parse_command(sentence: str, domain_path: str | Path, instance_path: str | P
         AmbiguousSentenceError: two readings with different meanings.
         kejia_bt.errors.DomainError: a missing or bad domain, instance or lexicon file.
     """
-    lang = language(domain_path, instance_path)
+    lang = language(domain_path, instance_path, lexicon)
     world = lang.world
     tokens = tokenize(sentence)
     if not tokens:
@@ -85,7 +91,7 @@ def parse_command(sentence: str, domain_path: str | Path, instance_path: str | P
         raise best_error(errors)
     if len(results) > 1:
         readings = [r.clauses for r in results.values()]
-        said = [" / ".join(p for _, p in c) for c in readings]
+        said = sorted(" / ".join(p for _, p in c) for c in readings)
         raise AmbiguousSentenceError(
             f'"{sentence.strip()}" can mean two things: {said[0]!r} or {said[1]!r}; please rephrase', sentence, tuple(said)
         )
@@ -93,7 +99,9 @@ def parse_command(sentence: str, domain_path: str | Path, instance_path: str | P
     return Command(sentence, reading.items, world.domain, world.instance, reading.clauses)
 
 
-def paraphrase(command: Command | str, domain_path: str | Path | None = None, instance_path: str | Path | None = None) -> str:
+def paraphrase(
+    command: Command | str, domain_path: str | Path | None = None, instance_path: str | Path | None = None
+) -> str:
     """The command in the robot's words, e.g. "I will heat the popcorn, and I will never put the cup
     on the counter." (a sentence is parsed first, against ``domain_path``)."""
     if isinstance(command, str):
@@ -122,7 +130,7 @@ def _check_vocabulary(sentence: str, tokens: list[Token], lang: Language) -> Non
 
 
 def _not_understood(sentence: str, tokens: list[Token], fits: int, expected: set[str]) -> NotUnderstoodError:
-    expect = ", ".join(sorted(expected, key=lambda e: (e.startswith("'"), e))[:8])
+    expect = ", ".join(sorted(expected, key=lambda e: (e.startswith("'"), e))[:6])
     if fits >= len(tokens):
         last = sentence[tokens[-1].start:tokens[-1].end]
         return NotUnderstoodError(

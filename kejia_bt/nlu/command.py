@@ -55,7 +55,7 @@ class Item:
     implies: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
-        out = {"kind": self.kind, "asp": self.asp, "span": {"start": self.span.start, "end": self.span.end, "text": self.span.text},
+        out: dict[str, object] = {"kind": self.kind, "asp": self.asp, "span": {"start": self.span.start, "end": self.span.end, "text": self.span.text},
                "paraphrase": self.paraphrase}
         if self.fluent:
             out["fluent"] = self.fluent

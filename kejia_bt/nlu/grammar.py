@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from nltk.featstruct import Variable as FVariable
 from nltk.grammar import CFG, TYPE, FeatureGrammar, Nonterminal, Production
@@ -41,10 +41,10 @@ from kejia_bt.nlu.lexicon import PREPOSITIONS, World, gerund
 CORE_GRAMMAR = r"""
 % start S
 S[SEM=?c] -> Cmd[SEM=?c]
-Cmd[SEM=?a] -> CL[SEM=?a]
-Cmd[SEM=<seq(?a,?b)>] -> CL[SEM=?a] Conj Cmd[SEM=?b]
-Cmd[SEM=<seq(?a,?b)>] -> CL[SEM=?a] ','? CLT[SEM=?b]
-Cmd[SEM=<seq(?a,seq(?b,?c))>] -> CL[SEM=?a] ','? CLT[SEM=?b] Conj Cmd[SEM=?c]
+Cmd[SEM=?a] -> Unit[SEM=?a]
+Cmd[SEM=<seq(?a,?b)>] -> Unit[SEM=?a] Conj Cmd[SEM=?b]
+Unit[SEM=?a] -> CL[SEM=?a]
+Unit[SEM=<seq(?a,?b)>] -> CL[SEM=?a] ','? CLT[SEM=?b]
 
 Conj -> ','? ConjW
 Conj -> ',' | ';' | '.'
@@ -143,7 +143,7 @@ Pred[SEM=<?p(?y)>] -> P[PRED=yes, SEM=?p] NP[SEM=?y]
 
 # ---- prepositions: the classes that verb forms and relations of a lexicon name ------------------
 P[PREP=in, PRED=yes, SEM=<\y x.loc_in(x,y)>] -> 'in' | 'into' | 'inside' | 'inside' 'of'
-P[PREP=on, PRED=yes, SEM=<\y x.loc_on(x,y)>] -> 'on' | 'onto' | 'on' 'top' 'of' | 'upon' | 'on' 'to'
+P[PREP=on, PRED=yes, SEM=<\y x.loc_on(x,y)>] -> 'on' | 'onto' | 'on' 'top' 'of' | 'upon'
 P[PREP=at, PRED=yes, SEM=<\y x.loc_at(x,y)>] -> 'at' | 'by' | 'near' | 'next' 'to' | 'beside' | 'in' 'front' 'of'
 P[PREP=to, PRED=no, SEM=<\y x.loc_to(x,y)>] -> 'to' | 'towards' | 'toward'
 P[PREP=from, PRED=no, SEM=<\y x.loc_from(x,y)>] -> 'from' | 'off' | 'off' 'of'
@@ -160,11 +160,21 @@ _EXPECT_NAMES = {
     "NP": "a thing", "NP1": "a thing", "Nom": "a thing", "N": "a thing", "Det": "a thing",
     "P": "a preposition", "PP": "a preposition", "Pred": "a state or a place",
     "V": "a verb", "VP": "a verb", "Task": "a verb", "TaskIng": "a verb in -ing",
-    "Conj": "'and' or 'then'", "ConjW": "'and' or 'then'", "Adj": "an adjective",
+    "Conj": "'and'", "ConjW": "'and'", "Adj": "an adjective", "Modal": "'should'", "ModalNot": "'must not'",
+    "Cop": "'is'", "Ben": "'for me'", "Me": "'me'", "Rel": "'that is'", "CLT": "'without'",
 }
 
 
-def _expand_optional(line: str) -> list[str]:
+NULL = "_null_"  # the empty word: only in the grammar made for the recogniser (optional parts)
+
+
+def _optional_name(sym: str) -> str:
+    return "OPT_" + re.sub(r"[^A-Za-z0-9]+", "_", sym).strip("_")
+
+
+def _expand_optional(line: str, expand: bool = True, optionals: dict[str, str] | None = None) -> list[str]:
+    """Expand ``A -> B? C`` into ``A -> C`` and ``A -> B C`` (or, with ``expand=False``, into
+    ``A -> OPT_B C`` with ``OPT_B -> B | _null_`` recorded in ``optionals``)."""
     lhs, _, rhs = line.partition("->")
     alternatives = [a.split() for a in rhs.split(" | ")]
     out = []
@@ -172,7 +182,13 @@ def _expand_optional(line: str) -> list[str]:
         variants: list[list[str]] = [[]]
         for sym in alt:
             optional = sym.endswith("?") and ("[" not in sym or sym.endswith("]?"))
-            if optional:
+            if optional and not expand:
+                sym = sym[:-1]
+                name = _optional_name(sym)
+                if optionals is not None:
+                    optionals[name] = f"{name} -> {sym} | '{NULL}'"
+                variants = [v + [name] for v in variants]
+            elif optional:
                 sym = sym[:-1]
                 variants = [*variants, *(v + [sym] for v in variants)]
             else:
@@ -181,8 +197,11 @@ def _expand_optional(line: str) -> list[str]:
     return out
 
 
-def core_rules() -> list[str]:
+def core_rules(expand: bool = True) -> list[str]:
+    """The core grammar as NLTK rules; ``expand=False`` keeps optional parts as ``OPT_`` rules
+    that derive the empty word ``_null_`` (compact, for the recogniser's JSGF grammar)."""
     rules = []
+    optionals: dict[str, str] = {}
     for raw in CORE_GRAMMAR.splitlines():
         line = raw.strip()
         if not line or line.startswith("#"):
@@ -190,8 +209,8 @@ def core_rules() -> list[str]:
         if line.startswith("%"):
             rules.append(line)
             continue
-        rules += _expand_optional(line)
-    return rules
+        rules += _expand_optional(line, expand, optionals)
+    return rules + list(optionals.values())
 
 
 def _quote(phrase: str) -> str:
@@ -320,7 +339,7 @@ class CompiledGrammar:
                     new_rhs.append(nt)
                     continue
                 sym = str(nt)
-                options = [l for l in sorted(lhs_symbols.get(_name_cat(sym), ())) if _compatible(sym, l)]
+                options = [o for o in sorted(lhs_symbols.get(_name_cat(sym), ())) if _compatible(sym, o)]
                 if options == [sym]:
                     new_rhs.append(Nonterminal(sym))
                 else:
@@ -346,7 +365,7 @@ class CompiledGrammar:
             return self.meanings_of(tree[0])
         key = (label, tuple(str(c.label()) if not isinstance(c, str) else c for c in tree))
         children = [self.meanings_of(c) if not isinstance(c, str) else [None] for c in tree]
-        out = []
+        out: list[object] = []
         for prod in self.meanings.get(key, []):
             sem = prod.lhs().get("SEM")
             rhs = prod.rhs()
@@ -414,7 +433,7 @@ class Language:
         for tree in chart.parses(self.compiled.cfg.start()):
             spans = _clause_spans(tree)
             for sem in self.compiled.meanings_of(tree):
-                reduced = sem.simplify()
+                reduced = sem.simplify()  # type: ignore[attr-defined]
                 key = (str(reduced), tuple(spans))
                 if key not in seen:
                     seen.add(key)

@@ -542,3 +542,52 @@ def load_world(domain: str | Path, instance: str | Path | None = None, lexicon: 
     files = [domain, lex, *([inst] if inst else [])]
     stamp = tuple(f.stat().st_mtime if f.is_file() else 0.0 for f in files)
     return _load_world(domain, inst, lex, stamp)
+
+
+def substitute(text: str, binding: dict[str, str]) -> str:
+    """Replace the upper-case variables of ``text`` that ``binding`` binds."""
+    return re.sub(r"\b([A-Z][A-Za-z0-9_]*)\b", lambda m: binding.get(m.group(1), m.group(1)), text)
+
+
+def check_lexicon(world: World) -> list[str]:
+    """Problems of a lexicon against its domain and instance, one located line each.
+
+    Every verb is tried on every combination of things of its argument types: its goals must
+    be fluents of the domain and its action an action; every state's fluent must be a fluent.
+    """
+    lex = world.lexicon
+    problems: list[str] = []
+
+    def combos(types: list[str]) -> list[list[str]]:
+        pools = [[e.const for e in world.of_type(t)] for t in types]
+        out: list[list[str]] = [[]]
+        for pool in pools:
+            out = [c + [x] for c in out for x in pool]
+        return out
+
+    def ground(template: str, where: str, args: list[str]) -> list[str]:
+        text = fill(template, args)
+        if not where:
+            return [text]
+        bindings = world.lookup(fill(where, args))
+        return [substitute(text, b) for b in bindings]
+
+    for verb in lex.verbs.values():
+        key = f"verbs.{verb.key}"
+        for args in combos(verb.args):
+            for template in [*verb.goal, *verb.for_me]:
+                for fluent in ground(template, verb.where, args):
+                    if fluent not in world.fluents:
+                        problems.append(f"{lex.where(key)}: {key}: goal {fluent} is not a fluent of {world.domain}")
+            if verb.action and fill(verb.action, args) not in world.actions:
+                problems.append(f"{lex.where(key)}: {key}: action {fill(verb.action, args)} is not an action of {world.domain}")
+    for kind, table in (("states", lex.states), ("relations", lex.relations)):
+        for state in table.values():
+            key = f"{kind}.{state.key}"
+            for sense in state.senses:
+                if not sense.fluent:
+                    continue
+                for args in combos(sense.args):
+                    if fill(sense.fluent, args) not in world.fluents:
+                        problems.append(f"{lex.where(key)}: {key}: {fill(sense.fluent, args)} is not a fluent of {world.domain}")
+    return list(dict.fromkeys(problems))

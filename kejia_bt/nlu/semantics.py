@@ -41,7 +41,18 @@ from kejia_bt.nlu.errors import (
     NoReferentError,
 )
 from kejia_bt.nlu.grammar import Parse, Token
-from kejia_bt.nlu.lexicon import PREPOSITIONS, ROBOT, Entity, State, StateSense, Verb, World, fill, match_text
+from kejia_bt.nlu.lexicon import (
+    PREPOSITIONS,
+    ROBOT,
+    Entity,
+    State,
+    StateSense,
+    Verb,
+    World,
+    fill,
+    match_text,
+    substitute,
+)
 from kejia_bt.planning.plan import Constraint
 
 _VAR = re.compile(r"\b([A-Z][A-Za-z0-9_]*)\b")
@@ -210,7 +221,7 @@ class Reading:
         return self._lex.verbs[name[2:]]
 
     def _args(self, verb: Verb, args: list[Expression], span: Span, negative: bool) -> list[Ref]:
-        refs = []
+        refs: list[Ref] = []
         for i, (np, t) in enumerate(zip(args, verb.args, strict=True)):
             try:
                 refs.append(self.resolve(np, {t}, negative=negative, exclude=[e for r in refs for e in r.entities]))
@@ -232,7 +243,7 @@ class Reading:
         bindings = self.world.lookup(where)
         if not bindings:
             raise MeaningError(f'"{span.text}": nothing here satisfies {where}', span.text)
-        return [self._check_fluent(_VAR.sub(lambda m, b=b: b.get(m.group(1), m.group(1)), fluent), span) for b in bindings]
+        return [self._check_fluent(substitute(fluent, b), span) for b in bindings]
 
     def _check_fluent(self, fluent: str, span: Span) -> str:
         if fluent not in self.world.fluents:
@@ -335,14 +346,13 @@ class Reading:
             b = match_text(info.pattern, fluent)
             if b is None:
                 continue
-            sub = lambda t, b=b: _VAR.sub(lambda m: b.get(m.group(1), m.group(1)), t)  # noqa: E731
-            excludes = [sub(p) for p in info.excludes]
+            excludes = [substitute(p, b) for p in info.excludes]
             implies = []
             bindings = [b]
             if info.where:
-                bindings = [{**b, **extra} for extra in self.world.lookup(sub(info.where))] or [b]
+                bindings = [{**b, **extra} for extra in self.world.lookup(substitute(info.where, b))] or [b]
             for bb in bindings:
-                implies += [_VAR.sub(lambda m, bb=bb: bb.get(m.group(1), m.group(1)), t) for t in info.implies]
+                implies += [substitute(t, bb) for t in info.implies]
             implies = [i for i in implies if not _VAR.search(i) and i in self.world.fluents]
             return excludes, implies
         return [], []
@@ -357,7 +367,7 @@ class Reading:
         results = []
         for sense in state.senses:
             try:
-                refs = []
+                refs: list[Ref] = []
                 for np, t in zip(args, sense.args, strict=True):
                     refs.append(self.resolve(np, {t}, negative=negative, exclude=[e for r in refs for e in r.entities]))
             except _TypeClash as clash:
@@ -514,7 +524,7 @@ class Reading:
             return name in self._words[subject.const]
         if name.startswith("s_"):
             state = self._lex.states.get(name[2:])
-            return bool(state) and any(
+            return state is not None and any(
                 s.fluent and s.args[0] in subject.types and fill(s.fluent, [subject.const]) in self.state
                 for s in state.senses
             )

@@ -1,0 +1,686 @@
+"""Speech recognition (SPR): offline, with pocketsphinx, constrained by the command grammar.
+
+``recognise("cmd.wav", "domains/kitchen.lp")`` returns the words heard, which
+:func:`kejia_bt.nlu.parse_command` then understands (:func:`understand` does both). The
+recogniser uses no statistical language model: it searches only the sentences of a JSGF grammar
+made from the same grammar and lexicon the parser uses (:func:`jsgf`). The acoustic model and the pronouncing
+dictionary are the en-us ones in the pocketsphinx wheel; words the dictionary lacks are left out
+of the JSGF grammar (they can be typed, not said), and :func:`jsgf_report` lists them.
+
+How the JSGF grammar reaches the decoder: pocketsphinx's own JSGF compiler copies a rule's
+states at every reference to it and allows no recursion but a rule calling itself at its end;
+the command grammar is recursive (a noun phrase in a prepositional phrase in a noun phrase) and
+would become a finite-state grammar of tens of thousands of words that takes many seconds per
+utterance. :func:`compile_jsgf` compiles the JSGF text itself: each group of mutually recursive
+rules by the regular approximation of Mohri and Nederhof (2001) (exact unless the rules are
+self-embedding, and a superset then), each rule's automaton determinised and minimised before it
+is used, so the public rule becomes a minimal automaton of a few hundred states, which is given
+to the decoder as its finite-state grammar.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+import wave
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from kejia_bt.errors import KejiaError
+from kejia_bt.nlu.grammar import NULL, CompiledGrammar, Language, core_rules, lexical_rules
+
+SAMPLE_RATE = 16000
+_PUNCTUATION = {",", ";", "."}
+
+
+class SpeechError(KejiaError):
+    """A recording that cannot be read, or speech that matched no sentence of the grammar."""
+
+
+@functools.lru_cache(maxsize=1)
+def _dictionary() -> frozenset[str]:
+    words = set()
+    with open(_model_dir() / "en-us" / "cmudict-en-us.dict", encoding="utf-8") as f:
+        for line in f:
+            word = line.split(" ", 1)[0]
+            words.add(re.sub(r"\(\d+\)$", "", word))
+    return frozenset(words)
+
+
+def _model_dir() -> Path:
+    import pocketsphinx
+
+    return Path(pocketsphinx.__file__).parent / "model"
+
+
+def _speech_grammar(lang: Language) -> CompiledGrammar:
+    """The command grammar with its optional parts kept as rules (the parser's has them expanded)."""
+    from nltk.grammar import FeatureGrammar
+
+    return CompiledGrammar(FeatureGrammar.fromstring("\n".join(core_rules(expand=False) + lexical_rules(lang.world))))
+
+
+def _sccs(graph: dict[str, set[str]]) -> list[set[str]]:
+    """Strongly connected components (Tarjan, iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[set[str]] = []
+    counter = 0
+    for root in graph:
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on.add(root)
+        while work:
+            node, children = work[-1]
+            advanced = False
+            for child in children:
+                if child not in index:
+                    index[child] = low[child] = counter
+                    counter += 1
+                    stack.append(child)
+                    on.add(child)
+                    work.append((child, iter(sorted(graph.get(child, ())))))
+                    advanced = True
+                    break
+                if child in on:
+                    low[node] = min(low[node], index[child])
+            if advanced:
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                comp = set()
+                while True:
+                    n = stack.pop()
+                    on.discard(n)
+                    comp.add(n)
+                    if n == node:
+                        break
+                out.append(comp)
+    return out
+
+
+def jsgf_rules(lang: Language) -> tuple[dict[str, list[list[str]]], str, set[str]]:
+    """The recogniser's grammar as rules ``name -> alternatives`` (lists of words and ``<rule>``s).
+
+    Returns ``(rules, public rule name, words left out for want of a pronunciation)``.
+    """
+    cfg = _speech_grammar(lang).cfg
+    dictionary = _dictionary() | {NULL}
+    missing: set[str] = set()
+    prods: dict[str, list[tuple[tuple[bool, str], ...]]] = {}
+    for p in cfg.productions():
+        rhs: list[tuple[bool, str]] = []
+        dropped = False
+        if any(isinstance(sym, str) and sym in _PUNCTUATION for sym in p.rhs()):
+            continue  # commas are not heard: a spoken command says "and", "then" (optional ones stay optional)
+        for sym in p.rhs():
+            if isinstance(sym, str):
+                if sym in _PUNCTUATION:
+                    continue
+                if sym not in dictionary:
+                    missing.add(sym)
+                    dropped = True
+                    break
+                rhs.append((False, sym))
+            else:
+                rhs.append((True, str(sym)))
+        if not dropped:
+            prods.setdefault(str(p.lhs()), []).append(tuple(rhs))
+    # keep what can still derive words (a rule all of whose words lack pronunciations is gone)
+    productive: set[str] = set()
+    changed = True
+    while changed:
+        changed = False
+        for lhs, options in prods.items():
+            if lhs not in productive and any(all(not r or t in productive for r, t in alt) for alt in options):
+                productive.add(lhs)
+                changed = True
+    start = str(cfg.start())
+    if start not in productive:
+        raise SpeechError(f"{lang.world.domain}: no sentence of the command language can be said (no pronunciations)")
+    names: dict[str, str] = {}
+    todo = [start]
+    rules: dict[str, list[list[str]]] = {}
+    while todo:  # the rules reachable from the start, numbered in the order they are met
+        nt = todo.pop(0)
+        name = names.setdefault(nt, f"r{len(names)}")
+        written: list[tuple[str, ...]] = []
+        for alt in prods[nt]:
+            if not all(not r or t in productive for r, t in alt):
+                continue
+            out: list[str] = []
+            for is_rule, sym in alt:
+                if not is_rule:
+                    out.append(sym)
+                    continue
+                if sym not in names:
+                    names[sym] = f"r{len(names)}"
+                    todo.append(sym)
+                out.append(f"<{names[sym]}>")
+            written.append(tuple(out or [NULL]))
+        rules[name] = [list(a) for a in dict.fromkeys(written)]
+    return rules, names[start], missing
+
+
+def _factor(alts: list[list[str]]) -> list[str]:
+    """Alternatives with common prefixes merged: ``a b | a c | a`` -> ``a [( b | c )]``.
+
+    pocketsphinx copies a rule for every reference to it, so ``<cl> | <cl> <clt>`` would hold
+    two copies of a clause where ``<cl> [<clt>]`` holds one.
+    """
+    trie: dict = {}
+    for alt in alts:
+        node = trie
+        for sym in alt:
+            node = node.setdefault(sym, {})
+        node[""] = {}
+
+    def emit(node: dict) -> list[str]:
+        out = []
+        for sym, child in node.items():
+            if sym == "":
+                out.append("")
+                continue
+            rest = emit(child)
+            body = [r for r in rest if r]
+            if not body:
+                out.append(sym)
+                continue
+            group = body[0] if len(body) == 1 and " | " not in body[0] else f"( {' | '.join(body)} )"
+            out.append(f"{sym} [ {group} ]" if "" in rest else f"{sym} {group}")
+        return out
+
+    return emit(trie)
+
+
+def jsgf(lang: Language) -> str:
+    """The JSGF grammar of a command language (the recogniser's constraint)."""
+    rules, public, _ = jsgf_rules(lang)
+    lines = ["#JSGF V1.0;", "grammar kejia;", f"public <command> = <{public}>;"]
+    for n, alts in rules.items():
+        alts = [[("<NULL>" if s == NULL else s) for s in a] for a in alts]
+        lines.append(f"<{n}> = " + " | ".join(_factor(alts)) + ";")
+    return "\n".join(lines) + "\n"
+
+
+def jsgf_report(lang: Language) -> list[str]:
+    """The words of the command language that the recogniser cannot hear (no pronunciation)."""
+    return sorted(jsgf_rules(lang)[2] - {NULL})
+
+
+def read_wav(path: str | Path) -> np.ndarray:
+    """16-bit PCM samples of a WAV file at 16 kHz mono (other rates and stereo are converted)."""
+    path = Path(path)
+    try:
+        with wave.open(str(path), "rb") as w:
+            rate, channels, width = w.getframerate(), w.getnchannels(), w.getsampwidth()
+            frames = w.readframes(w.getnframes())
+    except (OSError, wave.Error, EOFError) as exc:
+        raise SpeechError(f"{path}: not a readable WAV file ({exc})") from None
+    if width != 2:
+        raise SpeechError(f"{path}: {8 * width}-bit samples; the recogniser reads 16-bit PCM")
+    samples = np.frombuffer(frames, dtype="<i2").astype(np.float64)
+    if channels > 1:
+        samples = samples.reshape(-1, channels).mean(axis=1)
+    if rate != SAMPLE_RATE:
+        samples = resample(samples, rate, SAMPLE_RATE)
+    return np.clip(np.round(samples), -32768, 32767).astype("<i2")
+
+
+def _dithered(samples: np.ndarray) -> np.ndarray:
+    """The samples with a little noise (fixed seed: the same file gives the same words).
+
+    Synthetic or gated recordings hold stretches of exact digital silence; the recogniser's
+    noise and energy estimates go wrong on them (espeak-ng speech is misheard without this).
+    """
+    pad = np.zeros(SAMPLE_RATE // 4)  # and a quarter second of silence before and after
+    padded = np.concatenate([pad, samples.astype(np.float64), pad])
+    noise = np.random.default_rng(0).normal(0.0, 20.0, len(padded))
+    return np.clip(np.round(padded + noise), -32768, 32767).astype("<i2")
+
+
+def resample(samples: np.ndarray, rate: int, to: int) -> np.ndarray:
+    """Band-limited resampling by the Fourier method (as scipy.signal.resample does)."""
+    n = len(samples)
+    m = int(round(n * to / rate))
+    if n == 0 or m == 0:
+        return np.zeros(0)
+    spectrum = np.fft.rfft(samples)
+    keep = min(len(spectrum), m // 2 + 1)
+    out = np.zeros(m // 2 + 1, dtype=complex)
+    out[:keep] = spectrum[:keep]
+    return np.fft.irfft(out, m) * (m / n)
+
+
+# --- from JSGF to a minimal finite-state grammar ------------------------------------------------
+#
+# pocketsphinx compiles JSGF by copying a rule's states at every reference to it, so the command
+# grammar would become a finite-state grammar of ~30 000 words that takes seconds to load and
+# tens of seconds per utterance to search. The same language as a minimal deterministic
+# automaton has a few hundred states: each rule of the JSGF text is compiled here (children
+# first), determinised and minimised, and the automaton of the public rule is given to the
+# decoder as its FSG. The recogniser is constrained by exactly the language of the JSGF text.
+
+
+@dataclass
+class Automaton:
+    """A finite automaton over words: ``arcs[state]`` maps a word (None: no word) to next states."""
+
+    start: int
+    finals: set[int]
+    arcs: list[dict[str | None, set[int]]]
+
+    @property
+    def size(self) -> int:
+        return len(self.arcs)
+
+    @property
+    def n_arcs(self) -> int:
+        return sum(len(ds) for out in self.arcs for ds in out.values())
+
+    def accepts(self, words: list[str]) -> bool:
+        current = self._closure({self.start})
+        for w in words:
+            current = self._closure({d for q in current for d in self.arcs[q].get(w, ())})
+        return bool(current & self.finals)
+
+    def _closure(self, states: set[int]) -> set[int]:
+        todo, seen = list(states), set(states)
+        while todo:
+            q = todo.pop()
+            for d in self.arcs[q].get(None, ()):
+                if d not in seen:
+                    seen.add(d)
+                    todo.append(d)
+        return seen
+
+    def determinise(self) -> Automaton:
+        """Subset construction from the start (unreachable states are gone)."""
+        closures: dict[int, frozenset[int]] = {}
+
+        def closure(states) -> frozenset[int]:
+            out: set[int] = set()
+            for q in states:
+                c = closures.get(q)
+                if c is None:
+                    c = closures[q] = frozenset(self._closure({q}))
+                out |= c
+            return frozenset(out)
+
+        first = closure([self.start])
+        index = {first: 0}
+        arcs: list[dict[str | None, set[int]]] = [dict()]
+        finals = set()
+        todo = [first]
+        while todo:
+            subset = todo.pop()
+            q = index[subset]
+            if subset & self.finals:
+                finals.add(q)
+            moves: dict[str, set[int]] = {}
+            for s in subset:
+                for w, ds in self.arcs[s].items():
+                    if w is not None:
+                        moves.setdefault(w, set()).update(ds)
+            for w, ds in moves.items():
+                target = closure(ds)
+                t = index.get(target)
+                if t is None:
+                    t = index[target] = len(arcs)
+                    arcs.append(dict())
+                    todo.append(target)
+                arcs[q][w] = {t}
+        return Automaton(0, finals, arcs)
+
+    def epsilon_free(self) -> Automaton:
+        """The same language without null arcs, reachable and live states only (not deterministic)."""
+        closures = [self._closure({q}) for q in range(self.size)]
+        arcs: list[dict[str | None, set[int]]] = []
+        for q in range(self.size):
+            out: dict[str | None, set[int]] = {}
+            for p in closures[q]:
+                for w, ds in self.arcs[p].items():
+                    if w is not None:
+                        out.setdefault(w, set()).update(ds)
+            arcs.append(out)
+        finals = {q for q in range(self.size) if closures[q] & self.finals}
+        return Automaton(self.start, finals, arcs)._trimmed()
+
+    def _trimmed(self) -> Automaton:
+        reach, todo = {self.start}, [self.start]
+        while todo:
+            for ds in self.arcs[todo.pop()].values():
+                for d in ds:
+                    if d not in reach:
+                        reach.add(d)
+                        todo.append(d)
+        back: dict[int, set[int]] = {}
+        for q in reach:
+            for ds in self.arcs[q].values():
+                for d in ds:
+                    back.setdefault(d, set()).add(q)
+        live, todo = set(self.finals & reach), list(self.finals & reach)
+        while todo:
+            for p in back.get(todo.pop(), ()):
+                if p not in live:
+                    live.add(p)
+                    todo.append(p)
+        order = {q: i for i, q in enumerate([self.start, *sorted(live - {self.start})])}
+        arcs: list[dict[str | None, set[int]]] = [dict() for _ in order]
+        for q, i in order.items():
+            for w, ds in self.arcs[q].items():
+                kept = {order[d] for d in ds if d in order}
+                if kept:
+                    arcs[i][w] = kept
+        return Automaton(0, {order[f] for f in self.finals if f in order}, arcs)
+
+    def compact(self, budget: int = 20000) -> Automaton:
+        """The minimal automaton, or (above ``budget`` arcs, where determinising takes long in
+        Python) the automaton without null arcs."""
+        return self.minimise() if self.n_arcs <= budget else self.epsilon_free()
+
+    def minimise(self) -> Automaton:
+        """The minimal deterministic automaton: determinise, drop dead states, merge equivalent
+        states (Moore's partition refinement)."""
+        d = self.determinise()
+        back: list[set[int]] = [set() for _ in d.arcs]
+        for q, out in enumerate(d.arcs):
+            for ds in out.values():
+                for t in ds:
+                    back[t].add(q)
+        live, todo = set(d.finals), list(d.finals)
+        while todo:
+            for p in back[todo.pop()]:
+                if p not in live:
+                    live.add(p)
+                    todo.append(p)
+        if d.start not in live:
+            return Automaton(0, set(), [dict()])
+        states = sorted(live)
+        delta = {q: {w: next(iter(ds)) for w, ds in d.arcs[q].items() if w is not None and next(iter(ds)) in live}
+                 for q in states}
+        cls = _refine(states, delta, d.finals)
+        order: dict[int, int] = {}
+        for q in [d.start, *states]:  # the start becomes state 0
+            order.setdefault(cls[q], len(order))
+        arcs: list[dict[str | None, set[int]]] = [dict() for _ in order]
+        finals = set()
+        for q in states:
+            c = order[cls[q]]
+            if q in d.finals:
+                finals.add(c)
+            for w, t in delta[q].items():
+                arcs[c][w] = {order[cls[t]]}
+        return Automaton(0, finals, arcs)
+
+
+def _refine(states: list[int], delta: dict[int, dict[str, int]], finals: set[int]) -> dict[int, int]:
+    """Hopcroft's partition refinement: the class of each state of a trimmed DFA."""
+    inverse: dict[tuple[str, int], set[int]] = {}
+    for q in states:
+        for w, t in delta[q].items():
+            inverse.setdefault((w, t), set()).add(q)
+    words = sorted({w for q in states for w in delta[q]})
+    blocks: list[set[int]] = [b for b in (set(finals) & set(states), set(states) - finals) if b]
+    block_of = {q: i for i, b in enumerate(blocks) for q in b}
+    work = {(i, w) for i in range(len(blocks)) for w in words}
+    while work:
+        i, w = work.pop()
+        pre: set[int] = set()
+        for t in blocks[i]:
+            pre |= inverse.get((w, t), set())
+        touched: dict[int, set[int]] = {}
+        for q in pre:
+            touched.setdefault(block_of[q], set()).add(q)
+        for j, inside in touched.items():
+            if len(inside) == len(blocks[j]):
+                continue
+            outside = blocks[j] - inside
+            small, large = (inside, outside) if len(inside) <= len(outside) else (outside, inside)
+            blocks[j] = large
+            k = len(blocks)
+            blocks.append(small)
+            for q in small:
+                block_of[q] = k
+            for v in words:
+                if (j, v) in work:
+                    work.add((k, v))
+                else:
+                    work.add((k, v) if len(small) <= len(large) else (j, v))
+    return block_of
+
+
+class _Builder:
+    """An NFA under construction, into which finished automata are copied."""
+
+    def __init__(self) -> None:
+        self.arcs: list[dict[str | None, set[int]]] = []
+
+    def state(self) -> int:
+        self.arcs.append(dict())
+        return len(self.arcs) - 1
+
+    def arc(self, a: int, word: str | None, b: int) -> None:
+        self.arcs[a].setdefault(word, set()).add(b)
+
+    def copy(self, auto: Automaton, a: int, b: int) -> None:
+        base = len(self.arcs)
+        self.arcs += [dict() for _ in range(auto.size)]
+        for q, out in enumerate(auto.arcs):
+            for w, ds in out.items():
+                for d in ds:
+                    self.arc(base + q, w, base + d)
+        self.arc(a, None, base + auto.start)
+        for f in auto.finals:
+            self.arc(base + f, None, b)
+
+    def path(self, a: int, symbols: list[tuple[bool, str]], b: int, automata: dict[str, Automaton]) -> None:
+        """Words and (finished) rules from ``a`` to ``b``."""
+        current = a
+        for i, (is_rule, sym) in enumerate(symbols):
+            nxt = b if i == len(symbols) - 1 else self.state()
+            if is_rule:
+                self.copy(automata[sym], current, nxt)
+            else:
+                self.arc(current, sym, nxt)
+            current = nxt
+        if not symbols:
+            self.arc(a, None, b)
+
+
+_JSGF_TOKEN = re.compile(r"<[^>]+>|[()\[\]|]|[^\s()\[\]|<>]+")
+
+
+def _jsgf_to_cfg(text: str) -> tuple[dict[str, list[list[tuple[bool, str]]]], str]:
+    """The rules of a JSGF text as plain alternatives; each ``( )`` or ``[ ]`` group becomes a rule."""
+    bodies: dict[str, str] = {}
+    public = ""
+    for line in text.splitlines():
+        m = re.match(r"^(public\s+)?<([^>]+)>\s*=\s*(.*);\s*$", line.strip())
+        if m:
+            bodies[m.group(2)] = m.group(3)
+            if m.group(1):
+                public = m.group(2)
+    if not public:
+        raise SpeechError("the JSGF grammar has no public rule")
+    rules: dict[str, list[list[tuple[bool, str]]]] = {}
+
+    def alternatives(tokens: list[str]) -> list[list[tuple[bool, str]]]:
+        alts: list[list[tuple[bool, str]]] = []
+        for part in _split(tokens, "|"):
+            seq: list[tuple[bool, str]] = []
+            i = 0
+            while i < len(part):
+                t = part[i]
+                if t in ("(", "["):
+                    depth, j = 1, i + 1
+                    while depth:
+                        depth += {"(": 1, "[": 1, ")": -1, "]": -1}.get(part[j], 0)
+                        j += 1
+                    name = f"{len(rules)}~group"
+                    rules[name] = []
+                    rules[name] = alternatives(part[i + 1: j - 1]) + ([[]] if t == "[" else [])
+                    seq.append((True, name))
+                    i = j
+                    continue
+                if t == "<NULL>":
+                    pass
+                elif t.startswith("<"):
+                    if t[1:-1] not in bodies:
+                        raise SpeechError(f"the JSGF grammar uses an undefined rule {t}")
+                    seq.append((True, t[1:-1]))
+                else:
+                    seq.append((False, t))
+                i += 1
+            alts.append(seq)
+        return alts
+
+    for name, body in bodies.items():
+        rules[name] = alternatives(_JSGF_TOKEN.findall(body))
+    return rules, public
+
+
+def compile_jsgf(text: str) -> Automaton:
+    """The minimal automaton of the public rule of a JSGF grammar.
+
+    Groups of mutually recursive rules are approximated as Mohri and Nederhof do: for a group N
+    and a rule ``A -> a0 B1 a1 ... Bm am`` (``Bi`` in N, the ``ai`` outside it) the automaton has
+    paths ``A -a0-> B1``, ``B1' -a1-> B2``, ..., ``Bm' -am-> A'`` (``A -a0-> A'`` when m = 0),
+    and rule ``A`` is the language from state ``A`` to state ``A'``: exact when the group is not
+    self-embedding (only left or right recursion), a regular superset when it is.
+    """
+    rules, public = _jsgf_to_cfg(text)
+    graph = {n: {s for alt in alts for r, s in alt if r} for n, alts in rules.items()}
+    automata: dict[str, Automaton] = {}
+    comps = _sccs(graph)
+    comp_of = {n: id(c) for c in comps for n in c}
+    used_outside: dict[int, set[str]] = {}
+    for n, refs in graph.items():
+        for m in refs:
+            if comp_of[m] != comp_of[n]:
+                used_outside.setdefault(comp_of[m], set()).add(m)
+    for comp in comps:  # Tarjan gives each group after the groups it uses
+        recursive = len(comp) > 1 or any(n in graph[n] for n in comp)
+        b = _Builder()
+        if not recursive:
+            (n,) = comp
+            start, end = b.state(), b.state()
+            for alt in rules[n]:
+                b.path(start, alt, end, automata)
+            automata[n] = Automaton(start, {end}, b.arcs).compact()
+            continue
+        enter = {n: b.state() for n in sorted(comp)}
+        leave = {n: b.state() for n in sorted(comp)}
+        for a in sorted(comp):
+            for alt in rules[a]:
+                cuts = [i for i, (r, s) in enumerate(alt) if r and s in comp]
+                if not cuts:
+                    b.path(enter[a], alt, leave[a], automata)
+                    continue
+                b.path(enter[a], alt[: cuts[0]], enter[alt[cuts[0]][1]], automata)
+                for i, j in zip(cuts, cuts[1:], strict=False):
+                    b.path(leave[alt[i][1]], alt[i + 1: j], enter[alt[j][1]], automata)
+                b.path(leave[alt[cuts[-1]][1]], alt[cuts[-1] + 1:], leave[a], automata)
+        for n in comp:
+            if n in used_outside.get(id(comp), ()) or n == public:
+                automata[n] = Automaton(enter[n], {leave[n]}, b.arcs).compact()
+    return automata[public]
+
+
+def _split(tokens: list[str], sep: str) -> list[list[str]]:
+    parts: list[list[str]] = [[]]
+    depth = 0
+    for t in tokens:
+        if t in ("(", "["):
+            depth += 1
+        elif t in (")", "]"):
+            depth -= 1
+        if t == sep and depth == 0:
+            parts.append([])
+        else:
+            parts[-1].append(t)
+    return parts
+
+
+_FSGS: dict[int, tuple[Language, int, int, list[tuple]]] = {}
+
+
+def _fsg_of(lang: Language) -> tuple[int, int, list[tuple]]:
+    """The recogniser's finite-state grammar of a language: start, final state and transitions
+    (uniform probabilities over each state's arcs); built once per language."""
+    cached = _FSGS.get(id(lang))
+    if cached is None or cached[0] is not lang:
+        auto = compile_jsgf(jsgf(lang))
+        # No null transitions (pocketsphinx's search loses its way on some of them): a word that
+        # can end the command goes both to its state and to the one final state.
+        final = auto.size
+        transitions: list[tuple] = []
+        for q, out in enumerate(auto.arcs):
+            n = sum(len(ds) + sum(d in auto.finals for d in ds) for ds in out.values())
+            for w, ds in out.items():
+                for d in sorted(ds):
+                    transitions.append((q, d, 1.0 / n, w))
+                    if d in auto.finals:
+                        transitions.append((q, final, 1.0 / n, w))
+        transitions.append((final, final, 1.0, "<sil>"))
+        cached = _FSGS[id(lang)] = (lang, auto.start, final, transitions)
+    return cached[1:]
+
+
+def _decoder(lang: Language):
+    """A fresh decoder (no state carried over from an earlier utterance: same file, same words)."""
+    from pocketsphinx import Decoder
+
+    model = _model_dir()
+    start, final, transitions = _fsg_of(lang)
+    decoder = Decoder(
+        hmm=str(model / "en-us" / "en-us"),
+        dict=str(model / "en-us" / "cmudict-en-us.dict"),
+        lm=None,
+        samprate=float(SAMPLE_RATE),
+        lw=1.0,  # the grammar's arc probabilities are uniform: a constraint, not a language model
+        wip=1e-10,  # few inserted words (synthetic speech ends in silence the search fills otherwise)
+        bestpath=False,  # the lattice search after the grammar search takes minutes on this grammar
+        loglevel="FATAL",
+    )
+    decoder.add_fsg("kejia", decoder.create_fsg("kejia", start, final, transitions))
+    decoder.activate_search("kejia")
+    return decoder
+
+
+def recognise(wav_path: str | Path, domain: str | Path, instance: str | Path | None = None) -> str:
+    """The command heard in a WAV file (16 kHz mono 16-bit is best), as words of the grammar.
+
+    Raises:
+        SpeechError: the file cannot be read, or nothing in it matched a command.
+    """
+    from kejia_bt.nlu import language
+
+    lang = language(domain, instance)
+    samples = _dithered(read_wav(wav_path))
+    decoder = _decoder(lang)
+    decoder.start_utt()
+    decoder.process_raw(samples.tobytes(), no_search=False, full_utt=True)
+    decoder.end_utt()
+    best = decoder.hyp()
+    text = " ".join(best.hypstr.split()) if best is not None else ""
+    if not text:
+        raise SpeechError(f"{wav_path}: I heard no command (nothing matched the grammar of {domain})")
+    return text
+
+
+def understand(wav_path: str | Path, domain: str | Path, instance: str | Path | None = None):
+    """Recognise a spoken command and parse it: a :class:`kejia_bt.nlu.Command`."""
+    from kejia_bt.nlu import parse_command
+
+    return parse_command(recognise(wav_path, domain, instance), domain, instance)

@@ -1,0 +1,145 @@
+"""Speech: commands synthesised with espeak-ng, recognised offline by pocketsphinx, then parsed.
+
+The WAV files are made at test time: espeak-ng speaks each command (en-us voice, 140 words a
+minute) at its own 22.05 kHz, and the test resamples it to 16 kHz mono 16-bit with
+:func:`kejia_bt.nlu.speech.resample` (band-limited, numpy only: no sox needed). A command
+passes when the recognised words mean exactly what the typed command means (same ASP); the
+recogniser may hear "that" for "the", which means the same.
+
+The recogniser's grammar tests need no espeak-ng: they check that the JSGF grammar is made from
+the parser's grammar and that its automaton accepts the parser's sentences.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import wave
+
+import numpy as np
+import pytest
+
+from kejia_bt.nlu import language, parse_command
+from kejia_bt.nlu.speech import SpeechError, compile_jsgf, jsgf, jsgf_report, read_wav, recognise, resample, understand
+
+from .conftest import WORLDS
+
+ESPEAK = shutil.which("espeak-ng")
+needs_espeak = pytest.mark.skipif(
+    ESPEAK is None, reason="espeak-ng is not installed (scripts/system.d/20-speech.sh installs it)"
+)
+
+SPOKEN = [
+    ("kitchen", "heat the popcorn but don't put the cup on the counter"),
+    ("kitchen", "open the oven and then put the cup in it"),
+    ("kitchen", "never open the oven"),
+    ("kitchen", "keep the oven door closed"),
+    ("kitchen", "the cup is on the table"),
+    ("kitchen", "grab the box and the pen"),
+    ("kitchen", "close the oven"),
+    ("household", "grasp the coffee from the dining table for me"),
+    ("household", "don't enter the bedroom"),
+    ("household", "bring me the coffee"),
+    ("household", "the milk is in the fridge"),
+    ("household", "put the book on the shelf"),
+    ("household", "never open the fridge"),
+    ("household", "bring me the milk and the coffee"),
+    ("household", "open the fridge"),
+]
+
+
+def synthesise(text: str, path) -> None:
+    """``text`` spoken by espeak-ng into a 16 kHz mono 16-bit WAV file."""
+    raw = path.with_suffix(".22k.wav")
+    subprocess.run([ESPEAK, "-v", "en-us", "-s", "140", "-w", str(raw), text], check=True, capture_output=True)
+    with wave.open(str(raw), "rb") as w:
+        rate = w.getframerate()
+        samples = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2").astype(np.float64)
+    out = np.clip(np.round(resample(samples, rate, 16000)), -32768, 32767).astype("<i2")
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(16000)
+        w.writeframes(out.tobytes())
+
+
+@needs_espeak
+@pytest.mark.slow
+@pytest.mark.parametrize(("world", "text"), SPOKEN, ids=[t for _, t in SPOKEN])
+def test_spoken_command_means_what_it_says(world, text, tmp_path):
+    wav = tmp_path / "command.wav"
+    synthesise(text, wav)
+    with wave.open(str(wav), "rb") as w:
+        assert (w.getframerate(), w.getnchannels(), w.getsampwidth()) == (16000, 1, 2)
+    heard = recognise(wav, *WORLDS[world])
+    want = [i.asp for i in parse_command(text, *WORLDS[world]).items]
+    assert [i.asp for i in parse_command(heard, *WORLDS[world]).items] == want, heard
+
+
+@needs_espeak
+@pytest.mark.slow
+def test_understand_is_recognise_then_parse(tmp_path):
+    wav = tmp_path / "bring.wav"
+    synthesise("bring me the coffee", wav)
+    command = understand(wav, *WORLDS["household"])
+    assert command.goals == ["delivered(coffee)"] and command.sentence == recognise(wav, *WORLDS["household"])
+
+
+def test_the_recognisers_grammar_is_the_parsers():
+    from .test_sentences import SENTENCES
+
+    text = jsgf(language(*WORLDS["kitchen"]))
+    assert text.startswith("#JSGF V1.0;\ngrammar kejia;\npublic <command> = <r0>;")
+    for name in ("kitchen", "household"):
+        lang = language(*WORLDS[name])
+        automaton = compile_jsgf(jsgf(lang))
+        said = [s for w, s, _ in SENTENCES if w == name and not any(c in s for c in ",.")]
+        assert len(said) > 20
+        for sentence in said:
+            assert automaton.accepts(sentence.lower().split()), sentence
+        for nonsense in ["the the cup", "put the cup", "heat", "bring me the"]:
+            assert not automaton.accepts(nonsense.split())
+
+
+def test_words_without_pronunciation_are_reported():
+    missing = jsgf_report(language(*WORLDS["kitchen"]))
+    assert "worktop" in missing and "kejia" in missing and "popcorn" not in missing
+
+
+def test_jsgf_compiler_on_a_small_grammar():
+    grammar = """#JSGF V1.0;
+grammar t;
+public <cmd> = <clause> | <clause> and <cmd>;
+<clause> = [ please ] ( open | close ) <np>;
+<np> = the <noun> | the <noun> of <np>;
+<noun> = door | oven;
+"""
+    auto = compile_jsgf(grammar)
+    assert auto.accepts("please open the door and close the oven".split())
+    assert auto.accepts("open the door of the oven of the door".split())
+    assert not auto.accepts("open the".split()) and not auto.accepts("please please open the door".split())
+    assert auto.size <= 8  # minimal: the states of "[please] (open|close) the noun (of the noun)* (and ...)*"
+
+
+def test_unreadable_recordings(tmp_path):
+    bad = tmp_path / "bad.wav"
+    bad.write_bytes(b"not a wav")
+    with pytest.raises(SpeechError, match="not a readable WAV file"):
+        read_wav(bad)
+    with pytest.raises(SpeechError, match="not a readable WAV file"):
+        recognise(tmp_path / "missing.wav", *WORLDS["kitchen"])
+
+
+def test_other_rates_are_resampled(tmp_path):
+    path = tmp_path / "tone.wav"
+    rate = 22050
+    tone = (8000 * np.sin(2 * np.pi * 440 * np.arange(rate) / rate)).astype("<i2")
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(2)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(np.repeat(tone, 2).tobytes())
+    samples = read_wav(path)
+    assert len(samples) == 16000
+    spectrum = np.abs(np.fft.rfft(samples.astype(float)))
+    assert abs(int(np.argmax(spectrum)) - 440) <= 1  # one second at 16 kHz: bin = Hz
