@@ -20,6 +20,7 @@ def add_parser(sub) -> None:
     p.add_argument("--scenario", metavar="FILE", help="people and failures to script (TOML)")
     p.add_argument("--log", metavar="FILE.jsonl", help="write every tick and event as JSON lines")
     p.add_argument("--say", metavar="SENTENCE", help="an English command: its goals, constraints and facts apply")
+    p.add_argument("--listen", metavar="FILE.wav", help="a spoken command (recognised offline), then as --say")
     p.add_argument("--yes", action="store_true", help="do not echo the understood command before running")
     p.add_argument("--max-replans", type=int, default=10)
     p.add_argument("--time-limit", type=float, default=None, metavar="S", help="seconds of world time")
@@ -55,13 +56,22 @@ def make_world(kind: str, root, scenario_path: str | None, ticks_per_action: int
 def run(args) -> int:
     root = load_tree(args.tree)
     goals, constraints, facts = (), (), ()
-    if args.say:
-        try:
-            from kejia_bt.nlu import parse_command  # type: ignore[attr-defined]
-        except ImportError as exc:
-            raise KejiaError(f"--say needs the dialogue layer (kejia_bt.nlu): {exc}") from None
-        node = _plan_nodes(root)[0] if _plan_nodes(root) else None
-        command = parse_command(args.say, node.domain if node else None, node.instance if node else None)
+    if args.say or args.listen:
+        if args.say and args.listen:
+            raise KejiaError("give --say or --listen, not both")
+        nodes = _plan_nodes(root)
+        if not nodes:
+            raise KejiaError(f"{args.tree}: --say/--listen need a <Plan> node whose domain the command is about")
+        from kejia_bt.nlu import parse_command
+
+        domain, instance = nodes[0].domain, nodes[0].instance
+        sentence = args.say
+        if args.listen:
+            from kejia_bt.nlu.speech import recognise
+
+            sentence = recognise(args.listen, domain, instance)
+            print(f"heard: {sentence}", file=sys.stderr)
+        command = parse_command(sentence, domain, instance)
         goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
         if not args.yes:
             print(f"understood: {command.paraphrase}", file=sys.stderr)

@@ -118,3 +118,30 @@ def test_cli_runs_every_scenario(scenario, capsys):
     out = capsys.readouterr().out
     assert code == (1 if scenario == "skill_fails_always.toml" else 0)
     assert "done:" in out
+
+
+def test_run_acts_on_a_spoken_constraint(capsys):
+    code = main(["run", str(TREE), "--say", "heat the popcorn, but don't put the cup on the counter"])
+    captured = capsys.readouterr()
+    assert code == 0
+    assert "understood: I will heat the popcorn, and I will never put the cup on the counter." in captured.err
+    assert "place(cup,counter)" not in captured.out and "done: success" in captured.out
+
+
+def test_run_refuses_a_sentence_it_does_not_understand(capsys):
+    assert main(["run", str(TREE), "--say", "heat the popcron"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "popcron" in err and "Traceback" not in err
+
+
+@pytest.mark.skipif(__import__("shutil").which("espeak-ng") is None, reason="espeak-ng is not installed")
+def test_run_listens_to_a_wav_file(tmp_path, capsys):
+    from tests.nlu.test_speech import synthesise
+
+    wav = tmp_path / "command.wav"
+    synthesise("heat the popcorn but don't put the cup on the counter", wav)
+    assert main(["run", str(TREE), "--listen", str(wav), "--yes"]) == 0
+    captured = capsys.readouterr()
+    heard = captured.err.split("heard: ", 1)[1].splitlines()[0]
+    assert heard.replace("that", "the") == "heat the popcorn but don't put the cup on the counter"
+    assert "place(cup,counter)" not in captured.out and "done: success" in captured.out
