@@ -454,6 +454,15 @@ class _OvenSkill(ArmScript):
     def oven(self):
         return self.world.oven_percept, self.world.env.oven_geom
 
+    def door_looks(self, fluent: str, words: str):
+        """Open the fingers, look at the oven: success if the door is seen ``fluent``."""
+        world = self.world
+        world.ctl.finger = OPEN
+        world.look_at(self.look_target())
+        if world.look().holds(f"{fluent}({self.args[0]})"):
+            return SkillStatus.SUCCESS
+        return self.fail(f"{self.name}({self.args[0]}): the door does not look {words}")
+
 
 class Open(_OvenSkill):
     """``open(V)``: grasp the handle and pull it round the hinge as far as the arm can follow
@@ -536,13 +545,7 @@ class Open(_OvenSkill):
         ]
 
     def finish(self):
-        world = self.world
-        world.ctl.finger = OPEN
-        world.look_at(self.look_target())
-        state = world.look()
-        if state.holds(f"door_open({self.args[0]})"):
-            return SkillStatus.SUCCESS
-        return self.fail(f"open({self.args[0]}): the door does not look open")
+        return self.door_looks("door_open", "open")
 
 
 class Close(_OvenSkill):
@@ -597,13 +600,7 @@ class Close(_OvenSkill):
         ]
 
     def finish(self):
-        world = self.world
-        world.ctl.finger = OPEN
-        world.look_at(self.look_target())
-        state = world.look()
-        if state.holds(f"door_close({self.args[0]})"):
-            return SkillStatus.SUCCESS
-        return self.fail(f"close({self.args[0]}): the door does not look closed")
+        return self.door_looks("door_close", "closed")
 
 
 def _rot(pose: sapien.Pose) -> np.ndarray:
