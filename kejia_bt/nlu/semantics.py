@@ -573,27 +573,19 @@ class Reading:
         """The words of a description, e.g. ``the red cup on the table``."""
         adjectives, nouns, mods = [], [], []
 
-        def walk(e: Expression) -> None:
-            if isinstance(e, LambdaExpression):
-                walk(e.term)
-            elif isinstance(e, AndExpression):
-                walk(e.first)
-                walk(e.second)
-            else:
-                name, args = head(e)
-                if name.startswith("n_"):
-                    nouns.append(_words(name))
-                elif name.startswith("j_"):
-                    adjectives.append(_words(name))
-                elif name.startswith("s_"):
-                    state = self._lex.states.get(name[2:])
-                    adjectives.append(state.words[0] if state else _words(name))
-                elif name.startswith("loc_") and len(args) == 2:
-                    inner_name, inner_args = head(args[1])
-                    inner = self.description(inner_name, inner_args[0]) if inner_args else _pronoun_word(inner_name)
-                    mods.append(f"{PREPOSITIONS.get(name[4:], name[4:])} {inner}")
-
-        walk(pred)
+        for e in _conjuncts(pred):
+            name, args = head(e)
+            if name.startswith("n_"):
+                nouns.append(_words(name))
+            elif name.startswith("j_"):
+                adjectives.append(_words(name))
+            elif name.startswith("s_"):
+                state = self._lex.states.get(name[2:])
+                adjectives.append(state.words[0] if state else _words(name))
+            elif name.startswith("loc_") and len(args) == 2:
+                inner_name, inner_args = head(args[1])
+                inner = self.description(inner_name, inner_args[0]) if inner_args else _pronoun_word(inner_name)
+                mods.append(f"{PREPOSITIONS.get(name[4:], name[4:])} {inner}")
         article = {"the": "the", "indef": "a", "every": "every"}.get(det, "the")
         return " ".join([article, *adjectives, *nouns[:1], *mods])
 
@@ -638,22 +630,19 @@ def _slug(word: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", word).strip("_")
 
 
+def _conjuncts(e: Expression):
+    """The atomic conjuncts of a description's body (lambda and "&" taken apart)."""
+    if isinstance(e, LambdaExpression):
+        yield from _conjuncts(e.term)
+    elif isinstance(e, AndExpression):
+        yield from _conjuncts(e.first)
+        yield from _conjuncts(e.second)
+    else:
+        yield e
+
+
 def _nouns(pred: Expression) -> set[str]:
-    found: set[str] = set()
-
-    def walk(e: Expression) -> None:
-        if isinstance(e, LambdaExpression):
-            walk(e.term)
-        elif isinstance(e, AndExpression):
-            walk(e.first)
-            walk(e.second)
-        else:
-            name, _ = head(e)
-            if name.startswith("n_"):
-                found.add(name)
-
-    walk(pred)
-    return found
+    return {name for name, _ in map(head, _conjuncts(pred)) if name.startswith("n_")}
 
 
 def _pronoun_word(name: str) -> str:
