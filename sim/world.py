@@ -87,8 +87,11 @@ class SapienWorld:
     Args:
         domain, instance: the ASP files (as ``kejia run`` passes them); the instance's
             ``h(F,0)`` facts become the prior unless ``prior`` is given.
-        scenario: a scenario file; its scripted disturbances are not simulated yet (ignored,
-            with a warning).
+        scenario: a scenario file (path or :class:`~kejia_bt.worlds.scenario.Scenario`): its
+            ``[initial]`` differences are set up after the reset, its disturbances acted out
+            by :class:`sim.people.People` when they are due, its failures of ``open``/``close``
+            by a person holding the door (checked when the world is made: a located
+            ScenarioError for anything the simulator cannot act out).
         seed: the episode's seed (layout, colours, lights, camera mounts).
         prior: what the robot believes before it looks (observable fluents), e.g. the
             instance's initial state; perception overrides it where it sees.
@@ -115,11 +118,13 @@ class SapienWorld:
                 from kejia_bt.planning.planner import Planner
 
                 prior = Planner(domain, instance).initial
-        if scenario is not None:
-            import warnings
+        from kejia_bt.worlds.scenario import Scenario, load_scenario
 
-            warnings.warn("SapienWorld: scenario disturbances are not simulated yet; ignoring " + str(scenario),
-                          stacklevel=2)
+        if scenario is None:
+            scenario = Scenario()
+        elif not isinstance(scenario, Scenario):
+            scenario = load_scenario(scenario)
+        self.scenario = scenario
         if env is None:
             import gymnasium as gym
 
@@ -135,6 +140,9 @@ class SapienWorld:
         self.gym_env.reset(seed=seed)
         self.dt = float(self.env.control_timestep)
         self.tick = 0
+        from sim.faults import Faults
+
+        self.faults = Faults(seed=seed)  # joint offsets, backlash, camera turns, sensor noise
         self.ctl = Controllers()
         q = self.qpos()
         self.ctl.arm = q[Q_ARM].copy()
@@ -159,6 +167,17 @@ class SapienWorld:
         self.skills = SkillRegistry()
         for name, cls in SKILLS.items():
             self.skills.register(name, cls)
+        # people and hardware faults (sim.people, sim.faults)
+        from sim.people import People, check_scenario, fluent_acts
+
+        check_scenario(self.scenario, self.places, self.OBJECTS, has_person=hasattr(self.env, "place_person"))
+        self.faults.reset_arm(self._true_qpos()[Q_ARM])
+        self.people = People(self)
+        self.listeners: list = []  # called with each kejia_bt.events.Disturbance
+        self._skills: list[Skill] = []  # skills made by skill(): the running one is watched
+        self._running_ticks: dict[int, int] = {}
+        for act, params in fluent_acts(self.scenario.initial_add, self.scenario.initial_remove, self.places):
+            self._initial(act, params)
 
     @classmethod
     def around(cls, env, seed: int = 0, prior: WorldState | None = None) -> SapienWorld:
@@ -171,19 +190,87 @@ class SapienWorld:
         return self.tick * self.dt
 
     def skill(self, action: str) -> Skill:
-        return self.skills.create(action, self)
+        skill = self.skills.create(action, self)
+        self._skills = [s for s in self._skills if s.running] + [skill]
+        return skill
+
+    def running_skill(self) -> Skill | None:
+        """The skill running now (the executive runs one at a time), if any."""
+        return next((s for s in reversed(self._skills) if s.running), None)
 
     def step(self) -> None:
+        self.tick += 1
+        self._scenario_step()
+        self.people.step()
         self.ctl.advance(self.dt)
         action = self.ctl.action()
+        arm = self.faults.command(action[:7])  # joint offsets and backlash between target and drive
         # PhysX reports a continuous joint's position wrapped, and a drive target a turn away
         # from it spins the joint round (measured: a forearm-roll target of -2 pi did): send
         # each continuous joint the target's equivalent nearest to where the joint is
-        q = self.qpos()[Q_ARM]
+        q = self._true_qpos()[Q_ARM]
         for j in Controllers.CONTINUOUS:
-            action[j] = q[j] + wrap(float(action[j]) - q[j])
+            arm[j] = q[j] + wrap(float(arm[j]) - q[j])
+        action[:7] = arm
         self.gym_env.step(action)
-        self.tick += 1
+
+    # ---- people (the scenario) ----------------------------------------------------------------
+    def disturb(self, say: str, acts=(), add=(), remove=()) -> None:
+        """A person acts now: ``acts`` are (name, params) pairs of :mod:`sim.people`; ``add`` and
+        ``remove`` the fluents the act is meant to change (reported in the event)."""
+        from kejia_bt.events import Disturbance as DisturbanceEvent
+
+        for act, params in acts:
+            self.people.perform(act, params)
+        event = DisturbanceEvent(self.tick, self.time, say, frozenset(add), frozenset(remove))
+        for listener in self.listeners:
+            listener(event)
+
+    def _scenario_step(self) -> None:
+        running = self.running_skill()
+        if running is not None:
+            key = id(running)
+            self._running_ticks = {key: self._running_ticks.get(key, 0) + 1}
+            elapsed = self._running_ticks[key]
+            if elapsed == 1:
+                self._failure_starts(running.action)
+        else:
+            self._running_ticks = {}
+            elapsed = 0
+            if self._held_for is not None:  # the action a person held the door against is over
+                self.people.release_door()
+                self._held_for = None
+        action = running.action if running is not None else None
+        stage = getattr(running, "phase", None) if running is not None else None
+        for d in self.scenario.due(self.tick, action, elapsed, stage):
+            self.disturb(d.say, self.people.acts_for(d), d.add, d.remove)
+
+    _held_for: str | None = None
+
+    def _failure_starts(self, action: str) -> None:
+        """A scripted failure of open/close: a person holds the door while the action runs."""
+        reason = self.scenario.fail_now(action)
+        if reason is None:
+            return
+        name = action.split("(")[0]
+        deg = 0.0 if name == "open" else 80.0
+        self.disturb(reason, [("hold_door", {"deg": deg, "seconds": 120.0})])
+        self._held_for = action
+
+    def _initial(self, act: str, params: dict) -> None:
+        """An ``[initial]`` difference, set up before the robot looks (no hand: set directly)."""
+        import torch
+
+        if act in ("open_door", "close_door"):
+            m = self.env.mechanics
+            q = self.env.oven.get_qpos().clone()
+            q[0, m.door_idx] = math.radians(80.0) if act == "open_door" else 0.0
+            self.env.oven.set_qpos(q)
+            self.env.oven.set_qvel(torch.zeros_like(q))
+        else:
+            self.people.perform(act, params)
+        for _ in range(3):  # let it settle
+            self.gym_env.step(self.ctl.action())
 
     def close(self) -> None:
         if self._owns_env:
@@ -205,7 +292,7 @@ class SapienWorld:
         the head)."""
         t0 = _time.perf_counter()
         self._looked_at = self.time
-        frame = self.head_frame()
+        frame = self.faults.frame(HEAD_CAMERA, self.head_frame())  # what a knocked, noisy camera gives
         percept = perceive(frame, self.place_regions, self.env.oven_geom, oven_name=self.OVEN)
         self.last_percept = percept
         mem = self.memory
@@ -266,6 +353,13 @@ class SapienWorld:
 
     # ---- sensing ------------------------------------------------------------------------------
     def qpos(self) -> np.ndarray:
+        """The joint readings (the arm's through its encoders: see :mod:`sim.faults`)."""
+        q = self._true_qpos()
+        if self.faults.arm_faulty:
+            q[Q_ARM] = self.faults.sense(q[Q_ARM])
+        return q
+
+    def _true_qpos(self) -> np.ndarray:
         return self.env.agent.robot.get_qpos()[0].cpu().numpy().astype(np.float64)
 
     def base_pose(self) -> tuple[float, float, float]:
@@ -319,7 +413,7 @@ class SapienWorld:
             from sim.laser import PhysxLaser
 
             self._laser = PhysxLaser(self.env)
-        return self._laser.scan(time=self.time)
+        return self.faults.scan(self._laser.scan(time=self.time))
 
     def odometry(self):
         """The base's pose from its joints (exact: the simulated wheels do not slip)."""

@@ -17,6 +17,13 @@
     remove = ["door_open(oven)"]
     times = 1                      # how often it may happen (default 1)
 
+    [[disturbance]]                # a physical act with no fluent of its own (simulator only)
+    say = "a person knocks the head camera 3 degrees to the left"
+    during = "press"
+    stage = "approach"             # ... once the running skill reaches this stage (its phase)
+    act = "turn_camera"
+    params = { camera = "head", yaw_deg = 3 }
+
     [[failure]]                    # a skill fails ...
     action = "open(oven)"          # (name or full ASP text)
     times = 1                      # ... the first time(s) it runs
@@ -27,7 +34,11 @@
     navigate = 6
 
 The simulated kitchen reads the same file: where a disturbance's meaning is the same (a person
-closes the door, moves the cup), it acts it out physically.
+closes the door, moves the cup), it acts it out physically (``sim/people.py``), and it performs
+the ``act`` entries (push the arm, turn a camera, offset a joint, add backlash or sensor noise,
+move the oven, a person standing in the way). The symbolic world has no body or sensors: an
+``act`` there changes nothing but is still reported as a disturbance, and ``stage`` is ignored
+(its skills have no stages; ``after_ticks`` still counts).
 """
 
 from __future__ import annotations
@@ -61,7 +72,24 @@ class Disturbance:
     during: str | None = None
     after_ticks: int = 1
     times: int = 1
+    act: str | None = None
+    params: dict = field(default_factory=dict)
+    stage: str | None = None
     happened: int = 0
+
+    def due(self, tick: int, action: str | None, elapsed: int, stage: str | None = None) -> bool:
+        """Whether it happens now: at its tick, or while ``action`` runs once it has run
+        ``after_ticks`` ticks (and, when the disturbance names a stage and the world reports
+        one, once the skill is in that stage)."""
+        if self.happened >= self.times:
+            return False
+        if self.at_tick is not None:
+            return self.at_tick == tick
+        if action is None or self.during is None or not action_matches(self.during, action):
+            return False
+        if self.stage is not None and stage is not None:
+            return stage == self.stage and elapsed >= max(1, self.after_ticks)
+        return elapsed == max(1, self.after_ticks)
 
 
 @dataclass
@@ -90,6 +118,13 @@ class Scenario:
                 return failure.reason
         return None
 
+    def due(self, tick: int, action: str | None, elapsed: int, stage: str | None = None) -> list[Disturbance]:
+        """The disturbances that happen now (each counted as happened)."""
+        now = [d for d in self.disturbances if d.due(tick, action, elapsed, stage)]
+        for d in now:
+            d.happened += 1
+        return now
+
     def ticks_for(self, action: str, default: int) -> int:
         if action in self.ticks:
             return self.ticks[action]
@@ -97,7 +132,7 @@ class Scenario:
         return self.ticks.get(name, self.ticks.get("default", default))
 
 
-_DISTURBANCE_KEYS = {"say", "add", "remove", "at_tick", "during", "after_ticks", "times"}
+_DISTURBANCE_KEYS = {"say", "add", "remove", "at_tick", "during", "after_ticks", "times", "act", "params", "stage"}
 _FAILURE_KEYS = {"action", "times", "reason"}
 
 
@@ -139,12 +174,22 @@ def load_scenario(path: str | Path) -> Scenario:
             raise ScenarioError(f"{where}: unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_DISTURBANCE_KEYS))})")
         if ("at_tick" in item) == ("during" in item):
             raise ScenarioError(f"{where}: give exactly one of 'at_tick' or 'during'")
+        if "stage" in item and "during" not in item:
+            raise ScenarioError(f"{where}: 'stage' needs 'during' (the action whose stage it is)")
+        if "params" in item and not isinstance(item["params"], dict):
+            raise ScenarioError(f"{where}: 'params' must be a table, e.g. params = {{ yaw_deg = 3 }}")
+        if "params" in item and "act" not in item:
+            raise ScenarioError(f"{where}: 'params' needs 'act' (the act they are for)")
+        if not any(k in item for k in ("add", "remove", "act")):
+            raise ScenarioError(f"{where}: nothing happens: give 'add', 'remove' or 'act'")
         scenario.disturbances.append(Disturbance(
             say=str(item.get("say", "a person changes something")),
             add=_strings(f"{where} add", item.get("add", [])),
             remove=_strings(f"{where} remove", item.get("remove", [])),
             at_tick=item.get("at_tick"), during=item.get("during"),
             after_ticks=int(item.get("after_ticks", 1)), times=int(item.get("times", 1)),
+            act=str(item["act"]) if "act" in item else None, params=dict(item.get("params", {})),
+            stage=str(item["stage"]) if "stage" in item else None,
         ))
     for i, item in enumerate(data.get("failure", []), 1):
         where = f"{path}: [[failure]] {i}"

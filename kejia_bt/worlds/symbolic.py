@@ -121,20 +121,12 @@ class SymbolicWorld:
         for listener in self.listeners:
             listener(event)
 
-    def _trigger(self, d) -> None:
-        d.happened += 1
-        self.disturb(d.say, WorldState.of(d.add).fluents, WorldState.of(d.remove).fluents)
-
     def step(self) -> None:
         self.tick += 1
-        for d in self.scenario.disturbances:
-            if d.happened >= d.times:
-                continue
-            if d.at_tick is not None and d.at_tick == self.tick:
-                self._trigger(d)
-            elif (d.during and self.running is not None and action_matches(d.during, self.running.action)
-                  and self.running.elapsed == max(1, d.after_ticks)):
-                self._trigger(d)
+        running = self.running
+        for d in self.scenario.due(self.tick, running.action if running else None, running.elapsed if running else 0):
+            # an ``act`` (push the arm, turn a camera, ...) has no symbolic effect here
+            self.disturb(d.say, WorldState.of(d.add).fluents, WorldState.of(d.remove).fluents)
 
     def close(self) -> None:
         self.running = None

@@ -1,0 +1,407 @@
+"""People in the simulated kitchen: what they do to the scene and to the robot.
+
+A scenario file (:mod:`kejia_bt.worlds.scenario`) says *when* a person acts; this module says
+*how*, in the physics. Each act is a method of :class:`People` with keyword parameters, listed
+in :data:`ACTS` (the scenario's ``act`` and ``params``)::
+
+    open_door      deg=80, torque=6       a hand swings the door open (a torque on the hinge)
+    close_door     torque=6               ... or shut
+    hold_door      deg=0, torque=40, seconds=5   a hand holds the door at an angle
+    move_oven      dx=0, dy=0, yaw_deg=0  lift the oven and set it down moved (what is inside moves too)
+    move_object    object, place="", dx=0, dy=0   put an object on a place (a free spot) or shift it
+    put_in_oven    object="cup"           put an object into the oven's cavity
+    take_away      object                 carry an object out of the room
+    push_arm       joint="shoulder_pan", torque=60, seconds=0.3   shove the arm (a torque on a joint)
+    offset_joint   joint, deg             the joint's encoder is off by deg (arm model error)
+    backlash       joint="all", deg=1     gear clearance in a joint (or all)
+    turn_camera    camera="head", yaw_deg=0, pitch_deg=0, roll_deg=0   knock a camera off its calibration
+    sensor_noise   depth_m=0, rgb=0, laser_m=0   noise on depth, colour and laser readings
+    person         x, y, vx=0, vy=0, seconds=0   a person stands (or walks) in the room
+
+The fluent changes of a disturbance (``add``/``remove``, the format the symbolic world uses)
+are acted out where their meaning is physical: ``door_open(oven)`` -> ``open_door``,
+``door_close(oven)`` -> ``close_door``, ``on(O,P)`` -> ``move_object``, ``in(O,oven)`` ->
+``put_in_oven``, an object removed from every place -> ``take_away``. Anything else (a person
+cannot make ``cooked(corn)`` true) is a :class:`~kejia_bt.worlds.scenario.ScenarioError` when
+the world loads the scenario, not in the middle of a run.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from kejia_bt.errors import close_matches
+from kejia_bt.skills.base import parse_action
+from kejia_bt.worlds.scenario import Disturbance, Scenario, ScenarioError
+from sim.faults import ARM_JOINTS, joint_index, rotation
+
+PARK = (9.0, 8.0)  # where objects carried out of the room go (outside the walls, on the floor)
+
+
+@dataclass
+class _DoorHand:
+    """A person's hand on the door: a PD torque towards ``target`` (rad), at most ``torque``."""
+
+    target: float
+    torque: float
+    ticks: int  # ticks left
+    hold: bool = False  # keep holding until the ticks run out (else let go once there)
+
+
+class People:
+    """The people of one :class:`sim.world.SapienWorld`. Acts take effect at once (teleports)
+    or over the next ticks (a hand on the door, a walking person); :meth:`step` runs the
+    ongoing ones and is called by the world before every control step."""
+
+    def __init__(self, world) -> None:
+        self.world = world
+        self.env = world.env
+        self._door: _DoorHand | None = None
+        self._pushes: list[tuple[int, float, int]] = []  # (qpos index, torque, ticks left)
+        self._pushed = False
+        self._walking: float | None = None  # seconds the walking person has left
+        self._rest_height = {name: float(actor.pose.p[0, 2]) - self._surface_height(name)
+                             for name, actor in self.env.objects.items()}
+
+    # ---- acting out scenario entries ------------------------------------------------------------
+    def acts_for(self, d: Disturbance) -> list[tuple[str, dict]]:
+        """The physical acts of a disturbance: its fluent changes' and its own ``act``."""
+        acts = fluent_acts(d.add, d.remove, self.world.places)
+        if d.act is not None:
+            acts.append((d.act, dict(d.params)))
+        return acts
+
+    def perform(self, act: str, params: dict) -> None:
+        getattr(self, act)(**params)
+
+    def step(self) -> None:
+        """The ongoing acts, once per control step (before the physics)."""
+        if self._door is not None:
+            self._door_step()
+        if self._pushes:
+            self._push_step()
+        elif self._pushed:  # the push is over: clear its torque
+            import torch
+
+            self.env.agent.robot.set_qf(torch.zeros(1, self.env.agent.robot.max_dof))
+            self._pushed = False
+        if self._walking is not None:
+            self._walking -= self.world.dt
+            if self._walking <= 0:  # stop where it got to
+                self.env.place_person(*self.env.person_xy())
+                self._walking = None
+
+    # ---- the door ---------------------------------------------------------------------------------
+    def open_door(self, deg: float = 80.0, torque: float = 6.0) -> None:
+        self._door = _DoorHand(math.radians(deg), torque, ticks=80)
+
+    def close_door(self, torque: float = 6.0) -> None:
+        self._door = _DoorHand(0.0, torque, ticks=80)
+
+    def hold_door(self, deg: float = 0.0, torque: float = 40.0, seconds: float = 5.0) -> None:
+        self._door = _DoorHand(math.radians(deg), torque, ticks=max(1, round(seconds / self.world.dt)), hold=True)
+
+    def release_door(self) -> None:
+        if self._door is not None:
+            self._door = None
+            self._door_torque(0.0)
+
+    def _door_torque(self, tau: float) -> None:
+        import torch
+
+        m = self.env.mechanics
+        qf = np.zeros(len(self.env.oven.active_joints), dtype=np.float32)
+        qf[m.door_idx] = tau
+        self.env.oven.set_qf(torch.tensor(qf[None]))
+
+    def _door_step(self) -> None:
+        hand = self._door
+        m = self.env.mechanics
+        angle = float(m.door_angle[0])
+        speed = float(self.env.oven.get_qvel()[0, m.door_idx])
+        error = hand.target - angle
+        hand.ticks -= 1
+        if hand.ticks <= 0 or (not hand.hold and abs(error) < 0.03):
+            self.release_door()
+            return
+        # stiff near the target, saturating at the hand's strength; shut means pushed past 0
+        target = hand.target if hand.target > 0 else -0.2
+        self._door_torque(float(np.clip(30.0 * (target - angle) - 2.0 * speed, -hand.torque, hand.torque)))
+
+    # ---- the oven and the objects ------------------------------------------------------------------
+    def move_oven(self, dx: float = 0.0, dy: float = 0.0, yaw_deg: float = 0.0) -> None:
+        import sapien
+
+        oven = self.env.oven
+        pose = oven.pose.sp
+        inside = [a for a in self.env.objects.values() if self.env.mechanics.contains(a.pose.p[0].cpu().numpy())]
+        local = {a: pose.inv() * a.pose.sp for a in inside}
+        turn = sapien.Pose(q=_yaw_quat(math.radians(yaw_deg)))
+        new = sapien.Pose(p=pose.p + np.array([dx, dy, 0.0])) * turn * sapien.Pose(q=pose.q)
+        oven.set_pose(new)
+        _still(oven, articulation=True)
+        for actor, rel in local.items():
+            actor.set_pose(new * rel)
+            _still(actor)
+
+    def move_object(self, object: str, place: str = "", dx: float = 0.0, dy: float = 0.0) -> None:
+        import sapien
+
+        actor = self._actor(object)
+        if place:
+            x, y = self._free_spot(place, object)
+            z = self._surface_height_of(place) + self._rest_height[object]
+            actor.set_pose(sapien.Pose(p=[x, y, z]))
+        else:
+            p = actor.pose.p[0].cpu().numpy()
+            actor.set_pose(sapien.Pose(p=[p[0] + dx, p[1] + dy, p[2] + 0.002], q=actor.pose.q[0].cpu().numpy()))
+        _still(actor)
+        self._let_go(object)
+
+    def put_in_oven(self, object: str = "cup") -> None:
+        """The person opens the door as far as needed, puts the object in, leaves the door as it was."""
+        import sapien
+
+        g = self.env.oven_geom
+        c = (g.cavity_lo + g.cavity_hi) / 2
+        c[2] = g.cavity_lo[2] + self._rest_height[object] + 0.003
+        actor = self._actor(object)
+        actor.set_pose(sapien.Pose(p=self.env.oven_world_point(c)))
+        _still(actor)
+        self._let_go(object)
+
+    def take_away(self, object: str) -> None:
+        import sapien
+
+        actor = self._actor(object)
+        i = list(self.env.objects).index(object)
+        actor.set_pose(sapien.Pose(p=[PARK[0] + 0.5 * i, PARK[1], 0.2]))
+        _still(actor)
+        self._let_go(object)
+
+    # ---- the robot ----------------------------------------------------------------------------------
+    def push_arm(self, joint: str = "shoulder_pan", torque: float = 60.0, seconds: float = 0.3) -> None:
+        """A person shoves the arm: a torque (N m) on one joint for a moment. The arm's drives
+        (stiffness 1000 N m/rad here) give way by about torque / stiffness, and the robot feels
+        it as a tracking error, as the paper's robot felt a push in its motor currents."""
+        from sim.agent import Q_ARM
+
+        self._pushes.append((Q_ARM[joint_index(joint)], float(torque), max(1, round(seconds / self.world.dt))))
+
+    def _push_step(self) -> None:
+        import torch
+
+        # the robot's links have gravity switched off (ManiSkill's passive-force balance on the
+        # CPU), so nothing else sets the robot's joint forces: a set qf stays until cleared
+        robot = self.env.agent.robot
+        qf = torch.zeros(1, robot.max_dof)
+        for idx, tau, _ticks in self._pushes:
+            qf[0, idx] += tau
+        robot.set_qf(qf)
+        self._pushes = [(i, tau, ticks - 1) for i, tau, ticks in self._pushes if ticks > 1]
+        self._pushed = True
+
+    def offset_joint(self, joint: str, deg: float) -> None:
+        self.world.faults.arm_offset[joint_index(joint)] += math.radians(deg)
+
+    def backlash(self, joint: str = "all", deg: float = 1.0) -> None:
+        if joint == "all":
+            self.world.faults.backlash[:] = math.radians(deg)
+        else:
+            self.world.faults.backlash[joint_index(joint)] = math.radians(deg)
+
+    def turn_camera(self, camera: str = "head", yaw_deg: float = 0.0, pitch_deg: float = 0.0, roll_deg: float = 0.0) -> None:
+        """Knock a camera: its mount turns (yaw left, pitch down, roll about the view axis, in
+        the camera's frame); the robot's calibration does not know."""
+        import sapien
+
+        from sim.agent import HAND_CAMERA, HEAD_CAMERA
+
+        uid = {"head": HEAD_CAMERA, "hand": HAND_CAMERA, "gripper": HAND_CAMERA}[camera]
+        turn = rotation(math.radians(roll_deg), math.radians(pitch_deg), math.radians(yaw_deg))
+        cam = self.env._sensors[uid].camera
+        local = cam._render_cameras[0].get_local_pose()
+        q = _quat_from_matrix(turn)
+        cam.set_local_pose(local * sapien.Pose(q=q))
+        self.world.faults.turn_camera(uid, turn)
+
+    def sensor_noise(self, depth_m: float = 0.0, rgb: float = 0.0, laser_m: float = 0.0) -> None:
+        f = self.world.faults
+        f.depth_noise, f.rgb_noise, f.laser_noise = float(depth_m), float(rgb), float(laser_m)
+
+    def person(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0, seconds: float = 0.0) -> None:
+        """A person stands at (x, y), or walks from there at (vx, vy) m/s for ``seconds``."""
+        walks = seconds > 0 and bool(vx or vy)
+        self.env.place_person(x, y, vx if walks else 0.0, vy if walks else 0.0)
+        self._walking = float(seconds) if walks else None
+
+    # ---- helpers ------------------------------------------------------------------------------------
+    def _actor(self, name: str):
+        return self.env.objects[name]
+
+    def _let_go(self, name: str) -> None:
+        """An object a person takes is no longer in the robot's hand."""
+        if self.world.held == name:
+            self.world.held = None
+
+    def _surface_height(self, name: str) -> float:
+        p = self.env.objects[name].pose.p[0].cpu().numpy()
+        best = min(self.world.place_regions, key=lambda r: _distance_to_region(r, p))
+        return best.height
+
+    def _surface_height_of(self, place: str) -> float:
+        return next(r.height for r in self.world.place_regions if r.name == place)
+
+    def _free_spot(self, place: str, obj: str) -> tuple[float, float]:
+        """A spot on the place's surface, on the robot's side, clear of the other objects and
+        the oven (deterministic: the first of a fixed sweep that is free)."""
+        region = next(r for r in self.world.place_regions if r.name == place)
+        (x0, x1), (y0, y1) = region.x, region.y
+        robot = np.array(self.world.places[place][:2])
+        others = [a.pose.p[0, :2].cpu().numpy() for n, a in self.env.objects.items() if n != obj]
+        oven = self.env.oven.pose.p[0, :2].cpu().numpy()
+        margin = 0.10
+        xs = np.linspace(x0 + margin, x1 - margin, 15)
+        ys = np.linspace(y0 + margin, y1 - margin, 5)
+        candidates = sorted(((x, y) for x in xs for y in ys), key=lambda c: math.hypot(c[0] - robot[0], c[1] - robot[1]))
+        for x, y in candidates:
+            c = np.array([x, y])
+            if all(np.linalg.norm(c - o) >= 0.14 for o in others) and np.linalg.norm(c - oven) >= 0.42:
+                return float(x), float(y)
+        raise RuntimeError(f"no free spot for {obj} on the {place}")
+
+
+# ---- the scenario's vocabulary ------------------------------------------------------------------------
+ACTS: dict[str, Callable] = {name: getattr(People, name) for name in (
+    "open_door", "close_door", "hold_door", "move_oven", "move_object", "put_in_oven", "take_away",
+    "push_arm", "offset_joint", "backlash", "turn_camera", "sensor_noise", "person")}
+
+
+def fluent_acts(add, remove, places) -> list[tuple[str, dict]]:
+    """The physical acts that make fluent changes true (raises ValueError for one that has none)."""
+    add, remove = [_norm(f) for f in add], [_norm(f) for f in remove]
+    acts: list[tuple[str, dict]] = []
+    moved: set[str] = set()
+    for fluent in add:
+        name, args = parse_action(fluent)
+        if fluent == "door_open(oven)":
+            acts.append(("open_door", {}))
+        elif fluent == "door_close(oven)":
+            acts.append(("close_door", {}))
+        elif name == "on" and len(args) == 2 and args[1] in places:
+            acts.append(("move_object", {"object": args[0], "place": args[1]}))
+            moved.add(args[0])
+        elif name == "in" and args == (args[0], "oven"):
+            acts.append(("put_in_oven", {"object": args[0]}))
+            moved.add(args[0])
+        else:
+            raise ValueError(f"the simulator cannot make {fluent} true (it acts out door_open, door_close, on(O,P), in(O,oven))")
+    for fluent in remove:
+        name, args = parse_action(fluent)
+        if fluent in ("door_open(oven)", "door_close(oven)"):
+            if not any(a in ("open_door", "close_door") for a, _ in acts):
+                raise ValueError(f"removing {fluent} needs its opposite added (door_open/door_close)")
+        elif name in ("on", "in") and len(args) == 2:
+            if args[0] not in moved:
+                acts.append(("take_away", {"object": args[0]}))
+                moved.add(args[0])
+        else:
+            raise ValueError(f"the simulator cannot make {fluent} false")
+    return acts
+
+
+def check_scenario(scenario: Scenario, places, objects, has_person: bool = True) -> None:
+    """Raise a located ScenarioError for anything the simulator cannot act out."""
+    where = scenario.path or "scenario"
+    for i, d in enumerate(scenario.disturbances, 1):
+        at = f"{where}: [[disturbance]] {i} ({d.say})"
+        try:
+            acts = fluent_acts(d.add, d.remove, places)
+        except ValueError as exc:
+            raise ScenarioError(f"{at}: {exc}") from None
+        if d.act is not None:
+            acts.append((d.act, dict(d.params)))
+        for act, params in acts:
+            _check_act(at, act, params, objects, places, has_person)
+    try:
+        fluent_acts(scenario.initial_add, scenario.initial_remove, places)
+    except ValueError as exc:
+        raise ScenarioError(f"{where}: [initial]: {exc}") from None
+    for i, f in enumerate(scenario.failures, 1):
+        if parse_action(f.action)[0] not in ("open", "close") and f.action not in ("open", "close"):
+            raise ScenarioError(f"{where}: [[failure]] {i}: the simulator acts out failures of open and close "
+                                f"(a person holds the door), not {f.action}; script a disturbance instead")
+
+
+def _check_act(at: str, act: str, params: dict, objects, places, has_person: bool) -> None:
+    if act not in ACTS:
+        raise ScenarioError(f"{at}: no act {act!r}{close_matches(act, ACTS)} (acts: {', '.join(ACTS)})")
+    sig = inspect.signature(ACTS[act])
+    names = [p for p in sig.parameters if p != "self"]
+    for key, value in params.items():
+        if key not in names:
+            raise ScenarioError(f"{at}: {act} has no parameter {key!r}{close_matches(key, names)} (it takes {', '.join(names)})")
+        default = sig.parameters[key].default
+        if default is not inspect.Parameter.empty and isinstance(default, float) and not isinstance(value, int | float):
+            raise ScenarioError(f"{at}: {act}: {key} must be a number, not {value!r}")
+    missing = [p for p in names if sig.parameters[p].default is inspect.Parameter.empty and p not in params]
+    if missing:
+        raise ScenarioError(f"{at}: {act} needs {', '.join(missing)}")
+    if "object" in params and params["object"] not in objects:
+        raise ScenarioError(f"{at}: {act}: no object {params['object']!r}{close_matches(str(params['object']), objects)}")
+    if params.get("place") and params["place"] not in places:
+        raise ScenarioError(f"{at}: {act}: no place {params['place']!r}{close_matches(str(params['place']), places)}")
+    if "joint" in params and params["joint"] != "all":
+        try:
+            joint_index(str(params["joint"]))
+        except Exception as exc:
+            raise ScenarioError(f"{at}: {act}: {exc}") from None
+    if act == "turn_camera" and params.get("camera", "head") not in ("head", "hand", "gripper"):
+        raise ScenarioError(f"{at}: turn_camera: camera is 'head' or 'hand', not {params['camera']!r}")
+    if act == "person" and not has_person:
+        raise ScenarioError(f"{at}: this kitchen has no person to place")
+
+
+def _norm(fluent: str) -> str:
+    return fluent.replace(" ", "")
+
+
+def _yaw_quat(yaw: float) -> list[float]:
+    return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+
+
+def _quat_from_matrix(m: np.ndarray) -> list[float]:
+    """wxyz quaternion of a rotation matrix."""
+    w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + m[0, 0] - m[1, 1] - m[2, 2])) / 2, m[2, 1] - m[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - m[0, 0] + m[1, 1] - m[2, 2])) / 2, m[0, 2] - m[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - m[0, 0] - m[1, 1] + m[2, 2])) / 2, m[1, 0] - m[0, 1])
+    return [w, x, y, z]
+
+
+def _distance_to_region(region, p) -> float:
+    (x0, x1), (y0, y1) = region.x, region.y
+    dx = max(x0 - p[0], 0.0, p[0] - x1)
+    dy = max(y0 - p[1], 0.0, p[1] - y1)
+    return math.hypot(dx, dy) + abs(p[2] - region.height) * 0.1
+
+
+def _still(obj, articulation: bool = False) -> None:
+    import torch
+
+    z3 = torch.zeros(1, 3)
+    if articulation:
+        obj.set_root_linear_velocity(z3)
+        obj.set_root_angular_velocity(z3)
+        obj.set_qvel(torch.zeros(1, len(obj.active_joints)))
+    else:
+        obj.set_linear_velocity(z3)
+        obj.set_angular_velocity(z3)
+
+
+__all__ = ["ACTS", "ARM_JOINTS", "People", "check_scenario", "fluent_acts"]
