@@ -63,6 +63,7 @@ class Faults:
     depth_noise: float = 0.0  # m, standard deviation
     rgb_noise: float = 0.0  # 0-255 units
     laser_noise: float = 0.0  # m
+    gripper_jammed: bool = False  # the fingers stay open whatever is commanded
     seed: int = 0
 
     def __post_init__(self) -> None:

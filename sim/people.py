@@ -15,6 +15,7 @@ in :data:`ACTS` (the scenario's ``act`` and ``params``)::
     offset_joint   joint, deg             the joint's encoder is off by deg (arm model error)
     backlash       joint="all", deg=1     gear clearance in a joint (or all)
     turn_camera    camera="head", yaw_deg=0, pitch_deg=0, roll_deg=0   knock a camera off its calibration
+    jam_gripper    jammed=true            the fingers stay open whatever the robot commands
     sensor_noise   depth_m=0, rgb=0, laser_m=0   noise on depth, colour and laser readings
     person         x, y, vx=0, vy=0, seconds=0   a person stands (or walks) in the room
 
@@ -230,6 +231,10 @@ class People:
         cam.set_local_pose(local * sapien.Pose(q=q))
         self.world.faults.turn_camera(uid, turn)
 
+    def jam_gripper(self, jammed: bool = True) -> None:
+        """The gripper's fingers stay open whatever the robot commands (a broken gripper)."""
+        self.world.faults.gripper_jammed = bool(jammed)
+
     def sensor_noise(self, depth_m: float = 0.0, rgb: float = 0.0, laser_m: float = 0.0) -> None:
         f = self.world.faults
         f.depth_noise, f.rgb_noise, f.laser_noise = float(depth_m), float(rgb), float(laser_m)
@@ -277,9 +282,16 @@ class People:
 
 
 # ---- the scenario's vocabulary ------------------------------------------------------------------------
+#: how a scripted failure ([[failure]]) of an action is acted out while the action runs
+FAILURES = {
+    "open": ("hold_door", {"deg": 0.0, "seconds": 600.0}),  # a person holds the door shut
+    "close": ("hold_door", {"deg": 80.0, "seconds": 600.0}),  # ... or open
+    "grasp": ("jam_gripper", {}),  # the fingers do not close
+}
+
 ACTS: dict[str, Callable] = {name: getattr(People, name) for name in (
     "open_door", "close_door", "hold_door", "move_oven", "move_object", "put_in_oven", "take_away",
-    "push_arm", "offset_joint", "backlash", "turn_camera", "sensor_noise", "person")}
+    "push_arm", "offset_joint", "backlash", "turn_camera", "jam_gripper", "sensor_noise", "person")}
 
 
 def fluent_acts(add, remove, places) -> list[tuple[str, dict]]:
@@ -306,6 +318,9 @@ def fluent_acts(add, remove, places) -> list[tuple[str, dict]]:
         if fluent in ("door_open(oven)", "door_close(oven)"):
             if not any(a in ("open_door", "close_door") for a, _ in acts):
                 raise ValueError(f"removing {fluent} needs its opposite added (door_open/door_close)")
+        elif fluent == "heating(oven)":  # the oven stops heating when its door opens
+            if not any(a == "open_door" for a, _ in acts):
+                raise ValueError("the simulator stops the heating only by opening the door (add door_open(oven))")
         elif name in ("on", "in") and len(args) == 2:
             if args[0] not in moved:
                 acts.append(("take_away", {"object": args[0]}))
@@ -333,9 +348,10 @@ def check_scenario(scenario: Scenario, places, objects, has_person: bool = True)
     except ValueError as exc:
         raise ScenarioError(f"{where}: [initial]: {exc}") from None
     for i, f in enumerate(scenario.failures, 1):
-        if parse_action(f.action)[0] not in ("open", "close") and f.action not in ("open", "close"):
-            raise ScenarioError(f"{where}: [[failure]] {i}: the simulator acts out failures of open and close "
-                                f"(a person holds the door), not {f.action}; script a disturbance instead")
+        name = f.action.split("(")[0]
+        if name not in FAILURES:
+            raise ScenarioError(f"{where}: [[failure]] {i}: the simulator acts out failures of "
+                                f"{', '.join(FAILURES)} only, not {f.action}; script a disturbance instead")
 
 
 def _check_act(at: str, act: str, params: dict, objects, places, has_person: bool) -> None:

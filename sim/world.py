@@ -212,6 +212,8 @@ class SapienWorld:
         for j in Controllers.CONTINUOUS:
             arm[j] = q[j] + wrap(float(arm[j]) - q[j])
         action[:7] = arm
+        if self.faults.gripper_jammed:
+            action[7] = 1.0  # fully open
         self.gym_env.step(action)
 
     # ---- people (the scenario) ----------------------------------------------------------------
@@ -237,25 +239,27 @@ class SapienWorld:
         else:
             self._running_ticks = {}
             elapsed = 0
-            if self._held_for is not None:  # the action a person held the door against is over
-                self.people.release_door()
-                self._held_for = None
+            if self._undo_failure is not None:  # the action a failure was scripted for is over
+                self._undo_failure()
+                self._undo_failure = None
         action = running.action if running is not None else None
         stage = getattr(running, "phase", None) if running is not None else None
         for d in self.scenario.due(self.tick, action, elapsed, stage):
             self.disturb(d.say, self.people.acts_for(d), d.add, d.remove)
 
-    _held_for: str | None = None
+    _undo_failure = None
 
     def _failure_starts(self, action: str) -> None:
-        """A scripted failure of open/close: a person holds the door while the action runs."""
+        """A scripted failure (:data:`sim.people.FAILURES`), acted out while the action runs: a
+        person holds the door against open/close, the fingers jam during a grasp."""
+        from sim.people import FAILURES
+
         reason = self.scenario.fail_now(action)
         if reason is None:
             return
-        name = action.split("(")[0]
-        deg = 0.0 if name == "open" else 80.0
-        self.disturb(reason, [("hold_door", {"deg": deg, "seconds": 120.0})])
-        self._held_for = action
+        act, params = FAILURES[action.split("(")[0]]
+        self.disturb(reason, [(act, params)])
+        self._undo_failure = self.people.release_door if act == "hold_door" else lambda: self.people.jam_gripper(False)
 
     def _initial(self, act: str, params: dict) -> None:
         """An ``[initial]`` difference, set up before the robot looks (no hand: set directly)."""

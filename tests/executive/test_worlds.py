@@ -72,3 +72,29 @@ def test_scenario_errors_are_located(tmp_path):
     bad.write_text('[[disturbance]]\nat_tick = 3\nadd = ["door_opn(oven)"]\n')
     with pytest.raises(ScenarioError, match=r"door_opn\(oven\) is not a fluent.*close matches: door_open\(oven\)"):
         SymbolicWorld(*SHIPPED[0], scenario=load_scenario(bad))
+
+
+def test_scenario_acts_are_reported_but_change_nothing_symbolically(tmp_path):
+    """A physical act (push the arm, turn a camera) has no fluents: the symbolic world reports it
+    and its state stays; its keys are checked when the file loads."""
+    from kejia_bt.worlds.scenario import ScenarioError, load_scenario
+    from kejia_bt.worlds.symbolic import SymbolicWorld
+
+    path = tmp_path / "s.toml"
+    path.write_text('[[disturbance]]\nsay = "a person knocks the camera"\nat_tick = 2\nact = "turn_camera"\n'
+                    'params = { yaw_deg = 3 }\n')
+    world = SymbolicWorld(ROOT / "domains/kitchen.lp", ROOT / "domains/instances/popcorn.lp", scenario=load_scenario(path))
+    events, before = [], world.state
+    world.listeners.append(events.append)
+    for _ in range(3):
+        world.step()
+    assert [e.say for e in events] == ["a person knocks the camera"] and world.state == before
+    bad = {
+        'params = { yaw_deg = 3 }\n': "'params' needs 'act'",
+        'stage = "approach"\nact = "push_arm"\n': "'stage' needs 'during'",
+        '': "nothing happens",
+    }
+    for body, message in bad.items():
+        path.write_text(f'[[disturbance]]\nsay = "x"\nat_tick = 1\n{body}')
+        with pytest.raises(ScenarioError, match=message):
+            load_scenario(path)

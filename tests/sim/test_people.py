@@ -205,3 +205,57 @@ def test_scenario_errors_are_located(kitchen, tmp_path):
         with pytest.raises(ScenarioError) as info:
             _world(kitchen, tmp_path=tmp_path, text=f'[[disturbance]]\nsay = "x"\nat_tick = 1\n{body}\n')
         assert message in str(info.value) and "[[disturbance]] 1" in str(info.value), str(info.value)
+
+
+SHIPPED = sorted((__import__("pathlib").Path(__file__).parents[2] / "scenarios").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_every_shipped_scenario_can_be_acted_out(kitchen, path):
+    from kejia_bt.worlds.scenario import load_scenario
+    from sim.people import check_scenario
+
+    check_scenario(load_scenario(path), kitchen.layout.places, ("cup", "bottle", "pen", "box"))
+
+
+def test_scenario1_initial_difference_is_set_up_before_the_robot_looks(kitchen):
+    from pathlib import Path
+
+    world = _world(kitchen, scenario=str(Path(__file__).parents[2] / "scenarios" / "scenario1_cup_moved.toml"))
+    cup = world.env.cup.pose.p[0].numpy()
+    L = world.env.layout
+    assert abs(cup[1] - L.counter_center[1]) < L.counter_size[1] / 2  # on the counter, not the table
+    state = world.perceive()  # the robot looks at the table, where it believed the cup was
+    assert not state.holds("on(cup,table)")  # the conflict of scenario 1, before the first action
+
+
+def test_a_disturbance_waits_for_the_skill_to_reach_its_stage(kitchen, tmp_path):
+    from kejia_bt.skills.base import Skill, SkillStatus
+
+    world = _world(kitchen, tmp_path=tmp_path, text="""
+        [[disturbance]]
+        say = "a person pushes the arm as it approaches"
+        during = "press"
+        stage = "approach"
+        act = "push_arm"
+        """)
+
+    class Staged(Skill):
+        name = "press"
+
+        def on_start(self):
+            self.phase, self.t = "reach", 0
+
+        def on_step(self):
+            self.t += 1
+            self.phase = "approach" if self.t >= 10 else "reach"
+            return SkillStatus.RUNNING if self.t < 20 else SkillStatus.SUCCESS
+
+    world.skills.register("press", Staged)
+    events = []
+    world.listeners.append(lambda e: events.append(world.tick))
+    skill = world.skill("press(button)")
+    skill.start("press(button)")
+    while skill.step() is SkillStatus.RUNNING:
+        world.step()
+    assert events == [10]  # the world step right after the skill entered "approach" (its 10th step)
