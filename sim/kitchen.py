@@ -67,6 +67,9 @@ BOTTLE_RADIUS, BOTTLE_HEIGHT = 0.032, 0.20
 PEN_RADIUS, PEN_HALF_LENGTH = 0.006, 0.065
 BOX_HALF = (0.045, 0.03, 0.025)
 OBJECTS = ("cup", "bottle", "pen", "box")
+# the person (an unmapped obstacle for navigation): a kinematic upright cylinder, 0.4 m wide, 1.7 m tall
+PERSON_RADIUS, PERSON_HEIGHT = 0.2, 1.7
+PERSON_PARK = (30.0, 30.0)  # where the person waits out of the flat (beyond the laser's 8 m from anywhere inside)
 
 _Q_X_TO_Z = [np.sqrt(0.5), 0.0, -np.sqrt(0.5), 0.0]  # rotation about y by -90 deg: x -> z (upright cylinders)
 
@@ -210,6 +213,8 @@ class KejiaKitchenEnv(BaseEnv):
         self.pen = self._build_pen()
         self.box = self._build_box()
         self.objects = {"cup": self.cup, "bottle": self.bottle, "pen": self.pen, "box": self.box}
+        self.person = self._build_person()
+        self._person_velocity = (0.0, 0.0)
 
     def _build_cup(self):
         b = self.scene.create_actor_builder()
@@ -248,6 +253,36 @@ class KejiaKitchenEnv(BaseEnv):
         b.add_box_visual(half_size=list(BOX_HALF), material=self._mat("box", roughness=0.8))
         b.initial_pose = sapien.Pose(p=[-0.3, 1.2, 1.0])
         return b.build(name="box")
+
+    def _build_person(self):
+        b = self.scene.create_actor_builder()
+        body = sapien.Pose(p=[0, 0, PERSON_HEIGHT / 2], q=_Q_X_TO_Z)
+        b.add_cylinder_collision(pose=body, radius=PERSON_RADIUS, half_length=PERSON_HEIGHT / 2)
+        b.add_cylinder_visual(pose=body, radius=PERSON_RADIUS, half_length=PERSON_HEIGHT / 2 - 0.12,
+                              material=material((0.45, 0.25, 0.55), roughness=0.8))
+        b.add_sphere_visual(pose=sapien.Pose(p=[0, 0, PERSON_HEIGHT - 0.12]), radius=0.11,
+                            material=material((0.85, 0.68, 0.55), roughness=0.8))
+        b.initial_pose = sapien.Pose(p=[*PERSON_PARK, 0.0])
+        return b.build_kinematic(name="person")
+
+    def place_person(self, x: float | None = None, y: float | None = None, vx: float = 0.0, vy: float = 0.0) -> None:
+        """Put the person (a kinematic 0.4 m x 1.7 m cylinder that the laser and the cameras see,
+        and that pushes the robot aside without being pushed) standing at ``(x, y)`` on the
+        floor, walking at ``(vx, vy)`` m/s from there (0: standing still). The velocity is
+        applied once per control step (the person walks through anything in its way: stop it
+        or move it again where it should turn). ``place_person()`` with no position parks it
+        out of the flat (where every reset leaves it); the doorway of the default layout is at
+        ``(layout.room_x[1] + wall_thickness / 2, 0)``."""
+        if x is None or y is None:
+            x, y = PERSON_PARK
+            vx = vy = 0.0
+        self.person.set_pose(Pose.create_from_pq(p=[float(x), float(y), 0.0]))
+        self._person_velocity = (float(vx), float(vy))
+
+    def person_xy(self) -> tuple[float, float]:
+        """Where the person stands now (the park position when it is out of the flat)."""
+        p = self.person.pose.p[0].cpu().numpy()
+        return float(p[0]), float(p[1])
 
     def _load_lighting(self, options: dict):
         """Ambient light, a sun-like directional light and a ceiling lamp in each room.
@@ -334,6 +369,7 @@ class KejiaKitchenEnv(BaseEnv):
             actor.set_angular_velocity(torch.zeros(len(env_idx), 3))
 
         self.mechanics.reset(env_idx)
+        self.place_person()  # out of the flat
         if self.scene.can_render():
             self._randomize_appearance(rng, u)
         self._shown = None
@@ -374,6 +410,11 @@ class KejiaKitchenEnv(BaseEnv):
 
     def _after_control_step(self):
         self.mechanics.control_step(self.control_timestep)
+        vx, vy = self._person_velocity
+        if vx or vy:  # a walking person
+            x, y = self.person_xy()
+            dt = self.control_timestep
+            self.person.set_pose(Pose.create_from_pq(p=[x + vx * dt, y + vy * dt, 0.0]))
         self._draw_state()
 
     def _draw_state(self):

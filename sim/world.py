@@ -371,8 +371,18 @@ class SapienWorld:
         return float(q[Q_BASE[0]]), float(q[Q_BASE[1]]), float(q[Q_BASE[2]])
 
     def nearest_place(self) -> str:
-        x, y, _ = self.base_pose()
+        """The place nearest to where the robot believes it is: the localised pose of the
+        navigation stack (:func:`sim.navigation.localised_pose`), not the true joints."""
+        x, y, _ = self.localised_pose()
         return min(self.places, key=lambda p: math.hypot(self.places[p][0] - x, self.places[p][1] - y))
+
+    def localised_pose(self) -> tuple[float, float, float]:
+        """The base's pose in the map (= world) frame by the localiser (Monte Carlo localisation
+        on the prior exploration's map, from the laser and the noisy odometry)."""
+        from sim.navigation import localised_pose
+
+        p = localised_pose(self)
+        return p.x, p.y, p.theta
 
     def finger_gap(self) -> float:
         return float(self.qpos()[Q_FINGERS].sum())
@@ -420,11 +430,11 @@ class SapienWorld:
         return self.faults.scan(self._laser.scan(time=self.time))
 
     def odometry(self):
-        """The base's pose from its joints (exact: the simulated wheels do not slip)."""
-        from kejia_bt.navigation.geometry import Pose2D
-        from kejia_bt.navigation.interfaces import Odometry
+        """Wheel odometry: the base joints' motion with a seeded drift (0.5 % long, turns 1 %
+        short, random walks; :class:`sim.navigation.NoisyOdometry`), in its own odom frame."""
+        from sim.navigation import odometry
 
-        return Odometry(Pose2D(*self.base_pose()), time=self.time)
+        return odometry(self)
 
     def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
         self.ctl.base_v, self.ctl.base_w = float(linear), float(angular)  # a differential drive: no lateral
@@ -484,64 +494,34 @@ def _link_pose(links: dict, suffix: str) -> np.ndarray:
 
 # ---- skills ----------------------------------------------------------------------------------------
 class Navigate(Skill):
-    """``navigate(P)``: turn towards the place's pose, drive there, turn to its heading."""
+    """``navigate(P)``: the navigation stack (:class:`sim.navigation.NavigateInKitchen`): Monte
+    Carlo localisation on the prior exploration's map, A* way points, VFH* from the live laser,
+    one control step per tick; fails with "no path", "blocked", "lost" or "timed out". Regions
+    named in ``world.forbidden_regions`` (e.g. ``["bedroom"]``) are kept out of."""
 
     name = "navigate"
-    max_v, max_w = 0.5, 1.2
-    pos_tol, yaw_tol = 0.03, 0.03
-    timeout = 60.0
+
+    def __init__(self, world) -> None:
+        super().__init__(world)
+        from sim.navigation import NavigateInKitchen
+
+        self._impl = NavigateInKitchen(world)
 
     def on_start(self) -> None:
-        world: SapienWorld = self.world  # type: ignore[assignment]
-        (place,) = self.args
-        if place not in world.places:
-            self.goal = None
-            return
-        self.goal = world.places[place]
-        if world.held is None:
-            world.ctl.arm_to(TUCK_ARM)  # a held object stays in the carry pose
-        self.phase = "turn"
-        self.started = world.time
+        impl = self._impl
+        impl.action, impl.args = self.action, self.args
+        impl.on_start()
+        self.feedback = impl.feedback
 
     def on_step(self) -> SkillStatus:
-        world: SapienWorld = self.world  # type: ignore[assignment]
-        if self.goal is None:
-            return self.fail(f"no place {self.args[0]} on the map")
-        if world.time - self.started > self.timeout:
-            self.on_stop()
-            return self.fail(f"navigate({self.args[0]}): not there after {self.timeout:.0f} s")
-        gx, gy, gyaw = self.goal
-        x, y, yaw = world.base_pose()
-        dist = math.hypot(gx - x, gy - y)
-        heading = math.atan2(gy - y, gx - x)
-        ctl = world.ctl
-        if self.phase == "turn":
-            err = wrap(heading - yaw) if dist > self.pos_tol else 0.0
-            if abs(err) < 0.02:
-                self.phase = "drive" if dist > self.pos_tol else "align"
-            ctl.base_v, ctl.base_w = 0.0, float(np.clip(2.5 * err, -self.max_w, self.max_w))
-        if self.phase == "drive":
-            err = wrap(heading - yaw)
-            if dist <= self.pos_tol or abs(err) > 0.5:
-                self.phase = "align" if dist <= self.pos_tol else "turn"
-                ctl.base_v = 0.0
-            else:
-                ctl.base_v = float(np.clip(1.5 * dist, 0.05, self.max_v))
-                ctl.base_w = float(np.clip(3.0 * err, -self.max_w, self.max_w))
-        if self.phase == "align":
-            err = wrap(gyaw - yaw)
-            ctl.base_v = 0.0
-            ctl.base_w = float(np.clip(2.5 * err, -self.max_w, self.max_w))
-            if abs(err) < self.yaw_tol:
-                self.on_stop()
-                return SkillStatus.SUCCESS
-        self.feedback = f"navigate to {self.args[0]}: {dist:.2f} m, {self.phase}"
-        self.progress = max(0.0, 1.0 - dist / 5.0)
-        return SkillStatus.RUNNING
+        status = self._impl.on_step()
+        self.feedback, self.progress = self._impl.feedback, self._impl.progress
+        if status is SkillStatus.FAILURE:
+            return self.fail(self._impl.failure)
+        return status
 
     def on_stop(self) -> None:
-        world: SapienWorld = self.world  # type: ignore[assignment]
-        world.ctl.base_v = world.ctl.base_w = 0.0
+        self._impl.on_stop()
 
 
 class Wait(Skill):

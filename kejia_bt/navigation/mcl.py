@@ -36,6 +36,10 @@ class MclConfig:
             sigma is ``clip(anneal * s, sigma, sigma_max)``, shrinking by at most
             ``anneal_decay`` per update.
         temperature: the log-likelihood of a scan is divided by it (beams are not independent).
+        spread_temperature: while the particles spread ``s`` metres, the temperature is
+            multiplied by ``1 + spread_temperature * s``: during global localisation successive
+            scans of the same view (turning in place) are far from independent, and the filter
+            must not collapse onto a look-alike before the base has seen round (0: off).
         update_min_d, update_min_a: motion (m, rad) before the next update.
         recovery_alpha_slow, recovery_alpha_fast: averaging rates of the likelihood for injecting
             random particles (0 disables it).
@@ -58,6 +62,7 @@ class MclConfig:
     z_hit: float = 0.9
     z_rand: float = 0.05
     temperature: float = 2.0
+    spread_temperature: float = 0.0
     update_min_d: float = 0.03
     update_min_a: float = 0.03
     recovery_alpha_slow: float = 0.001
@@ -166,7 +171,9 @@ class MonteCarloLocaliser:
             return False
         # anneal: while the particles are spread out, a wider end point model lets those near the
         # truth (but not on it) outweigh good fits elsewhere
-        sigma = float(np.clip(self.spread()[0] * c.anneal, c.sigma, c.sigma_max))
+        spread = self.spread()[0]
+        temperature = c.temperature * (1.0 + c.spread_temperature * spread)
+        sigma = float(np.clip(spread * c.anneal, c.sigma, c.sigma_max))
         sigma = self.sigma = max(sigma, c.anneal_decay * self.sigma)
         dist = self.field.distance(transform_points(self.poses, pts, np.float32))
         beam = np.log(c.z_hit * np.exp(-0.5 * (dist / sigma) ** 2) + c.z_rand)
@@ -175,7 +182,7 @@ class MonteCarloLocaliser:
         if c.recovery_alpha_slow > 0:
             self.w_slow += c.recovery_alpha_slow * (self.fit - self.w_slow)
             self.w_fast += c.recovery_alpha_fast * (self.fit - self.w_fast)
-        lw = np.log(np.maximum(self.weights, 1e-300)) + loglik / c.temperature
+        lw = np.log(np.maximum(self.weights, 1e-300)) + loglik / temperature
         w = np.exp(lw - lw.max())
         self.weights = w / w.sum()
         self.updates += 1

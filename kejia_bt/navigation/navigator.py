@@ -134,6 +134,7 @@ class Navigator:
         self.path: Path | None = None
         self.step_times: list[float] = []
         self.step_cpu_times: list[float] = []
+        self.sensor_cpu_times: list[float] = []  # the part of each step's CPU time spent reading the scan and odometry
         self.plans = 0
         self._reset_goal_state()
         self._last_update_time = -math.inf
@@ -182,8 +183,9 @@ class Navigator:
     # -- one control step ----------------------------------------------------------------------
     def step(self) -> NavState:
         """One control step (see the module's docstring). Its wall and CPU seconds are appended to
-        :attr:`step_times` and :attr:`step_cpu_times` (for benchmarks; the loop itself runs on
-        the world's clock only)."""
+        :attr:`step_times` and :attr:`step_cpu_times`, the CPU seconds of reading the sensors (a
+        simulated laser's ray casting) to :attr:`sensor_cpu_times` (for benchmarks; the loop
+        itself runs on the world's clock only)."""
         t0, c0 = _time.perf_counter(), _time.thread_time()
         try:
             return self._step()
@@ -193,7 +195,9 @@ class Navigator:
 
     def _step(self) -> NavState:
         c = self.config
+        c0 = _time.thread_time()
         odom, scan = self.base.odometry(), self.base.laser_scan()
+        self.sensor_cpu_times.append(_time.thread_time() - c0)
         now = odom.time
         # standing or docking, the base moves too little for the localiser's motion thresholds:
         # update it on a timer instead (docking needs the freshest estimate)

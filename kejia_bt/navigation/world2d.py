@@ -192,21 +192,27 @@ class World2D:
         self._scan = None
 
     def _odometry_increment(self, true: Pose2D) -> Pose2D:
-        n, rng = self.noise, self.rng
-        trans = math.hypot(true.x, true.y)
-        rot = abs(true.theta)
-        dtrans = trans * (1 + n.scale)
-        if trans > 0:
-            dtrans += rng.normal(0.0, math.sqrt(n.trans * trans))
-        drot = true.theta * (1 + n.rot_scale)
-        var = n.rot * rot + n.trans_rot * trans
-        if var > 0:
-            drot += rng.normal(0.0, math.sqrt(var))
-        if trans > 1e-12:
-            ux, uy = true.x / trans, true.y / trans
-        else:
-            ux, uy = 1.0, 0.0
-        return Pose2D(dtrans * ux, dtrans * uy, wrap(drot))
+        return odometry_increment(true, self.noise, self.rng)
+
+
+def odometry_increment(true: Pose2D, n: OdometryNoise, rng: np.random.Generator) -> Pose2D:
+    """What wheel odometry reports for a true motion ``true`` (in the base frame at its start):
+    the distance and the turn scaled by the systematic errors, plus random walks whose variance
+    grows with them (see :class:`OdometryNoise`)."""
+    trans = math.hypot(true.x, true.y)
+    rot = abs(true.theta)
+    dtrans = trans * (1 + n.scale)
+    if trans > 0:
+        dtrans += rng.normal(0.0, math.sqrt(n.trans * trans))
+    drot = true.theta * (1 + n.rot_scale)
+    var = n.rot * rot + n.trans_rot * trans
+    if var > 0:
+        drot += rng.normal(0.0, math.sqrt(var))
+    if trans > 1e-12:
+        ux, uy = true.x / trans, true.y / trans
+    else:
+        ux, uy = 1.0, 0.0
+    return Pose2D(dtrans * ux, dtrans * uy, wrap(drot))
 
 
 def circle(x: float, y: float, r: float = 0.22, name: str = "person") -> Circle:
