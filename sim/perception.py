@@ -93,6 +93,7 @@ class Detection:
     pixels: int
     distance: float  # to the best template (lower is better)
     bottom: float = 0.0  # lowest z of the cluster
+    centred: bool = False  # position from the top face (no near-side correction needed)
 
 
 @dataclass
@@ -102,7 +103,8 @@ class OvenPercept:
     top: float  # z of its top
     door_angle: float | None  # radians, None when the door is not seen
     display: str | None  # "idle" | "heating" | "done", None when the display is not seen
-    contents: list[Detection] = field(default_factory=list)
+    contents: list[Detection] = field(default_factory=list)  # objects seen inside
+    inside_seen: bool = False  # the cavity's floor was in view (the door open wide enough)
 
 
 def _normals(points: np.ndarray, step: int = 2) -> np.ndarray:
@@ -119,10 +121,11 @@ def _normals(points: np.ndarray, step: int = 2) -> np.ndarray:
 
 
 def horizontal_planes(frame: Frame, points: np.ndarray | None = None, min_height: float = 0.3, max_height: float = 1.6,
-                      bin_size: float = 0.01, min_pixels: int = 400, max_planes: int = 3) -> list[Plane]:
+                      bin_size: float = 0.01, min_pixels: int = 400, max_planes: int = 3,
+                      normals: np.ndarray | None = None) -> list[Plane]:
     """Horizontal surfaces seen by the camera, largest first (the floor excluded)."""
     pts = frame.points() if points is None else points
-    n = _normals(pts)
+    n = _normals(pts) if normals is None else normals
     z = pts[..., 2]
     flat = (np.abs(n[..., 2]) > 0.97) & np.isfinite(z) & (z > min_height) & (z < max_height)
     if flat.sum() < min_pixels:
@@ -182,16 +185,21 @@ def _hue_distance(a: float, b: float) -> float:
 
 
 def classify(hue: float, saturation: float, height: float, length: float, width: float,
-             templates: dict[str, Template] = TEMPLATES) -> tuple[str | None, float]:
-    """Nearest template by colour and size; None when nothing is close enough."""
+             templates: dict[str, Template] = TEMPLATES, cut: bool = False) -> tuple[str | None, float]:
+    """Nearest template by colour and size; None when nothing is close enough. ``cut``: the
+    cluster touches the picture's border, so its horizontal sizes are only lower bounds."""
     best, best_d = None, math.inf
     for name, t in templates.items():
         if saturation < t.min_saturation * 0.6:
             continue
         d = (_hue_distance(hue, t.hue) / 12.0) ** 2
         d += ((height - t.height) / max(0.02, 0.3 * t.height)) ** 2
-        d += ((length - t.length) / max(0.02, 0.3 * t.length)) ** 2
-        d += ((width - t.width) / max(0.015, 0.3 * t.width)) ** 2
+        if cut:
+            d += (max(0.0, length - t.length) / max(0.02, 0.3 * t.length)) ** 2
+            d += (max(0.0, width - t.width) / max(0.015, 0.3 * t.width)) ** 2
+        else:
+            d += ((length - t.length) / max(0.02, 0.3 * t.length)) ** 2
+            d += ((width - t.width) / max(0.015, 0.3 * t.width)) ** 2
         if d < best_d:
             best, best_d = name, d
     if best_d > 9.0:
@@ -200,9 +208,15 @@ def classify(hue: float, saturation: float, height: float, length: float, width:
 
 
 def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None, min_pixels: int = 15,
-                   max_height: float = 0.45, region: np.ndarray | None = None) -> list[Detection]:
-    """Clusters of points standing on ``plane``, each with colour/size features and a category."""
+                   max_height: float = 0.45, region: np.ndarray | None = None,
+                   normals: np.ndarray | None = None) -> list[Detection]:
+    """Clusters of points standing on ``plane``, each with colour/size features and a category.
+
+    A cluster's horizontal position is the centre of its top face (points within a few mm of its
+    top whose normals point up) where that face is seen whole: a camera above the objects sees
+    their tops entire, but only their near sides."""
     pts = frame.points() if points is None else points
+    nz = np.abs((_normals(pts) if normals is None else normals)[..., 2])
     z = pts[..., 2]
     region = plane.region if region is None else region
     above = region & np.isfinite(z) & (z > plane.height + 0.004) & (z < plane.height + max_height)
@@ -237,10 +251,19 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
         # depth extent reads about half its diameter; use the larger (image-wise) extent
         width = max(width, 0.6 * length) if length < 0.1 else width
         height = top - plane.height
-        category, dist = classify(hue, saturation, height, length, width)
+        x0, y0, w0, h0 = stats[k, :4]
+        inside_image = x0 > 1 and y0 > 1 and x0 + w0 < labels.shape[1] - 1 and y0 + h0 < labels.shape[0] - 1
+        category, dist = classify(hue, saturation, height, length, width, cut=not inside_image)
+        centred = False
+        flat_top = (p[:, 2] > top - 0.004) & (nz[sel] > 0.9)
+        if flat_top.sum() >= 8 and inside_image and category not in ROUND:
+            # (a round top's far rim borders the background: its pixels there drop out, which
+            # pulls the centre nearer; round objects get the near-half correction instead)
+            centre = xy[flat_top].mean(axis=0)
+            centred = True
         out.append(Detection(category=category, position=np.array([*centre, plane.height + height / 2]),
                              height=height, length=length, width=width, hue=hue, saturation=saturation,
-                             pixels=int(sel.sum()), distance=dist, bottom=bottom))
+                             pixels=int(sel.sum()), distance=dist, bottom=bottom, centred=centred))
     return out
 
 
@@ -258,7 +281,7 @@ DISPLAY_HUES = {"heating": 14.0, "done": 65.0}  # OpenCV hue of the glowing disp
 
 
 def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=None,
-              planes: list[Plane] | None = None) -> OvenPercept | None:
+              planes: list[Plane] | None = None, normals: np.ndarray | None = None) -> OvenPercept | None:
     """The oven standing on a plane below it: its pose from its flat top, its door angle from
     the points in front of its body, its display state from the display's pixels.
 
@@ -267,7 +290,8 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
     pts = frame.points() if points is None else points
     s = geom.s
     tall = s.feet + s.height
-    planes = horizontal_planes(frame, pts) if planes is None else planes
+    normals = _normals(pts) if normals is None else normals
+    planes = horizontal_planes(frame, pts, normals=normals) if planes is None else planes
     for support in planes:
         tops = [p for p in planes if abs(p.height - (support.height + tall)) < 0.02]
         if not tops:
@@ -307,7 +331,7 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
             mid = a_lo + s.width / 2 if abs(a_lo) < abs(a_hi) else a_hi - s.width / 2
         centre = np.array([x0, y0]) + d * mid + n * (s.depth / 2)
         yaw = math.atan2(n[1], n[0])
-        centre, yaw = _refine_with_front(pts, centre, yaw, geom, support.height)
+        centre, yaw = _refine_with_front(pts, centre, yaw, geom, support.height, normals=normals)
         oven = OvenPercept(position=centre, yaw=yaw, top=top.height, door_angle=None, display=None)
         oven.door_angle = _door_angle(pts, oven, geom, support.height)
         oven.display = _display_state(frame, pts, oven, geom, support.height)
@@ -315,12 +339,13 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
     return None
 
 
-def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, base: float, rounds: int = 2):
+def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, base: float, rounds: int = 2,
+                       normals: np.ndarray | None = None):
     """Refine the oven's yaw and depth from its front face (panel and closed door: a vertical
     plane that faces the camera, far larger in the picture than the top's back edge)."""
     s = geom.s
     z = pts[..., 2]
-    n = _normals(pts)
+    n = _normals(pts) if normals is None else normals
     band = (np.isfinite(z) & (z > base + s.feet + 0.03) & (z < base + s.feet + s.height - 0.03)
             & (np.abs(n[..., 2]) < 0.3))
     p = pts[band][:, :2]
@@ -329,7 +354,12 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
     for _ in range(rounds):
         oven = OvenPercept(position=centre, yaw=yaw, top=0.0, door_angle=None, display=None)
         local = _to_local(p, oven)
-        face = (np.abs(local[:, 0] - geom.face_x) < 0.015) & (local[:, 1] > geom.y0 - 0.01) & (local[:, 1] < geom.y1 + 0.01)
+        near = np.abs(local[:, 0] - geom.face_x) < 0.015
+        # the control panel's face: fixed to the body (the door beside it may stand ajar, and a
+        # door a few degrees open would otherwise tilt the fit by its angle)
+        face = near & (local[:, 1] > geom.y1 - s.panel + 0.01) & (local[:, 1] < geom.y1 - 0.005)
+        if face.sum() < 30:  # the panel hidden: the whole front (door and panel)
+            face = near & (local[:, 1] > geom.y0 - 0.01) & (local[:, 1] < geom.y1 + 0.01)
         if face.sum() < 30:
             break
         vx, vy, fx, fy = cv2.fitLine(p[face].astype(np.float32), cv2.DIST_HUBER, 0, 0.005, 0.01).reshape(-1)
@@ -444,24 +474,28 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
              min_pixels: int = 15) -> Percept:
     """Objects on the places in view (``on(O,P)``), the oven's door (``door_open`` /
     ``door_close``), its display (``heating``; ``done`` means ``cooked(corn)`` when the cup is
-    inside), objects seen inside the oven (``in(O,oven)``)."""
+    inside), objects seen inside the oven through its open door (``in(O,oven)``)."""
     pts = frame.points()
-    planes = horizontal_planes(frame, pts)
+    normals = _normals(pts)
+    planes = horizontal_planes(frame, pts, normals=normals)
     fluents: set[str] = set()
     detections: list[Detection] = []
     seen: set[str] = set()
+    oven = find_oven(frame, oven_geom, pts, planes=planes, normals=normals) if oven_geom is not None else None
+    cam = _camera_xy(frame)
     for plane in planes:
         on_place = [pl for pl in places if abs(pl.height - plane.height) < 0.03]
         if not on_place:
             continue
-        cam = _camera_xy(frame)
-        for det in clusters_above(frame, plane, pts, min_pixels=min_pixels):
-            if det.category in ROUND:
+        for det in clusters_above(frame, plane, pts, min_pixels=min_pixels, normals=normals):
+            if det.category in ROUND and not det.centred:
                 # the camera sees a round object's near half: the visible points' centre lies
                 # 2r/pi nearer the camera than the axis
                 away = det.position[:2] - cam
                 away /= max(1e-9, np.linalg.norm(away))
                 det.position[:2] += away * (2 / math.pi) * (TEMPLATES[det.category].length / 2)
+            if oven is not None and _in_footprint(det.position[:2], oven, oven_geom):
+                continue  # the oven's own parts, or what is inside it (see below)
             base = det.position.copy()
             base[2] = plane.height
             place = next((pl for pl in on_place if pl.holds(base)), None)
@@ -469,22 +503,71 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
                 continue
             seen.add(place.name)
             detections.append(det)
-            if det.category is not None and det.category != "oven":
+            if det.category is not None:
                 fluents.add(f"on({det.category},{place.name})")
         seen.update(pl.name for pl in on_place)
-    oven = None
-    if oven_geom is not None:
-        oven = find_oven(frame, oven_geom, pts, planes=planes)
-        if oven is not None:
-            if oven.door_angle is not None:
-                open_ = oven.door_angle >= oven_geom.s.closed_angle
-                fluents.add(f"door_open({oven_name})" if open_ else f"door_close({oven_name})")
-            if oven.display == "heating":
-                fluents.add(f"heating({oven_name})")
-            # objects on the oven's top would be "on" nothing the domain knows: leave them out
-            fluents = {f for f in fluents if not _is_on_top(f, detections, oven)}
+    if oven is not None:
+        if oven.door_angle is not None:
+            open_ = oven.door_angle >= oven_geom.s.closed_angle
+            fluents.add(f"door_open({oven_name})" if open_ else f"door_close({oven_name})")
+        if oven.display == "heating":
+            fluents.add(f"heating({oven_name})")
+        oven.contents, oven.inside_seen = _inside(frame, pts, oven, oven_geom)
+        for det in oven.contents:
+            if det.category is not None:
+                fluents.add(f"in({det.category},{oven_name})")
     return Percept(detections=detections, oven=oven, fluents=fluents, seen_places=seen)
 
 
-def _is_on_top(fluent: str, detections: list[Detection], oven: OvenPercept) -> bool:
-    return False
+def _in_footprint(xy, oven: OvenPercept, geom, margin: float = 0.02) -> bool:
+    local = _to_local(np.asarray(xy, float)[None], oven)[0]
+    return bool(geom.x0 - margin <= local[0] <= geom.face_x + margin and geom.y0 - margin <= local[1] <= geom.y1 + margin)
+
+
+def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15):
+    """What stands in the oven's cavity, seen through the open door: (detections, whether the
+    cavity's floor is in view at all)."""
+    s = geom.s
+    base = oven.top - (s.feet + s.height)
+    floor = base + geom.cavity_lo[2]
+    z = pts[..., 2]
+    ok = np.isfinite(z)
+    local = np.full(pts.shape[:2] + (2,), np.nan, np.float32)
+    local[ok] = _to_local(pts[ok][:, :2], oven)
+    lx, ly = local[..., 0], local[..., 1]
+    with np.errstate(invalid="ignore"):
+        box = ok & (lx > geom.cavity_lo[0] + 0.01) & (lx < geom.cavity_hi[0] - 0.004) \
+            & (ly > geom.cavity_lo[1] + 0.01) & (ly < geom.cavity_hi[1] - 0.01)
+        floor_px = box & (np.abs(z - floor) < 0.004)
+        above = box & (z > floor + 0.006) & (z < base + geom.cavity_hi[2] - 0.01)
+    if floor_px.sum() < 30:
+        return [], False
+    above = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=8)
+    hsv = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2HSV)
+    out = []
+    for k in range(1, count):
+        if stats[k, cv2.CC_STAT_AREA] < min_pixels:
+            continue
+        sel = labels == k
+        p = pts[sel]
+        colour = hsv[sel]
+        sat = colour[:, 1].astype(float)
+        vivid = colour[sat >= np.percentile(sat, 50)]
+        hue = _circular_median(vivid[:, 0].astype(float))
+        saturation = float(np.median(vivid[:, 1]))
+        height = float(np.percentile(p[:, 2], 97)) - floor
+        # seen through the door, partly hidden by the oven's walls: judge by colour and height
+        best, best_d = None, math.inf
+        for name, t in TEMPLATES.items():
+            if saturation < t.min_saturation * 0.6:
+                continue
+            d = (_hue_distance(hue, t.hue) / 12.0) ** 2 + (max(0.0, abs(height - t.height) - 0.3 * t.height) / 0.02) ** 2
+            if d < best_d:
+                best, best_d = name, d
+        category = best if best_d <= 4.0 else None
+        centre = p[:, :2].mean(axis=0)
+        out.append(Detection(category=category, position=np.array([*centre, floor + height / 2]), height=height,
+                             length=0.0, width=0.0, hue=hue, saturation=saturation, pixels=int(sel.sum()),
+                             distance=best_d, bottom=float(p[:, 2].min())))
+    return out, True

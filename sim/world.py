@@ -307,14 +307,25 @@ class SapienWorld:
             for obj in self.OBJECTS:
                 if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj):
                     mem.discard(f"on({obj},{place})")
-        for det in percept.detections:
+        inside = [d for d in percept.oven.contents if d.category] if percept.oven is not None else []
+        for det in [*percept.detections, *inside]:
             if det.category:
                 self.positions[det.category] = det.position.copy()
+        seen_objects |= {d.category for d in inside}
         for obj in seen_objects:  # an object seen somewhere is nowhere else
             mem -= {f"on({obj},{p})" for p in self.places} | {f"in({obj},{self.OVEN})"}
-        mem |= {f for f in percept.fluents if f.startswith("on(")}
+        mem |= {f for f in percept.fluents if f.startswith("on(") or f.startswith("in(")}
         if percept.oven is not None:
             self.oven_percept = percept.oven
+            if percept.oven.inside_seen:  # the cavity in view: what is not seen there is not in it
+                mem -= {f"in({obj},{self.OVEN})" for obj in self.OBJECTS if obj not in seen_objects}
+            if percept.oven.display in ("heating", "done") and percept.oven.door_angle is not None \
+                    and percept.oven.door_angle < self.env.oven_spec.closed_angle:
+                # the oven heats only with the food's container inside and the door shut: the
+                # display says where the cup is while the door hides it
+                for container in self.FOOD.values():
+                    mem -= {f"on({container},{p})" for p in self.places}
+                    mem.add(f"in({container},{self.OVEN})")
             if percept.oven.door_angle is not None:
                 mem -= {f"door_open({self.OVEN})", f"door_close({self.OVEN})"}
                 mem |= {f for f in percept.fluents if f.startswith("door_")}
@@ -346,8 +357,8 @@ class SapienWorld:
 
     def _should_see(self, frame: Frame, obj: str) -> bool:
         pos = self.positions.get(obj)
-        if pos is None:
-            return False
+        if pos is None:  # never seen where it is believed to be: the place is in view and empty of it
+            return True
         u, v, depth = frame.project(pos)
         h, w = frame.depth.shape
         if depth <= 0 or not (2 <= u < w - 2 and 2 <= v < h - 2):
