@@ -77,8 +77,9 @@ ROUND = ("cup", "bottle")  # upright cylinders
 class Plane:
     height: float
     mask: np.ndarray  # (H, W) bool, pixels on the plane
-    region: np.ndarray  # (H, W) bool, the plane with the holes objects make filled in
+    region: np.ndarray  # (H, W) bool, the plane's pixels
     pixels: int
+    hull_xy: np.ndarray | None = None  # (V, 2) its outline on the floor plan (convex, world x, y)
 
 
 @dataclass
@@ -144,16 +145,33 @@ def horizontal_planes(frame: Frame, points: np.ndarray | None = None, min_height
         sel = flat & (z >= edges[lo]) & (z < edges[hi])
         height = float(np.median(z[sel]))
         mask = flat & (np.abs(z - height) < 0.012)
-        # the largest connected piece of it, holes (objects standing on it) filled
+        # its sizeable connected pieces (an object in front, the oven, may cut a surface in two)
         count, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
         if count <= 1:
             continue
-        biggest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-        piece = labels == biggest
-        region = _hull(piece)
-        planes.append(Plane(height=height, mask=piece, region=region, pixels=int(piece.sum())))
+        areas = stats[1:, cv2.CC_STAT_AREA]
+        keep = 1 + np.flatnonzero(areas >= max(min_pixels // 4, 0.05 * areas.max()))
+        piece = np.isin(labels, keep) if len(keep) > 1 else labels == keep[0]
+        # its outline on the floor plan: the convex hull of its points' (x, y); what stands on
+        # it lies above that outline (also the parts of tall objects that the picture shows
+        # above the surface's far edge)
+        xy = pts[piece][::4, :2].astype(np.float32)
+        hull = cv2.convexHull(xy).reshape(-1, 2).astype(np.float64)
+        planes.append(Plane(height=height, mask=piece, region=piece, pixels=int(piece.sum()), hull_xy=hull))
     planes.sort(key=lambda p: -p.pixels)
     return planes
+
+
+def in_convex(xy: np.ndarray, hull: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """Which points (N, 2) lie inside the convex polygon ``hull`` (V, 2, either orientation)."""
+    if len(hull) < 3 or len(xy) == 0:
+        return np.zeros(len(xy), bool)
+    a = hull
+    e = np.roll(hull, -1, axis=0) - a  # edges
+    cross = (xy[:, None, 0] - a[None, :, 0]) * e[None, :, 1] - (xy[:, None, 1] - a[None, :, 1]) * e[None, :, 0]
+    length = np.hypot(e[:, 0], e[:, 1])
+    d = cross / np.maximum(length, 1e-12)  # signed distance to each edge's line
+    return np.all(d <= margin, axis=1) | np.all(d >= -margin, axis=1)
 
 
 def _hull(mask: np.ndarray) -> np.ndarray:
@@ -218,8 +236,14 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
     pts = frame.points() if points is None else points
     nz = np.abs((_normals(pts) if normals is None else normals)[..., 2])
     z = pts[..., 2]
-    region = plane.region if region is None else region
-    above = region & np.isfinite(z) & (z > plane.height + 0.004) & (z < plane.height + max_height)
+    with np.errstate(invalid="ignore"):
+        above = np.isfinite(z) & (z > plane.height + 0.004) & (z < plane.height + max_height)
+    if region is not None:
+        above &= region
+    elif plane.hull_xy is not None:
+        above[above] = in_convex(pts[above][:, :2], plane.hull_xy)
+    else:
+        above &= _hull(plane.mask)
     above &= ~_depth_edges(frame.depth)  # split objects that overlap in the picture
     above = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
     count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=8)
@@ -231,6 +255,10 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
         sel = labels == k
         p = pts[sel]
         colour = hsv[sel]
+        # colour from the object's sides where enough of them show (the cup's top is its corn)
+        sides = nz[sel] < 0.5
+        if sides.sum() >= 10:
+            colour = colour[sides]
         sat = colour[:, 1].astype(float)
         vivid = colour[sat >= np.percentile(sat, 50)]
         hue = _circular_median(vivid[:, 0].astype(float))
@@ -351,10 +379,10 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
     p = pts[band][:, :2]
     if len(p) < 30:
         return centre, yaw
-    for _ in range(rounds):
+    for i in range(rounds):
         oven = OvenPercept(position=centre, yaw=yaw, top=0.0, door_angle=None, display=None)
         local = _to_local(p, oven)
-        near = np.abs(local[:, 0] - geom.face_x) < 0.015
+        near = np.abs(local[:, 0] - geom.face_x) < (0.04 if i == 0 else 0.015)  # first round: a wide band
         # the control panel's face: fixed to the body (the door beside it may stand ajar, and a
         # door a few degrees open would otherwise tilt the fit by its angle)
         face = near & (local[:, 1] > geom.y1 - s.panel + 0.01) & (local[:, 1] < geom.y1 - 0.005)
