@@ -27,6 +27,7 @@ def add_parser(sub) -> None:
     p.add_argument("--ticks-per-action", type=int, default=3, help="symbolic world: ticks an action takes")
     p.add_argument("--rate", type=float, default=None, metavar="HZ", help="pace ticks in real time (default: 20 Hz on a terminal, unpaced otherwise)")
     p.add_argument("--render", metavar="FILE.svg", help="draw the tree as it stood at the end (SVG/PNG/dot)")
+    p.add_argument("--record", metavar="FILE.mp4", help="sapien world: a video from the overview, head and gripper cameras")
     p.add_argument("--strict", action="store_true")
     p.set_defaults(func=run)
 
@@ -75,6 +76,10 @@ def run(args) -> int:
         goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
         if not args.yes:
             print(f"understood: {command.paraphrase}", file=sys.stderr)
+    if args.record and args.world != "sapien":
+        raise KejiaError("--record needs --world sapien (the symbolic world has no cameras)")
+    if args.record and Path(args.record).suffix.lower() != ".mp4":
+        raise KejiaError(f"--record {args.record}: give a .mp4 file")
     world = make_world(args.world, root, args.scenario, args.ticks_per_action)
     executive = Executive(world, max_replans=args.max_replans, time_limit=args.time_limit,
                           extra_goals=goals, extra_constraints=constraints, facts=facts, strict=args.strict)
@@ -90,10 +95,18 @@ def run(args) -> int:
         executive.listeners.append(log.event)
     if hasattr(world, "listeners"):
         world.listeners.extend(executive.listeners)
+    recorder = None
+    if args.record:
+        from sim.recorder import VideoRecorder  # type: ignore[import-not-found]
+
+        recorder = VideoRecorder(world, args.record)
+        executive.listeners.append(recorder.event)
 
     def on_tick(tree) -> None:
         if log:
             log.tick(tree, world)
+        if recorder:
+            recorder.tick()
         if screen:
             screen.draw(tree, world)
         if rate:
@@ -104,6 +117,8 @@ def run(args) -> int:
     finally:
         if log:
             log.close()
+        if recorder:
+            print(f"wrote {recorder.close()} ({recorder.frames} frames)", file=sys.stderr)
         world.close()
     if args.render:
         from kejia_bt.cli.render_cmd import write_picture

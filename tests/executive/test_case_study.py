@@ -145,3 +145,9 @@ def test_run_listens_to_a_wav_file(tmp_path, capsys):
     heard = captured.err.split("heard: ", 1)[1].splitlines()[0]
     assert heard.replace("that", "the") == "heat the popcorn but don't put the cup on the counter"
     assert "place(cup,counter)" not in captured.out and "done: success" in captured.out
+
+
+def test_record_needs_the_simulated_world(capsys):
+    assert main(["run", str(TREE), "--record", "run.mp4"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--record needs --world sapien" in err
