@@ -21,7 +21,8 @@ What the robot knows and how it knows it:
   comes from the localised pose.
 * **Places and regions**: ``layout.places`` (x, y, yaw) are map-frame goals; the regions
   ``kitchen`` and ``bedroom`` (the second room behind the doorway; ``second_room`` is the same)
-  are what "don't enter" constraints name: set ``world.forbidden_regions = ["bedroom"]`` (a
+  are what "don't enter" constraints name (the table's top, which the laser does not see, is a
+  keep-out zone marked on the map, :func:`keepout`): set ``world.forbidden_regions = ["bedroom"]`` (a
   plain attribute of the world; :func:`forbidden_from_constraints` reads them off the
   planner's constraints) and the path planner keeps out of them.
 
@@ -92,6 +93,19 @@ def kitchen_plan(layout) -> FloorPlan:
     return FloorPlan(Rect(x0 - t, y0 - t, x2 + t, y1 + t), (*walls, *legs, counter, cabinet), regions(layout), places(layout))
 
 
+def keepout(layout) -> list[Rect]:
+    """What the operator marks on the map after the exploration because the laser (0.29 m above
+    the floor) cannot see it: the table's top, over its legs (Fetch would drive its torso into
+    it). The navigator keeps the robot's body out of these as out of a forbidden region."""
+    (tx, ty), (sx, sy, _) = layout.table_center, layout.table_size
+    return [Rect.around(tx, ty, sx, sy, "table top")]
+
+
+def footprint_plan(layout) -> FloorPlan:
+    """The floor plan with what is above the laser too (the table's top): where the robot can stand."""
+    return kitchen_plan(layout).with_obstacles(keepout(layout))
+
+
 def regions(layout) -> dict[str, Rect]:
     """``kitchen`` and ``bedroom`` (the room behind the doorway; also ``second_room``)."""
     (x0, x1), (y0, y1), x2 = layout.room_x, layout.room_y, layout.second_room_x
@@ -128,16 +142,21 @@ def forbidden_from_constraints(constraints: Iterable, region_names: Iterable[str
 # ---- odometry ---------------------------------------------------------------------------------
 class NoisyOdometry:
     """Wheel odometry from the true base motion: each reading adds the true motion since the last
-    one, distorted by ``noise`` (seeded), to the odometry pose (which starts at 0, 0, 0)."""
+    one, distorted by ``noise`` (seeded), to the odometry pose. The odom frame is where the
+    world frame is at the first reading (the pose starts at the true one) and drifts from it;
+    the navigation stack reads only differences."""
 
     def __init__(self, noise: OdometryNoise | None = None, seed: int = 0) -> None:
         self.noise = noise if noise is not None else OdometryNoise()
         self.rng = np.random.default_rng(seed)
         self.pose = Pose2D()
+        self.origin: Pose2D | None = None  # the true pose at the first reading
         self._last_true: Pose2D | None = None
 
     def read(self, true: Pose2D) -> Pose2D:
-        if self._last_true is not None:
+        if self._last_true is None:
+            self.pose = self.origin = true
+        else:
             delta = self._last_true.between(true)
             if abs(delta.x) + abs(delta.y) + abs(delta.theta) > 1e-9:
                 self.pose = self.pose.compose(odometry_increment(delta, self.noise, self.rng))
@@ -400,7 +419,8 @@ class SimNavigation:
         self.map = map
         seed = _seed(world) if seed is None else seed
         self.localiser = MonteCarloLocaliser(map, mcl or mcl_config(), seed=2000 + seed)
-        self.navigator = Navigator(world, map, self.localiser, config or nav_config())
+        self.keepout = keepout(layout)
+        self.navigator = Navigator(world, map, self.localiser, config or nav_config(), forbidden=self.keepout)
         self.navigator.obstacles = LocalObstacles(keep=12, every=2)  # 0.6 s of scans at 20 Hz
         self.places = places(layout)
         self.regions = regions(layout)
@@ -649,7 +669,7 @@ def free_pose(layout, rng: np.random.Generator, room: str, clearance: float = 0.
               keep: float = 0.0) -> Pose2D:
     """A random pose in ``room`` at least ``clearance`` from the true obstacles and ``keep`` from
     the points ``away`` (for random starts and goals)."""
-    plan = kitchen_plan(layout)
+    plan = footprint_plan(layout)
     r = regions(layout)[room]
     dx, dy = doorway(layout)
     for _ in range(10_000):
@@ -706,7 +726,7 @@ def trail_image(m: OccupancyMap, true_path: Sequence[tuple[float, float]], local
 
 
 __all__ = [
-    "Drive", "MapBuild", "NavigateInKitchen", "drive", "NoisyOdometry", "SimNavigation", "WalkingPerson", "build_map", "doorway",
+    "Drive", "MapBuild", "NavigateInKitchen", "drive", "footprint_plan", "keepout", "NoisyOdometry", "SimNavigation", "WalkingPerson", "build_map", "doorway",
     "forbidden_from_constraints", "free_pose", "kitchen_map", "kitchen_plan", "kitchen_route", "load_map", "localised_pose",
     "navigation", "odometry", "places", "regions", "save_map", "teleport", "trail_image", "true_pose",
 ]

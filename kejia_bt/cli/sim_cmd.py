@@ -144,7 +144,7 @@ def _navigate(args) -> int:
     for name in args.forbid:
         if name not in regions:
             raise KejiaError(f"--forbid {name}: no such region (regions: {', '.join(sorted(regions))})")
-    plan = N.kitchen_plan(layout)
+    plan = N.footprint_plan(layout)
     if start is not None and (not plan.inside(start.x, start.y) or float(plan.clearance(start.x, start.y)) < 0.35):
         raise KejiaError(f"--start {args.start}: not a free spot for the robot (it needs 0.35 m of clearance inside the flat)")
     from sim.world import SapienWorld

@@ -48,7 +48,8 @@ class PlanningGrid:
         geometry: the planning cells (may be coarser than the map's).
         clearance: distance from each cell centre to the nearest obstacle, metres.
         cost: per-cell cost factor, >= 1, ``inf`` where lethal.
-        forbidden: cells excluded by forbidden regions (lethal, but not inflated).
+        forbidden: cells excluded by forbidden regions: inside one or nearer to it than the
+            robot's radius plus the lethal margin, as if its edge were a wall (lethal, not inflated).
     """
 
     def __init__(self, geometry: MapGeometry, clearance: np.ndarray, cost: np.ndarray, forbidden: np.ndarray | None = None) -> None:
@@ -82,8 +83,8 @@ class PlanningGrid:
         cost = 1.0 + extra
         cost[lethal] = np.inf
         banned = np.zeros((rows, cols), bool)
-        for rect in forbidden:
-            banned |= rect.contains(centres[..., 0], centres[..., 1])
+        for rect in forbidden:  # the robot's whole body keeps out: the region's edge is a wall
+            banned |= rect.distance(centres[..., 0], centres[..., 1]) < edge
         cost[banned] = np.inf
         return cls(g, clearance, cost, banned)
 

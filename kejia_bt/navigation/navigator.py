@@ -137,6 +137,7 @@ class Navigator:
         self.sensor_cpu_times: list[float] = []  # the part of each step's CPU time spent reading the scan and odometry
         self.plans = 0
         self._reset_goal_state()
+        self._virtual = virtual_walls(self.forbidden)
         self._last_update_time = -math.inf
         self.pose = Pose2D()
 
@@ -166,6 +167,7 @@ class Navigator:
         self._reset_goal_state()
         self.goal, self.goal_name = goal, name or str(goal)
         self._goal_forbidden = tuple(forbidden)
+        self._virtual = virtual_walls(self.forbidden + self._goal_forbidden)
         self.failure = ""
         self.progress = 0.0
         odom = self.base.odometry()
@@ -364,7 +366,7 @@ class Navigator:
                 # decide the detour, or that there is none
                 self._plan(with_obstacles=True)
                 return
-        cmd = self.follower.step(self.pose, self.obstacles.points())
+        cmd = self.follower.step(self.pose, self._with_virtual_walls(self.obstacles.points()))
         if cmd.blocked:
             self.base.set_velocity(0.0, cmd.angular)
             self.feedback = f"avoiding an obstacle on the way to {self.goal_name}"
@@ -395,6 +397,15 @@ class Navigator:
             if self._blocked_since is None:
                 self._blocked_since = mark_time
             self._plan(with_obstacles=True)
+
+    def _with_virtual_walls(self, pts: np.ndarray) -> np.ndarray:
+        """The laser's points and the forbidden regions' edges within 3 m (VFH* must not cut a
+        corner through a region A* kept out of)."""
+        v = self._virtual
+        if len(v) == 0:
+            return pts
+        near = v[(v[:, 0] - self.pose.x) ** 2 + (v[:, 1] - self.pose.y) ** 2 < 9.0]
+        return np.vstack((pts, near)) if len(near) else pts
 
     def _backing_up(self, now: float) -> None:
         c = self.config
@@ -501,3 +512,15 @@ class Navigator:
         self.state = NavState.FAILED
         self.failure = self.feedback = why
         return self.state
+
+
+def virtual_walls(regions: Sequence[Rect], spacing: float = 0.05) -> np.ndarray:
+    """Points every ``spacing`` metres along the edges of the regions, ``(K, 2)``."""
+    out = []
+    for r in regions:
+        nx = max(int(math.ceil((r.x1 - r.x0) / spacing)), 1)
+        ny = max(int(math.ceil((r.y1 - r.y0) / spacing)), 1)
+        xs, ys = np.linspace(r.x0, r.x1, nx + 1), np.linspace(r.y0, r.y1, ny + 1)
+        out += [np.column_stack((xs, np.full_like(xs, r.y0))), np.column_stack((xs, np.full_like(xs, r.y1))),
+                np.column_stack((np.full_like(ys, r.x0), ys)), np.column_stack((np.full_like(ys, r.x1), ys))]
+    return np.vstack(out) if out else np.zeros((0, 2))
