@@ -199,6 +199,7 @@ def teleport(world, pose: Pose2D) -> None:
 
     from sim.agent import Q_BASE
 
+    odometry(world)  # the last reading before the carry
     robot = world.env.agent.robot
     q = robot.get_qpos().clone()
     q[0, Q_BASE[0]], q[0, Q_BASE[1]], q[0, Q_BASE[2]] = pose.x, pose.y, pose.theta
@@ -206,8 +207,7 @@ def teleport(world, pose: Pose2D) -> None:
     robot.set_qvel(torch.zeros_like(q))
     world.stop()
     world.step()  # let PhysX settle the base at the new place
-    odometry(world)  # (the reading before the carry)
-    world._odometry_model.carried(true_pose(world))
+    world._odometry_model.carried(true_pose(world))  # the wheels did not turn
 
 
 # ---- the map: prior exploration with GMapping --------------------------------------------------
@@ -255,8 +255,17 @@ class _Operator:
         self.w.step()
 
 
+#: the layout's fields that shape the map (what the laser sees, where the exploration starts)
+MAP_FIELDS = ("room_x", "room_y", "second_room_x", "wall_thickness", "doorway_y", "table_center", "table_size",
+              "counter_center", "counter_size")
+
+
 def map_key(layout, seed: int = 0, particles: int = MAP_PARTICLES) -> str:
-    text = json.dumps({"layout": asdict(layout), "seed": seed, "particles": particles, "version": MAP_VERSION,
+    """The map's cache key: the layout's geometry (:data:`MAP_FIELDS`, the start place's pose),
+    the exploration's seed and particles, the map format's version."""
+    geometry = {k: v for k, v in asdict(layout).items() if k in MAP_FIELDS}
+    geometry["start"] = layout.places[layout.start_place]
+    text = json.dumps({"layout": geometry, "seed": seed, "particles": particles, "version": MAP_VERSION,
                        "resolution": MAP_RESOLUTION}, sort_keys=True, default=str)
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 

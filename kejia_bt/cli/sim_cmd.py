@@ -93,6 +93,13 @@ def _map(args) -> int:
     built = N.build_map(seed=args.seed)
     png = built.raw.save_png(out / "kitchen_map.png", [built.truth], scale=4) if built.raw is not None else None
     N.save_map(out / "kitchen_map.npz", built.map, built.info)
+    from sim.params import Layout
+
+    cached = N.map_path(Layout(), args.seed)
+    try:  # navigate loads it from there (the committed sim/maps/ copy first)
+        N.save_map(cached, built.map, built.info)
+    except OSError:
+        cached = None
     (out / "kitchen_map.json").write_text(json.dumps(built.info, indent=2) + "\n")
     i, e, mem = built.info, built.info["map_error"], built.info["memory_bytes"]
     print(f"route driven: {i['route_driven']} ({i['world_time_s']} s of world time, {i['updates']} SLAM updates, "
@@ -104,7 +111,7 @@ def _map(args) -> int:
     print(f"memory: {i['cells']} cells of {100 * i['resolution_m']:.0f} cm; quadtrees {mem['slam_map_quadtrees']} B "
           f"against grids {mem['same_cells_as_grids']} B ({mem['slam_map_quadtrees'] / mem['same_cells_as_grids']:.0%}); "
           f"all {i['particles']} particles {mem['all_particles_quadtrees']} B against {mem['all_particles_as_grids']} B")
-    for path in (png, out / "kitchen_map.npz", out / "kitchen_map.json"):
+    for path in (png, out / "kitchen_map.npz", out / "kitchen_map.json", cached):
         if path is not None:
             print(path)
     return 0

@@ -52,11 +52,15 @@ class PlanningGrid:
             robot's radius plus the lethal margin, as if its edge were a wall (lethal, not inflated).
     """
 
-    def __init__(self, geometry: MapGeometry, clearance: np.ndarray, cost: np.ndarray, forbidden: np.ndarray | None = None) -> None:
+    def __init__(self, geometry: MapGeometry, clearance: np.ndarray, cost: np.ndarray, forbidden: np.ndarray | None = None,
+                 forbidden_band: np.ndarray | None = None) -> None:
         self.geometry = geometry
         self.clearance = clearance
         self.cost = cost
         self.forbidden = forbidden if forbidden is not None else np.zeros(cost.shape, bool)
+        #: forbidden cells outside the regions themselves (within the robot's radius of one), not
+        #: lethal for obstacles: a robot that stands there may leave (A* escapes across them)
+        self.forbidden_band = forbidden_band if forbidden_band is not None else np.zeros(cost.shape, bool)
 
     @classmethod
     def from_blocked(cls, blocked: np.ndarray, geometry: MapGeometry, params: CostParams | None = None,
@@ -83,10 +87,13 @@ class PlanningGrid:
         cost = 1.0 + extra
         cost[lethal] = np.inf
         banned = np.zeros((rows, cols), bool)
+        core = np.zeros((rows, cols), bool)
         for rect in forbidden:  # the robot's whole body keeps out: the region's edge is a wall
             banned |= rect.distance(centres[..., 0], centres[..., 1]) < edge
+            core |= rect.contains(centres[..., 0], centres[..., 1])
+        band = banned & ~core & ~lethal
         cost[banned] = np.inf
-        return cls(g, clearance, cost, banned)
+        return cls(g, clearance, cost, banned, band)
 
     @classmethod
     def from_map(cls, m: OccupancyMap, params: CostParams | None = None, resolution: float | None = 0.1,
@@ -175,6 +182,10 @@ class AStar:
             near = np.hypot(rr - start[0], cc - start[1]) * grid.geometry.resolution <= escape
             ok = near & ~grid.forbidden & (grid.clearance >= grid.clearance[start] - 1e-9) & ~np.isfinite(grid.cost)
             cost[1:-1, 1:-1][ok] = escape_cost
+        if grid.inside(start) and grid.forbidden_band[start]:  # standing at a forbidden region's edge: step away
+            rr, cc = np.indices((rows, cols))
+            near = np.hypot(rr - start[0], cc - start[1]) * grid.geometry.resolution <= escape
+            cost[1:-1, 1:-1][near & grid.forbidden_band] = escape_cost
         self._cost = cost.ravel().tolist()
         self.done = False
         self.result: Path | None = None

@@ -116,3 +116,26 @@ def test_forbidden_region_and_reasons():
     wall = AStar(g, g.cell(1.0, 1.5), g.cell(5.0, 1.0))
     wall.run()
     assert wall.failure == "the goal is too close to an obstacle"
+
+
+def test_forbidden_region_keeps_the_body_out_and_lets_a_robot_at_its_edge_leave():
+    """Cells within the robot's radius (plus the lethal margin) of a forbidden region are
+    forbidden too (its edge acts as a wall); a robot standing in that band may step away."""
+    from kejia_bt.navigation.astar import CostParams
+    from kejia_bt.navigation.geometry import Rect
+    from kejia_bt.navigation.occupancy import MapGeometry
+
+    free = np.zeros((40, 40), bool)
+    p = CostParams(robot_radius=0.3, lethal_margin=0.0, inflation=0.3, weight=0.0)
+    region = Rect(1.5, 0.0, 2.5, 2.5)
+    g = PlanningGrid.from_blocked(free, MapGeometry((0.0, 0.0), 0.1, (40, 40)), p, 0.1, [region])
+    assert g.forbidden[g.cell(1.3, 1.0)] and not g.forbidden[g.cell(1.1, 1.0)]  # 0.2 m off the edge: banned
+    assert not g.forbidden_band[g.cell(2.0, 1.0)]  # inside: not a band cell
+    path = plan(g, g.cell(0.5, 0.5), g.cell(3.5, 0.5))  # round the region's top end
+    assert path is not None and min(region.distance(*xy) for xy in path.waypoints) >= 0.3 - 0.05
+    out = AStar(g, g.cell(1.35, 1.0), g.cell(0.5, 3.5))  # standing in the band
+    out.run()
+    assert out.result is not None
+    inside = AStar(g, g.cell(2.0, 1.0), g.cell(0.5, 3.5))
+    inside.run()
+    assert inside.result is None and inside.failure == "the start is in a forbidden region"

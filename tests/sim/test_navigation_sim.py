@@ -213,3 +213,46 @@ def test_cli_navigate_bad_input(argv, message, capsys):
     assert main(["sim", "navigate", *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and "\n" not in err
+
+
+def test_forbidden_regions_from_constraints():
+    from sim.navigation import forbidden_from_constraints, regions
+    from sim.params import Layout
+
+    names = regions(Layout())
+    cs = [":- h(robot_at(bedroom),t).", ":- occurs(navigate(kitchen),t).", ":- occurs(open(oven),t).", ":- h(robot_at(attic),t)."]
+    assert forbidden_from_constraints(cs, names) == ["bedroom", "kitchen"]
+
+
+def test_the_committed_map_is_the_default_layout_s_and_scores_well():
+    """The map navigate loads is the prior exploration's of the current layout (a changed layout
+    would be re-explored), close to the true floor plan, and smaller as quadtrees than as grids."""
+    from kejia_bt.navigation.occupancy import map_error
+    from sim import navigation as N
+    from sim.params import Layout
+
+    layout = Layout()
+    path = N.map_path(layout, 0, N.COMMITTED_MAPS)
+    assert path.exists(), f"no committed map for this layout: run kejia sim map, copy {N.map_path(layout)} to sim/maps/"
+    m, info = N.load_map(path)
+    e = map_error(m, N.kitchen_plan(layout))
+    assert e["surface_p95_m"] < 0.02 and e["mislabelled"] < 0.01 and e["coverage"] > 0.95
+    assert info["memory_bytes"]["slam_map_quadtrees"] < info["memory_bytes"]["same_cells_as_grids"] / 2
+
+
+def test_recovers_from_being_carried_away(world):
+    """Localised at the table, the robot is carried into the second room (its odometry sees
+    nothing): the scans stop fitting, the localiser injects particles, the robot relocalises
+    and still reaches the oven front."""
+    from kejia_bt.navigation.geometry import Pose2D
+    from kejia_bt.skills.base import SkillStatus
+    from sim import navigation as N
+
+    nav = N.navigation(world, reset=True)
+    assert nav.pose().distance(N.true_pose(world)) < 0.03
+    N.teleport(world, Pose2D(4.2, -1.5, 2.0))
+    assert nav.localiser.estimate(world.odometry()).distance(N.true_pose(world)) > 3.0  # still believes the table
+    d = N.drive(world, "counter", time_limit=90)
+    assert d.status is SkillStatus.SUCCESS, d.failure
+    assert d.localised_after is not None and d.localised_after > 0.2
+    assert d.final_error[0] < 0.025
