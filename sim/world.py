@@ -176,6 +176,7 @@ class SapienWorld:
         self.listeners: list = []  # called with each kejia_bt.events.Disturbance
         self._skills: list[Skill] = []  # skills made by skill(): the running one is watched
         self._running_ticks: dict[int, int] = {}
+        self._place_seen_at: dict[str, float] = {}  # world time each place was last in view
         for act, params in fluent_acts(self.scenario.initial_add, self.scenario.initial_remove, self.places):
             self._initial(act, params)
 
@@ -344,7 +345,9 @@ class SapienWorld:
         return WorldState.of(mem)
 
     def _proprioception(self, mem: set[str]) -> set[str]:
-        """The gripper's state from its finger joints, the robot's place from its base pose."""
+        """The gripper's state from its finger joints, the robot's place from its base pose;
+        objects that vanished from view believed where the robot looked longest ago."""
+        self._search(mem)
         holding = self.holding()
         for obj in self.OBJECTS:
             mem -= {f"inagent({obj})", f"outagent({obj})"}
@@ -354,6 +357,27 @@ class SapienWorld:
         mem -= {f"robot_at({p})" for p in self.places}
         mem.add(f"robot_at({self.nearest_place()})")
         return mem
+
+    def _search(self, mem: set[str]) -> None:
+        """An object that is not where it was believed and was not seen anywhere is believed on
+        the place in view longest ago (never: first), a search the plan carries out: it goes
+        there, the next look there confirms the object or moves the belief on. Only when every
+        place is in view now does it stay nowhere (and the planner says the goal is out of reach)."""
+        percept = self.last_percept
+        if percept is not None and self._looked_at is not None and self._search_seen_at != self._looked_at:
+            self._search_seen_at = self._looked_at
+            for place in percept.seen_places:
+                self._place_seen_at[place] = self._looked_at
+        in_view = set(percept.seen_places) if percept is not None else set()
+        for obj in self.OBJECTS:
+            located = any(f"on({obj},{p})" in mem for p in self.places) or f"in({obj},{self.OVEN})" in mem
+            if located or obj == self.held:
+                continue
+            candidates = [p for p in self.places if p not in in_view]
+            if candidates:
+                mem.add(f"on({obj},{min(candidates, key=lambda p: self._place_seen_at.get(p, -math.inf))})")
+
+    _search_seen_at: float | None = None
 
     def _should_see(self, frame: Frame, obj: str) -> bool:
         pos = self.positions.get(obj)
@@ -484,6 +508,13 @@ class SapienWorld:
     def fk(self, q):
         """The gripper link's world pose for a full qpos."""
         return self._kinematics().fk(q)
+
+    def collision_checker(self, margin: float = 0.005):
+        """A :class:`sim.collision.ArmCollisionChecker` on the live scene (what the gripper
+        holds moves with it), for motion planning: ``is_free(q_arm)``, ``path_free(a, b)``."""
+        from sim.collision import ArmCollisionChecker
+
+        return ArmCollisionChecker(self.env, margin=margin, attached={self.held} if self.held else ())
 
     def arm_effort_error(self) -> float:
         """Largest gap between the arm's joint targets and positions (rad): a contact shows as

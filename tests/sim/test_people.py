@@ -227,6 +227,7 @@ def test_scenario1_initial_difference_is_set_up_before_the_robot_looks(kitchen):
     assert abs(cup[1] - L.counter_center[1]) < L.counter_size[1] / 2  # on the counter, not the table
     state = world.perceive()  # the robot looks at the table, where it believed the cup was
     assert not state.holds("on(cup,table)")  # the conflict of scenario 1, before the first action
+    assert state.holds("on(cup,counter)")  # not in view anywhere: believed where it has not looked (a search)
 
 
 def test_a_disturbance_waits_for_the_skill_to_reach_its_stage(kitchen, tmp_path):
