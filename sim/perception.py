@@ -185,15 +185,17 @@ def _hull(mask: np.ndarray) -> np.ndarray:
 
 
 def _depth_edges(depth: np.ndarray, jump: float = 0.02) -> np.ndarray:
-    """Pixels next to a depth discontinuity (where one object hides another)."""
+    """Pixels on the far side of a depth discontinuity (where one object hides another): taking
+    them out separates what overlaps in the picture and leaves thin near objects (a pen seen end
+    on is 3-4 pixels wide) whole."""
     d = depth.astype(np.float32)
     edges = np.zeros(d.shape, bool)
-    dx = np.abs(np.diff(d, axis=1)) > jump
-    dy = np.abs(np.diff(d, axis=0)) > jump
-    edges[:, 1:] |= dx
-    edges[:, :-1] |= dx
-    edges[1:] |= dy
-    edges[:-1] |= dy
+    dx = d[:, 1:] - d[:, :-1]  # > 0: the right pixel is farther
+    dy = d[1:] - d[:-1]
+    edges[:, 1:] |= dx > jump
+    edges[:, :-1] |= dx < -jump
+    edges[1:] |= dy > jump
+    edges[:-1] |= dy < -jump
     return edges
 
 
@@ -244,9 +246,13 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
         above[above] = in_convex(pts[above][:, :2], plane.hull_xy)
     else:
         above &= _hull(plane.mask)
-    above &= ~_depth_edges(frame.depth)  # split objects that overlap in the picture
-    above = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=8)
+    edges = _depth_edges(frame.depth)
+    raw = above.copy()  # everything standing there, before the split
+    above &= ~edges  # split objects that overlap in the picture
+    # (an even kernel's opening shifts by a pixel: keep only pixels that were there)
+    above &= cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=4)
+    depth = frame.depth
     hsv = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2HSV)
     out: list[Detection] = []
     for k in range(1, count):
@@ -277,10 +283,19 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
             length = width = 0.0
         # a camera sees an object's near half: the far side is hidden, so a round object's
         # depth extent reads about half its diameter; use the larger (image-wise) extent
-        width = max(width, 0.6 * length) if length < 0.1 else width
         height = top - plane.height
         x0, y0, w0, h0 = stats[k, :4]
-        inside_image = x0 > 1 and y0 > 1 and x0 + w0 < labels.shape[1] - 1 and y0 + h0 < labels.shape[0] - 1
+        inside_image = x0 > 3 and y0 > 3 and x0 + w0 < labels.shape[1] - 3 and y0 + h0 < labels.shape[0] - 3
+        # partly hidden: next to something standing there that is nearer or as near (an object
+        # in front, the oven, another object it touches), the cluster may go on behind it
+        ys, xs = slice(max(0, y0 - 2), y0 + h0 + 2), slice(max(0, x0 - 2), x0 + w0 + 2)
+        own = sel[ys, xs]
+        ring = (cv2.dilate(own.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0) & ~own & raw[ys, xs]
+        if ring.any():
+            far = float(np.percentile(depth[sel], 98)) + 0.01
+            inside_image &= int((depth[ys, xs][ring] <= far).sum()) < 3
+        if inside_image:  # (a cluster the border cuts has lower bounds for sizes only)
+            width = max(width, 0.6 * length) if length < 0.1 else width
         category, dist = classify(hue, saturation, height, length, width, cut=not inside_image)
         centred = False
         flat_top = (p[:, 2] > top - 0.004) & (nz[sel] > 0.9)
@@ -570,7 +585,7 @@ def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: 
         above = box & (z > floor + 0.006) & (z < base + geom.cavity_hi[2] - 0.01)
     if floor_px.sum() < 30:
         return [], False
-    above = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
+    above &= cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
     count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=8)
     hsv = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2HSV)
     out = []
