@@ -35,7 +35,7 @@ class Frame:
         """World coordinates of every pixel, (H, W, 3); NaN where there is no depth."""
         h, w = self.depth.shape
         fx, fy, cx, cy = self.intrinsic[0, 0], self.intrinsic[1, 1], self.intrinsic[0, 2], self.intrinsic[1, 2]
-        u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+        u, v = _pixel_grid(h, w)
         z = self.depth.astype(np.float32)
         cam = np.stack(((u - cx) * z / fx, (v - cy) * z / fy, z), axis=-1)
         R, t = self.extrinsic[:, :3], self.extrinsic[:, 3]
@@ -105,19 +105,34 @@ class OvenPercept:
     door_angle: float | None  # radians, None when the door is not seen
     display: str | None  # "idle" | "heating" | "done", None when the display is not seen
     contents: list[Detection] = field(default_factory=list)  # objects seen inside
-    inside_seen: bool = False  # the cavity's floor was in view (the door open wide enough)
+    inside_seen: float = 0.0  # the share of the cavity's floor in view (0: none, the door shut)
+
+
+_GRIDS: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _pixel_grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    grid = _GRIDS.get((h, w))
+    if grid is None:
+        grid = _GRIDS[(h, w)] = tuple(np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32)))
+    return grid
 
 
 def _normals(points: np.ndarray, step: int = 2) -> np.ndarray:
-    dx = np.zeros_like(points)
-    dy = np.zeros_like(points)
-    dx[:, step:-step] = points[:, 2 * step :] - points[:, : -2 * step]
-    dy[step:-step] = points[2 * step :] - points[: -2 * step]
-    n = np.cross(dx, dy)
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
+    """Unit surface normals from central differences over ``step`` pixels; 0 where undefined."""
+    h, w = points.shape[:2]
+    n = np.zeros_like(points)
+    dx = points[step:-step, 2 * step:] - points[step:-step, : -2 * step]
+    dy = points[2 * step:, step:-step] - points[: -2 * step, step:-step]
+    c = np.empty_like(dx)
+    c[..., 0] = dx[..., 1] * dy[..., 2] - dx[..., 2] * dy[..., 1]
+    c[..., 1] = dx[..., 2] * dy[..., 0] - dx[..., 0] * dy[..., 2]
+    c[..., 2] = dx[..., 0] * dy[..., 1] - dx[..., 1] * dy[..., 0]
+    norm = np.sqrt((c * c).sum(axis=-1, keepdims=True))
     with np.errstate(invalid="ignore", divide="ignore"):
-        n = n / norm
-    n[~np.isfinite(n).all(axis=-1)] = 0.0
+        c /= norm
+    c[~np.isfinite(c).all(axis=-1)] = 0.0
+    n[step:-step, step:-step] = c
     return n
 
 
@@ -162,16 +177,20 @@ def horizontal_planes(frame: Frame, points: np.ndarray | None = None, min_height
     return planes
 
 
-def in_convex(xy: np.ndarray, hull: np.ndarray, margin: float = 0.0) -> np.ndarray:
-    """Which points (N, 2) lie inside the convex polygon ``hull`` (V, 2, either orientation)."""
+def in_convex(xy: np.ndarray, hull: np.ndarray, cell: float = 0.005) -> np.ndarray:
+    """Which points (N, 2) lie inside the convex polygon ``hull`` (V, 2), to ``cell`` metres: the
+    polygon drawn into a grid of that resolution, looked up per point."""
     if len(hull) < 3 or len(xy) == 0:
         return np.zeros(len(xy), bool)
-    a = hull
-    e = np.roll(hull, -1, axis=0) - a  # edges
-    cross = (xy[:, None, 0] - a[None, :, 0]) * e[None, :, 1] - (xy[:, None, 1] - a[None, :, 1]) * e[None, :, 0]
-    length = np.hypot(e[:, 0], e[:, 1])
-    d = cross / np.maximum(length, 1e-12)  # signed distance to each edge's line
-    return np.all(d <= margin, axis=1) | np.all(d >= -margin, axis=1)
+    lo = hull.min(axis=0)
+    size = np.ceil((hull.max(axis=0) - lo) / cell).astype(int) + 2
+    grid = np.zeros((size[1], size[0]), np.uint8)
+    cv2.fillConvexPoly(grid, np.round((hull - lo) / cell).astype(np.int32), 1)
+    ij = np.floor((xy - lo) / cell + 0.5).astype(np.int64)
+    ok = (ij[:, 0] >= 0) & (ij[:, 0] < size[0]) & (ij[:, 1] >= 0) & (ij[:, 1] < size[1])
+    out = np.zeros(len(xy), bool)
+    out[ok] = grid[ij[ok, 1], ij[ok, 0]] > 0
+    return out
 
 
 def _hull(mask: np.ndarray) -> np.ndarray:
@@ -229,7 +248,7 @@ def classify(hue: float, saturation: float, height: float, length: float, width:
 
 def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None, min_pixels: int = 15,
                    max_height: float = 0.45, region: np.ndarray | None = None,
-                   normals: np.ndarray | None = None) -> list[Detection]:
+                   normals: np.ndarray | None = None, skip=None) -> list[Detection]:
     """Clusters of points standing on ``plane``, each with colour/size features and a category.
 
     A cluster's horizontal position is the centre of its top face (points within a few mm of its
@@ -247,7 +266,7 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
     else:
         above &= _hull(plane.mask)
     edges = _depth_edges(frame.depth)
-    raw = above.copy()  # everything standing there, before the split
+    split = above & edges  # far sides of depth jumps among what stands there
     above &= ~edges  # split objects that overlap in the picture
     # (an even kernel's opening shifts by a pixel: keep only pixels that were there)
     above &= cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
@@ -255,14 +274,22 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
     depth = frame.depth
     hsv = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2HSV)
     out: list[Detection] = []
+    H, W = labels.shape
     for k in range(1, count):
         if stats[k, cv2.CC_STAT_AREA] < min_pixels:
             continue
-        sel = labels == k
-        p = pts[sel]
-        colour = hsv[sel]
+        x0, y0, w0, h0 = stats[k, :4]
+        # work in the cluster's bounding box, two pixels wider (for the ring below)
+        ys, xs = slice(max(0, y0 - 2), min(H, y0 + h0 + 2)), slice(max(0, x0 - 2), min(W, x0 + w0 + 2))
+        lab = labels[ys, xs]
+        own = lab == k
+        p = pts[ys, xs][own]
+        if skip is not None and skip(p[:, :2].mean(axis=0)):  # (e.g. the oven itself)
+            continue
+        colour = hsv[ys, xs][own]
+        nz_own = nz[ys, xs][own]
         # colour from the object's sides where enough of them show (the cup's top is its corn)
-        sides = nz[sel] < 0.5
+        sides = nz_own < 0.5
         if sides.sum() >= 10:
             colour = colour[sides]
         sat = colour[:, 1].astype(float)
@@ -284,21 +311,19 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
         # a camera sees an object's near half: the far side is hidden, so a round object's
         # depth extent reads about half its diameter; use the larger (image-wise) extent
         height = top - plane.height
-        x0, y0, w0, h0 = stats[k, :4]
         inside_image = x0 > 3 and y0 > 3 and x0 + w0 < labels.shape[1] - 3 and y0 + h0 < labels.shape[0] - 3
         # partly hidden: next to something standing there that is nearer or as near (an object
         # in front, the oven, another object it touches), the cluster may go on behind it
-        ys, xs = slice(max(0, y0 - 2), y0 + h0 + 2), slice(max(0, x0 - 2), x0 + w0 + 2)
-        own = sel[ys, xs]
-        ring = (cv2.dilate(own.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0) & ~own & raw[ys, xs]
+        ring = (cv2.dilate(own.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0) & ~own
+        ring &= split[ys, xs] | ((lab > 0) & (lab != k))
         if ring.any():
-            far = float(np.percentile(depth[sel], 98)) + 0.01
+            far = float(np.percentile(depth[ys, xs][own], 98)) + 0.01
             inside_image &= int((depth[ys, xs][ring] <= far).sum()) < 3
         if inside_image:  # (a cluster the border cuts has lower bounds for sizes only)
             width = max(width, 0.6 * length) if length < 0.1 else width
         category, dist = classify(hue, saturation, height, length, width, cut=not inside_image)
         centred = False
-        flat_top = (p[:, 2] > top - 0.004) & (nz[sel] > 0.9)
+        flat_top = (p[:, 2] > top - 0.004) & (nz_own > 0.9)
         if flat_top.sum() >= 8 and inside_image and category not in ROUND:
             # (a round top's far rim borders the background: its pixels there drop out, which
             # pulls the centre nearer; round objects get the near-half correction instead)
@@ -306,7 +331,7 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
             centred = True
         out.append(Detection(category=category, position=np.array([*centre, plane.height + height / 2]),
                              height=height, length=length, width=width, hue=hue, saturation=saturation,
-                             pixels=int(sel.sum()), distance=dist, bottom=bottom, centred=centred))
+                             pixels=int(own.sum()), distance=dist, bottom=bottom, centred=centred))
     return out
 
 
@@ -426,8 +451,12 @@ def wrap_angle(a: float) -> float:
 
 
 def _camera_xy(frame: Frame) -> np.ndarray:
+    return _camera_position(frame)[:2]
+
+
+def _camera_position(frame: Frame) -> np.ndarray:
     R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
-    return (-R.T @ t)[:2]
+    return -R.T @ t
 
 
 def _to_local(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:
@@ -530,7 +559,8 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
         on_place = [pl for pl in places if abs(pl.height - plane.height) < 0.03]
         if not on_place:
             continue
-        for det in clusters_above(frame, plane, pts, min_pixels=min_pixels, normals=normals):
+        skip = None if oven is None else (lambda xy: _in_footprint(xy, oven, oven_geom))
+        for det in clusters_above(frame, plane, pts, min_pixels=min_pixels, normals=normals, skip=skip):
             if det.category in ROUND and not det.centred:
                 # the camera sees a round object's near half: the visible points' centre lies
                 # 2r/pi nearer the camera than the axis
@@ -574,17 +604,27 @@ def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: 
     base = oven.top - (s.feet + s.height)
     floor = base + geom.cavity_lo[2]
     z = pts[..., 2]
-    ok = np.isfinite(z)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(z) & (z > floor - 0.005) & (z < base + geom.cavity_hi[2])
     local = np.full(pts.shape[:2] + (2,), np.nan, np.float32)
     local[ok] = _to_local(pts[ok][:, :2], oven)
     lx, ly = local[..., 0], local[..., 1]
+    x_lo, x_hi = geom.cavity_lo[0] + 0.01, geom.cavity_hi[0] - 0.004
+    y_lo, y_hi = geom.cavity_lo[1] + 0.01, geom.cavity_hi[1] - 0.01
     with np.errstate(invalid="ignore"):
-        box = ok & (lx > geom.cavity_lo[0] + 0.01) & (lx < geom.cavity_hi[0] - 0.004) \
-            & (ly > geom.cavity_lo[1] + 0.01) & (ly < geom.cavity_hi[1] - 0.01)
+        box = ok & (lx > x_lo) & (lx < x_hi) & (ly > y_lo) & (ly < y_hi)
         floor_px = box & (np.abs(z - floor) < 0.004)
         above = box & (z > floor + 0.006) & (z < base + geom.cavity_hi[2] - 0.01)
     if floor_px.sum() < 30:
-        return [], False
+        return [], 0.0
+    # how much of the floor is in view: each floor pixel's footprint on the floor, summed
+    cam = _camera_position(frame)
+    fp = pts[floor_px]
+    ray = fp - cam
+    dist = np.linalg.norm(ray, axis=1)
+    fx = frame.intrinsic[0, 0]
+    area = float(np.sum((dist / fx) ** 2 / np.maximum(0.15, np.abs(ray[:, 2]) / dist)))
+    seen = min(1.0, area / ((x_hi - x_lo) * (y_hi - y_lo)))
     above &= cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
     count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=8)
     hsv = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2HSV)
@@ -613,4 +653,7 @@ def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: 
         out.append(Detection(category=category, position=np.array([*centre, floor + height / 2]), height=height,
                              length=0.0, width=0.0, hue=hue, saturation=saturation, pixels=int(sel.sum()),
                              distance=best_d, bottom=float(p[:, 2].min())))
-    return out, True
+    # (what stands inside hides floor too: the floor in view plus the objects' footprints)
+    seen = min(1.0, seen + sum(math.pi * (TEMPLATES[d.category].length / 2) ** 2 for d in out if d.category)
+               / ((x_hi - x_lo) * (y_hi - y_lo)))
+    return out, seen

@@ -4,7 +4,7 @@
 For each seed: reset the env (its :class:`sim.params.Randomization`: poses, colours, lights,
 camera mounts), then stage a scene state drawn from the seed (:func:`draw_scene`: the cup on
 the table, on the counter or inside the oven; the door closed or open at an angle; the display
-idle / heating / done; the pen and the box on the table, on the counter or gone; the bottle on
+idle / heating / done; the pen and the box on the table or on the counter; the bottle on
 the counter, in view or not, or on the table; the robot at its places with a little pose
 noise and its torso at a random height). A :class:`sim.world.SapienWorld` whose prior is the
 popcorn instance's initial state (what the user said, now partly wrong) looks as the skills do:
@@ -53,7 +53,7 @@ class Scene:
     cup: str  # "table" | "counter" | "oven"
     door: float  # door angle (rad), 0 closed
     display: str  # "idle" | "heating" | "done"
-    pen: str  # "table" | "counter" | "gone"
+    pen: str  # "table" | "counter"
     box: str
     bottle: str  # "counter" (nominal, out of the oven view) | "counter_view" | "table"
     torso: float
@@ -73,9 +73,11 @@ def draw_scene(seed: int) -> Scene:
         closed = rng.random() < 0.45
     door = 0.0 if closed else float(rng.uniform(0.15, 1.7))
     display = str(rng.choice(DISPLAYS)) if (cup == "oven" and closed) else "idle"
-    pen = str(rng.choice(["table", "counter", "gone"], p=[0.6, 0.2, 0.2]))
-    box = str(rng.choice(["table", "counter", "gone"], p=[0.6, 0.2, 0.2]))
-    # (not "gone": its nominal spot is out of the oven view, so its absence could not be seen)
+    # (no "gone": SapienWorld believes an object it sees nowhere on the place it saw longest ago,
+    # a search the planner carries out, so "nowhere" is not a belief it reports)
+    pen = str(rng.choice(["table", "counter"], p=[0.7, 0.3]))
+    box = str(rng.choice(["table", "counter"], p=[0.7, 0.3]))
+    # (its nominal spot is out of the oven view: there it is scored only where a look shows it)
     bottle = str(rng.choice(["counter", "counter_view", "table"], p=[0.45, 0.35, 0.2]))
     torso = float(rng.uniform(0.2, 0.35))
     noise = (float(rng.uniform(-0.03, 0.03)), float(rng.uniform(-0.03, 0.03)), float(rng.uniform(-0.05, 0.05)))

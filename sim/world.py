@@ -318,7 +318,7 @@ class SapienWorld:
         mem |= {f for f in percept.fluents if f.startswith("on(") or f.startswith("in(")}
         if percept.oven is not None:
             self.oven_percept = percept.oven
-            if percept.oven.inside_seen:  # the cavity in view: what is not seen there is not in it
+            if percept.oven.inside_seen >= 0.6:  # the cavity in view: what is not seen there is not in it
                 mem -= {f"in({obj},{self.OVEN})" for obj in self.OBJECTS if obj not in seen_objects}
             if percept.oven.display in ("heating", "done") and percept.oven.door_angle is not None \
                     and percept.oven.door_angle < self.env.oven_spec.closed_angle:
@@ -430,25 +430,20 @@ class SapienWorld:
         return self.held if self.finger_gap() > 0.008 else None
 
     def head_frame(self) -> Frame:
-        env = self.env
-        env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
-        cam = env._sensors[HEAD_CAMERA]
-        cam.capture()
-        obs = cam.get_obs(rgb=True, depth=True, segmentation=False, position=False)
-        params = cam.get_params()
+        """The head camera's RGB-D picture now (rendered alone, the robot's links outside its
+        view hidden meanwhile: :func:`sim.agent.capture`)."""
+        from sim.agent import capture
+
+        obs, params = capture(self.env, HEAD_CAMERA, depth=True)
         return Frame(rgb=obs["rgb"][0].cpu().numpy(), depth=obs["depth"][0, ..., 0].cpu().numpy().astype(np.float32) / 1000.0,
                      intrinsic=params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
                      extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64), time=self.time)
 
     def hand_image(self, size: int | None = None) -> np.ndarray:
         """The gripper camera's RGB picture (optionally resized to ``size`` x ``size``)."""
-        from sim.agent import HAND_CAMERA
+        from sim.agent import HAND_CAMERA, capture
 
-        env = self.env
-        env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
-        cam = env._sensors[HAND_CAMERA]
-        cam.capture()
-        rgb = cam.get_obs(rgb=True, depth=False, segmentation=False, position=False)["rgb"][0].cpu().numpy()
+        rgb = capture(self.env, HAND_CAMERA)[0]["rgb"][0].cpu().numpy()
         if size is not None and rgb.shape[0] != size:
             import cv2
 
