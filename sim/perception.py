@@ -280,7 +280,7 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
             continue
         x0, y0, w0, h0 = stats[k, :4]
         # work in the cluster's bounding box, two pixels wider (for the ring below)
-        ys, xs = slice(max(0, y0 - 2), min(H, y0 + h0 + 2)), slice(max(0, x0 - 2), min(W, x0 + w0 + 2))
+        ys, xs = slice(max(0, y0 - 3), min(H, y0 + h0 + 3)), slice(max(0, x0 - 3), min(W, x0 + w0 + 3))
         lab = labels[ys, xs]
         own = lab == k
         p = pts[ys, xs][own]
@@ -314,13 +314,13 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
         inside_image = x0 > 3 and y0 > 3 and x0 + w0 < labels.shape[1] - 3 and y0 + h0 < labels.shape[0] - 3
         # partly hidden: next to something standing there that is nearer or as near (an object
         # in front, the oven, another object it touches), the cluster may go on behind it
-        ring = (cv2.dilate(own.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0) & ~own
+        ring = (cv2.dilate(own.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~own
         ring &= split[ys, xs] | ((lab > 0) & (lab != k))
         if ring.any():
             far = float(np.percentile(depth[ys, xs][own], 98)) + 0.01
             inside_image &= int((depth[ys, xs][ring] <= far).sum()) < 3
-        if inside_image:  # (a cluster the border cuts has lower bounds for sizes only)
-            width = max(width, 0.6 * length) if length < 0.1 else width
+        if inside_image and length < 0.1 and width > 0.25 * length:  # a round one (not a thin one)
+            width = max(width, 0.6 * length)
         category, dist = classify(hue, saturation, height, length, width, cut=not inside_image)
         centred = False
         flat_top = (p[:, 2] > top - 0.004) & (nz_own > 0.9)
