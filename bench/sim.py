@@ -13,7 +13,8 @@ line per case. The cases:
 3. control step without images (``obs_mode="none"``, 20 Hz control, 100 Hz physics), the oven's
    logic included; real-time factor = 50 ms / step;
 4. one percept: render the 320x240 head RGB-D camera, then :func:`sim.perception.perceive`
-   (planes, clusters, templates, oven), separately and as ``SapienWorld.perceive()``;
+   (planes, clusters, templates, oven), separately, together and as ``SapienWorld.look()``,
+   each against its baseline in the same run (see :func:`percept_cases`);
 5. one 64x64 gripper-camera image (the end-to-end layer's input), and one at 128x128;
 6. skills: ``navigate`` table -> counter; ``press(button)`` (open loop, no end-to-end layer yet)
    over several seeds with the cup put into the oven by hand, then ``wait(oven)``.
@@ -44,6 +45,10 @@ def p95(samples):
     return 1000.0 * float(np.percentile(samples, 95))
 
 
+def _ms_or(samples) -> str:
+    return f"{ms(samples):.1f} ms" if samples else "-"
+
+
 def timed(fn, n):
     out = []
     for _ in range(n):
@@ -67,12 +72,131 @@ def run_skill(world, action, limit=2000):
         ticks += 1
     return status is SkillStatus.SUCCESS, ticks, time.perf_counter() - t, skill.failure
 
+#: the last revision before the perception/rendering work of issue 4's accuracy and timing parts
+BASELINE_REV = "0cc83c7^"
+
+
+def old_perception(rev: str):
+    """``sim/perception.py`` as it was at ``rev`` (imported under another name), or None."""
+    import importlib.util
+    import subprocess
+    import tempfile
+
+    try:
+        text = subprocess.run(["git", "show", f"{rev}:sim/perception.py"], cwd=ROOT, capture_output=True, text=True,
+                              check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    path = Path(tempfile.mkdtemp()) / "perception_before.py"
+    path.write_text(text)
+    spec = importlib.util.spec_from_file_location("perception_before", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
+    """Head percepts and gripper pictures, each design against its baseline, interleaved rep by
+    rep so that the machine's other load hits both alike.
+
+    Head (320x240 RGB-D, the robot at the counter looking at the oven as the oven skills do, and
+    at the table from its place): render with every robot link (before) or with the links
+    outside the view hidden (:func:`sim.agent.capture`, after); perception of ``baseline_rev``
+    (before) and now (after); the whole ``SapienWorld.look()``. Gripper (the hand in front of the
+    oven's button, as for a press): the 128x128 camera rendered then resized to 64x64, and a
+    native 64x64 camera (a second env), each with and without the hiding."""
+    import cv2
+    import gymnasium as gym
+
+    import sim
+    from sim import perception_eval as pe
+    from sim.agent import HAND_CAMERA, HEAD_CAMERA, capture
+    from sim.kinematics import look_pose
+    from sim.perception import perceive
+    from sim.snapshot import stage_gripper
+    from sim.world import SapienWorld
+
+    u = env.unwrapped
+    before = old_perception(baseline_rev)
+    world = SapienWorld.around(env, seed=0)
+    scene = pe.draw_scene(3)  # (for the robot's pose noise and torso height only)
+    L = u.layout
+    views = {"counter": [L.oven_xy[0], L.oven_xy[1], L.counter_size[2] + 0.15],
+             "table": [L.table_center[0], L.table_center[1] - 0.12, L.table_size[2]]}
+
+    def head_frame(cull: bool):
+        from sim.perception import Frame
+
+        obs, params = capture(u, HEAD_CAMERA, depth=True, cull=cull)
+        return Frame(rgb=obs["rgb"][0].cpu().numpy(), depth=obs["depth"][0, ..., 0].cpu().numpy().astype(np.float32) / 1000,
+                     intrinsic=params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
+                     extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64))
+
+    out: dict[str, list] = {k: [] for k in ("head_render_plain", "head_render_culled", "perception_before",
+                                            "perception_new", "percept_before", "percept_after", "look")}
+    for view, target in views.items():
+        pe.place_robot(world, view, scene, target)
+        head_frame(True)
+        for _ in range(reps):
+            for key, cull in (("head_render_plain", False), ("head_render_culled", True)):
+                t = time.perf_counter()
+                frame = head_frame(cull)
+                out[key].append(time.perf_counter() - t)
+            if before is not None:
+                out["perception_before"] += timed(lambda f=frame: before.perceive(f, world.place_regions, u.oven_geom), 1)
+                out["percept_before"] += timed(lambda: before.perceive(head_frame(False), world.place_regions,
+                                                                      u.oven_geom), 1)
+            out["perception_new"] += timed(lambda f=frame: perceive(f, world.place_regions, u.oven_geom), 1)
+            out["percept_after"] += timed(lambda: perceive(head_frame(True), world.place_regions, u.oven_geom), 1)
+            out["look"] += timed(world.look, 1)
+    log(f"head render: {ms(out['head_render_plain']):.1f} ms every link, {ms(out['head_render_culled']):.1f} ms "
+        f"links outside the view hidden; perception {ms(out['perception_before']) if before else float('nan'):.1f} ms "
+        f"before, {ms(out['perception_new']):.1f} ms now; percept {ms(out['percept_before']) if before else float('nan'):.1f}"
+        f" -> {ms(out['percept_after']):.1f} ms; SapienWorld.look() {ms(out['look']):.1f} ms")
+
+    # the gripper in front of the button
+    env64 = gym.make(sim.ENV_ID, obs_mode="none", sensor_configs={HAND_CAMERA: {"width": 64, "height": 64}})
+    for e in (env, env64):
+        e.reset(seed=0)
+        g = e.unwrapped.oven_geom
+        button = e.unwrapped.oven_world_point(g.button_point())
+        yaw = float(e.unwrapped.oven.pose.sp.rpy[2])
+        front = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+        stage_gripper(e.unwrapped, look_pose(button + front * 0.15, -front), base=L.places["counter"])
+        capture(e.unwrapped, HAND_CAMERA)
+    u64 = env64.unwrapped
+
+    def from128(cull):
+        rgb = capture(u, HAND_CAMERA, cull=cull)[0]["rgb"][0].cpu().numpy()
+        return cv2.resize(rgb, (64, 64), interpolation=cv2.INTER_AREA)
+
+    cases = {
+        "hand64_from128_plain": lambda: from128(False),
+        "hand64_from128_culled": lambda: from128(True),
+        "hand64_native_plain": lambda: capture(u64, HAND_CAMERA, cull=False)[0]["rgb"][0].cpu().numpy(),
+        "hand64_native_culled": lambda: capture(u64, HAND_CAMERA, cull=True)[0]["rgb"][0].cpu().numpy(),
+        "hand128_plain": lambda: capture(u, HAND_CAMERA, cull=False)[0]["rgb"][0].cpu().numpy(),
+        "hand128_culled": lambda: capture(u, HAND_CAMERA, cull=True)[0]["rgb"][0].cpu().numpy(),
+    }
+    for key in cases:
+        out[key] = []
+    same = bool((cases["hand64_native_plain"]() == cases["hand64_native_culled"]()).all())
+    for _ in range(2 * reps):
+        for key, fn in cases.items():
+            out[key] += timed(fn, 1)
+    env64.close()
+    out["hand_pictures_identical"] = same
+    log("gripper 64x64: " + ", ".join(f"{k[7:]} {ms(v):.1f} ms" for k, v in out.items() if k.startswith("hand64")))
+    return out
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--press-seeds", type=int, default=None, help="seeds for the press trials (default 6, quick 2)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results"))
+    ap.add_argument("--baseline-rev", default=BASELINE_REV,
+                    help="git revision whose sim/perception.py is the 'before' perception (default %(default)s)")
     args = ap.parse_args(argv)
     reps = 5 if args.quick else 20
     steps = 100 if args.quick else 400
@@ -86,8 +210,7 @@ def main(argv=None) -> int:
     import torch
 
     import sim
-    from sim.agent import HAND_CAMERA, HEAD_CAMERA
-    from sim.perception import perceive
+    from sim.agent import HEAD_CAMERA
     from sim.world import SapienWorld
 
     torch.set_num_threads(1)
@@ -95,7 +218,7 @@ def main(argv=None) -> int:
 
     # 1. creation (the first env in the process: shader compilation) and first render
     t = time.perf_counter()
-    env = gym.make(sim.ENV_ID, obs_mode="none", sensor_configs={HAND_CAMERA: {"width": 64, "height": 64}})
+    env = gym.make(sim.ENV_ID, obs_mode="none")
     env.reset(seed=0)
     created = time.perf_counter() - t
     u = env.unwrapped
@@ -130,28 +253,10 @@ def main(argv=None) -> int:
     results["px_step_ms"] = 500.0 / n
     env.reset(seed=0)
 
-    # 4. percepts
-    world = SapienWorld.around(env, seed=0)
-    frames = []
-    render_s = timed(lambda: frames.append(world.head_frame()), reps)
-    frame = frames[-1]
-    perc_s = timed(lambda: perceive(frame, world.place_regions, u.oven_geom), reps)
-    world_s = timed(world.perceive, reps)
-    log(f"percept: render {ms(render_s):.1f} ms + perception {ms(perc_s):.1f} ms; SapienWorld.perceive {ms(world_s):.1f} ms")
-    results["head_render"], results["perception"], results["world_perceive"] = render_s, perc_s, world_s
-
-    # 5. gripper images
-    hand64 = timed(lambda: world.hand_image(), reps * 2)
-    log(f"hand image 64x64: {ms(hand64):.1f} ms")
-    results["hand64"] = hand64
-    env128 = gym.make(sim.ENV_ID, obs_mode="none")
-    env128.reset(seed=0)
-    w128 = SapienWorld.around(env128, seed=0)
-    w128.hand_image()
-    hand128 = timed(lambda: w128.hand_image(), reps * 2)
-    log(f"hand image 128x128: {ms(hand128):.1f} ms")
-    results["hand128"] = hand128
-    env128.close()
+    # 4. percepts and 5. gripper images: before/after pairs measured interleaved in this run
+    pc = percept_cases(env, reps, args.baseline_rev, log)
+    results.update(pc)
+    env.reset(seed=0)
 
     # 6. skills
     world = SapienWorld.around(env, seed=0)
@@ -201,11 +306,24 @@ def main(argv=None) -> int:
         f"| control step, no images, robot still | {ms(step_s):.2f} ms | {p95(step_s):.2f} ms |",
         f"| control step, no images, base driving | {ms(drive_s):.2f} ms | {p95(drive_s):.2f} ms |",
         f"| raw `px.step()` (one 10 ms physics step) | {results['px_step_ms']:.2f} ms | |",
-        f"| head RGB-D render + capture (320x240) | {ms(render_s):.1f} ms | {p95(render_s):.1f} ms |",
-        f"| perception on one frame (planes, clusters, oven) | {ms(perc_s):.1f} ms | {p95(perc_s):.1f} ms |",
-        f"| `SapienWorld.perceive()` (render + perception + memory) | {ms(world_s):.1f} ms | {p95(world_s):.1f} ms |",
-        f"| gripper image 64x64 | {ms(hand64):.1f} ms | {p95(hand64):.1f} ms |",
-        f"| gripper image 128x128 | {ms(hand128):.1f} ms | {p95(hand128):.1f} ms |",
+        "",
+        "## One percept and one gripper picture (issue 4's targets: <= 60 ms and <= 12 ms)",
+        "",
+        "Each pair measured interleaved in this run (medians over both head views, counter and table). "
+        "Before: every robot link rendered, and the perception of " + f"`{args.baseline_rev}`" + ". After: the "
+        "robot's links outside the camera's view hidden while it renders (`sim/agent.py` `capture`, exact: "
+        + ("the pictures are identical" if pc["hand_pictures_identical"] else "PICTURES DIFFER") + "), and the "
+        "current `sim/perception.py`.",
+        "",
+        "| what | before | after |",
+        "| --- | --- | --- |",
+        f"| head RGB-D render + capture (320x240) | {ms(pc['head_render_plain']):.1f} ms | {ms(pc['head_render_culled']):.1f} ms |",
+        f"| perception on one frame (planes, clusters, oven, cavity) | {_ms_or(pc['perception_before'])} | {ms(pc['perception_new']):.1f} ms |",
+        f"| **one percept** (render + perception) | {_ms_or(pc['percept_before'])} | **{ms(pc['percept_after']):.1f} ms** |",
+        f"| `SapienWorld.look()` (percept + memory + localiser) | | {ms(pc['look']):.1f} ms (p95 {p95(pc['look']):.1f}) |",
+        f"| **gripper picture 64x64**, native 64x64 camera | {ms(pc['hand64_native_plain']):.1f} ms | **{ms(pc['hand64_native_culled']):.1f} ms** |",
+        f"| gripper picture 64x64 from the 128x128 camera (`hand_image(64)`) | {ms(pc['hand64_from128_plain']):.1f} ms | {ms(pc['hand64_from128_culled']):.1f} ms |",
+        f"| gripper picture 128x128 | {ms(pc['hand128_plain']):.1f} ms | {ms(pc['hand128_culled']):.1f} ms |",
         "",
         f"Real-time factor of stepping without images: {50.0 / ms(step_s):.0f}x (50 ms of world per step).",
         "",

@@ -190,3 +190,23 @@ def test_grasp_the_cup_and_put_it_into_the_open_oven(world):
     assert abs(cup.to_transformation_matrix()[2, 2]) > 0.95  # upright
     state = world.perceive()
     assert state.holds("in(cup,oven)") and state.holds("outagent(cup)")
+
+
+@pytest.mark.parametrize("uid", ["head", "hand"])
+def test_hiding_links_outside_the_view_leaves_the_picture_unchanged(kitchen, Driver, uid):
+    """sim.agent.capture hides the robot's links outside a camera's view while it renders."""
+    from sim.agent import capture, robot_culler
+
+    Driver(kitchen, seed=2)
+    _at_counter(kitchen, 0.6)
+    for q_arm in (None, [0.2, 0.3, 0.0, 1.2, 0.0, 1.0, 0.0]):  # tucked; reaching in front
+        if q_arm is not None:
+            from sim.agent import Q_ARM
+
+            q = kitchen.agent.robot.get_qpos().clone()
+            q[0, Q_ARM] = torch.tensor(q_arm)
+            kitchen.agent.robot.set_qpos(q)
+        plain, _ = capture(kitchen, uid, depth=True, cull=False)
+        culled, _ = capture(kitchen, uid, depth=True, cull=True)
+        assert torch.equal(plain["rgb"], culled["rgb"]) and torch.equal(plain["depth"], culled["depth"])
+    assert all(body.visibility == 1.0 for _, body, _, _ in robot_culler(kitchen).links)  # all restored
