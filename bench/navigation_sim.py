@@ -17,8 +17,10 @@ person stands on the robot's planned path (leaving a way round).
 A run succeeds when the skill returns SUCCESS with no contact (PhysX contacts between the robot
 and anything but the floor, read every control step). Errors are of the true final pose
 (the base joints) against the goal; localisation error is the localised pose against the true
-one at every control step from the first time the localiser is within 5 cm and 2 deg (before
-that it is still searching: that time is reported as the time to localise). Compute per control
+one at every control step from the first step at which the robot itself considers itself
+localised (the particles' spread under 10 cm and 5 deg and the navigator not relocalising; no
+truth asked): before that it is still searching, and that time is reported as the time to
+localise. A filter that settles on a wrong pose counts with its whole error. Compute per control
 step is the navigator's step (localiser, planner slice, VFH*, docking) in its thread's CPU time,
 without the physics step and without the laser's PhysX ray casting (both measured apart).
 """
@@ -40,7 +42,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from kejia_bt.navigation.astar import CostParams, PlanningGrid, plan  # noqa: E402
-from kejia_bt.navigation.geometry import Pose2D  # noqa: E402
+from kejia_bt.navigation.navigator import NavState  # noqa: E402
 from kejia_bt.skills.base import SkillStatus  # noqa: E402
 
 RESULTS = ROOT / "bench" / "results"
@@ -62,7 +64,7 @@ def person_for(N, nav, layout, start, goal, k, rng):
     """The person of pair ``k`` (with-person condition): in the doorway, or on the planned path."""
     dx, dy = N.doorway(layout)
     if (k // 2) % 2 == 0:
-        (x0, x1), (y0, y1), x2 = layout.room_x, layout.room_y, layout.second_room_x
+        x1, (y0, y1) = layout.room_x[1], layout.room_y
         corners = [(x1 - 0.5, y1 - 0.5), (x1 - 0.5, y0 + 1.2), (x1 + 0.5, y1 - 0.5), (x1 + 0.5, y0 + 0.5)]
         corners.sort(key=lambda p: -min(math.hypot(p[0] - start.x, p[1] - start.y), math.hypot(p[0] - goal.x, p[1] - goal.y)))
         cx, cy = corners[0]
@@ -100,8 +102,10 @@ def contacts(world, robot_entities) -> set[str]:
     return out
 
 
-def run_pair(N, world, start, goal, person, time_limit=150.0, keep_trail=False) -> dict:
+def run_pair(N, world, start, goal, person, time_limit=150.0, keep_trail=False, odometry_seed=0) -> dict:
     N.teleport(world, start)
+    world._odometry_model = N.NoisyOdometry(seed=odometry_seed)  # each pair replayable on its own (--only K)
+    world._odometry_tick = None
     world.env.place_person()
     nav = N.navigation(world, reset=True, initial_guess=None)
     nav.places["goal"] = goal
@@ -121,8 +125,8 @@ def run_pair(N, world, start, goal, person, time_limit=150.0, keep_trail=False) 
         p, e = N.true_pose(world), nav.navigator.pose
         true.append((p.x, p.y, p.theta))
         est.append((e.x, e.y, e.theta))
-        if localised is None and p.distance(e) < 0.05 and p.heading_error(e) < math.radians(2):
-            localised = len(true) - 1
+        if localised is None and nav.localiser.converged() and nav.navigator.state is not NavState.RELOCALISING:
+            localised = len(true) - 1  # the robot believes it is localised (the truth is not asked)
         if status is not SkillStatus.RUNNING:
             break
         c = time.perf_counter()
@@ -150,9 +154,12 @@ def run_pair(N, world, start, goal, person, time_limit=150.0, keep_trail=False) 
         "time_s": world.time - t0,
         "localise_s": localised * world.dt if localised is not None else None,
         "plans": nv.plans,
+        "loc_rms_cm": 100 * math.sqrt(float((dxy**2).mean())) if len(dxy) else None,
+        "loc_max_cm": 100 * float(dxy.max()) if len(dxy) else None,
         "loc_sq": (dxy**2).tolist(),
         "head_sq": (dth**2).tolist(),
         "nav_cpu_ms": (cpu - sensor).tolist(),
+        "nav_cpu_localised_ms": (cpu - sensor)[localised:].tolist() if localised is not None else [],
         "laser_cpu_ms": sensor.tolist(),
         "physics_ms": physics_ms,
         "trail": (t[:, :2].tolist(), e[:, :2].tolist(), [q for q in pp if q is not None]) if keep_trail else None,
@@ -165,6 +172,7 @@ def summarise(runs: list[dict]) -> dict:
     head = np.concatenate([r["head_sq"] for r in runs]) if runs else np.array([])
     cpu = np.concatenate([r["nav_cpu_ms"] for r in runs]) if runs else np.array([])
     laser = np.concatenate([r["laser_cpu_ms"] for r in runs]) if runs else np.array([])
+    cpu_loc = np.concatenate([r["nav_cpu_localised_ms"] for r in runs]) if runs else np.array([])
     phys = np.concatenate([r["physics_ms"] for r in runs]) if runs else np.array([])
     pos = [r["pos_err_cm"] for r in ok]
     hd = [r["head_err_deg"] for r in ok]
@@ -180,11 +188,15 @@ def summarise(runs: list[dict]) -> dict:
         "loc_rms_cm": 100 * math.sqrt(float(loc.mean())) if len(loc) else math.nan,
         "loc_p95_cm": 100 * math.sqrt(pct(loc, 95)) if len(loc) else math.nan,
         "loc_rms_deg": math.degrees(math.sqrt(float(head.mean()))) if len(head) else math.nan,
+        "run_loc_rms_cm_median": pct([r["loc_rms_cm"] for r in runs if r["loc_rms_cm"] is not None], 50),
+        "run_loc_max_cm": max([r["loc_max_cm"] for r in runs if r["loc_max_cm"] is not None], default=math.nan),
         "localise_s_median": pct(tl, 50), "localise_s_max": max(tl) if tl else math.nan,
         "time_s_median": pct(tt, 50), "time_s_p95": pct(tt, 95),
         "nav_cpu_ms_median": pct(cpu, 50), "nav_cpu_ms_p95": pct(cpu, 95), "nav_cpu_ms_p99": pct(cpu, 99),
         "nav_cpu_ms_max": float(cpu.max()) if len(cpu) else math.nan,
         "steps_over_5ms": float((cpu > 5.0).mean()) if len(cpu) else math.nan,
+        "nav_cpu_localised_ms_median": pct(cpu_loc, 50), "nav_cpu_localised_ms_p95": pct(cpu_loc, 95),
+        "nav_cpu_localised_ms_p99": pct(cpu_loc, 99), "steps_over_5ms_localised": float((cpu_loc > 5.0).mean()) if len(cpu_loc) else math.nan,
         "laser_cpu_ms_median": pct(laser, 50),
         "physics_ms_median": pct(phys, 50),
         "plans_per_run": float(np.mean([r["plans"] for r in runs])) if runs else math.nan,
@@ -197,6 +209,7 @@ def main() -> int:
     ap.add_argument("--pairs", type=int, default=100)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--time-limit", type=float, default=150.0, help="world seconds per run")
+    ap.add_argument("--only", type=int, nargs="*", help="replay these pairs only (prints, writes nothing)")
     args = ap.parse_args()
     import sim  # noqa: F401
     from sim import navigation as N
@@ -212,18 +225,24 @@ def main() -> int:
     runs = {"as mapped": [], "with the person": []}
     trail_run = None
     for k, (start, goal) in enumerate(pairs):
+        if args.only is not None and k not in args.only:
+            continue
         cond = "as mapped" if k % 2 == 0 else "with the person"
-        person, kind = (None, "") if cond == "as mapped" else person_for(N, nav, layout, start, goal, k, rng)
+        prng = np.random.default_rng([args.seed, k])
+        person, kind = (None, "") if cond == "as mapped" else person_for(N, nav, layout, start, goal, k, prng)
         keep = trail_run is None and kind == "doorway"
-        r = run_pair(N, world, start, goal, person, args.time_limit, keep_trail=keep)
+        r = run_pair(N, world, start, goal, person, args.time_limit, keep_trail=keep, odometry_seed=1000 * args.seed + k)
         r.update(pair=k, condition=cond, person=kind, start=[start.x, start.y, start.theta], goal=[goal.x, goal.y, goal.theta])
         runs[cond].append(r)
         if keep:
             trail_run = (r, goal)
         print(f"{k:3d} {cond:16s} {kind:12s} {r['status']:8s} {r['pos_err_cm']:5.2f} cm {r['head_err_deg']:5.2f} deg "
-              f"{r['time_s']:5.1f} s  loc {r['localise_s']}  {r['failure'][:90]} {r['contacts'] or ''}", flush=True)
+              f"{r['time_s']:5.1f} s  localised after {r['localise_s']} s, then {r['loc_rms_cm']:.1f} cm RMS, "
+              f"{r['loc_max_cm']:.1f} max  {r['failure'][:90]} {r['contacts'] or ''}", flush=True)
         nav = N.navigation(world)
     wall = time.perf_counter() - t_start
+    if args.only is not None:
+        return 0
     summary = {cond: summarise(rs) for cond, rs in runs.items()}
     summary["all"] = summarise(runs["as mapped"] + runs["with the person"])
     quick = args.pairs < 100
@@ -242,7 +261,8 @@ def main() -> int:
         "map": map_info,
         "summary": summary,
         "failures": failures,
-        "runs": [{k: v for k, v in r.items() if k not in ("loc_sq", "head_sq", "nav_cpu_ms", "laser_cpu_ms", "physics_ms", "trail")}
+        "runs": [{k: v for k, v in r.items() if k not in ("loc_sq", "head_sq", "nav_cpu_ms", "nav_cpu_localised_ms", "laser_cpu_ms",
+                                                          "physics_ms", "trail")}
                  for rs in runs.values() for r in rs],
     }
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -307,6 +327,8 @@ def report(out: dict) -> str:
         row("final heading error, median (deg)", "head_err_deg_median", target="<= 2 deg"),
         row("final heading error, p95 (deg)", "head_err_deg_p95"),
         row("localisation RMS once localised, every step (cm)", "loc_rms_cm", target="<= 3 cm"),
+        row("per-run localisation RMS, median (cm)", "run_loc_rms_cm_median"),
+        row("per-run localisation error, largest (cm)", "run_loc_max_cm"),
         row("localisation error p95 (cm)", "loc_p95_cm"),
         row("localisation RMS, heading (deg)", "loc_rms_deg"),
         row("time to localise from the uniform prior, median (s)", "localise_s_median"),
@@ -318,6 +340,10 @@ def report(out: dict) -> str:
         row("navigator CPU per control step, p99 (ms)", "nav_cpu_ms_p99"),
         row("navigator CPU per control step, max (ms)", "nav_cpu_ms_max"),
         row("steps over 5 ms", "steps_over_5ms", "{:.1%}"),
+        row("... once localised (up to 300-900 particles), median (ms)", "nav_cpu_localised_ms_median"),
+        row("... once localised, p95 (ms)", "nav_cpu_localised_ms_p95"),
+        row("... once localised, p99 (ms)", "nav_cpu_localised_ms_p99"),
+        row("... once localised, steps over 5 ms", "steps_over_5ms_localised", "{:.1%}"),
         row("laser (221 PhysX raycasts) CPU per step, median (ms)", "laser_cpu_ms_median"),
         row("physics step (env.step), wall, median (ms)", "physics_ms_median"),
         row("plans per run", "plans_per_run"),

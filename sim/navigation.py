@@ -427,8 +427,8 @@ class SimNavigation:
             map, self.map_info = kitchen_map(layout)
         self.map = map
         seed = _seed(world) if seed is None else seed
-        self.localiser = MonteCarloLocaliser(map, mcl or mcl_config(), seed=2000 + seed)
         self.keepout = keepout(layout)
+        self.localiser = MonteCarloLocaliser(map, mcl or mcl_config(), seed=2000 + seed, keepout=self.keepout)
         self.navigator = Navigator(world, map, self.localiser, config or nav_config(), forbidden=self.keepout)
         self.navigator.obstacles = LocalObstacles(keep=12, every=2)  # 0.6 s of scans at 20 Hz
         self.places = places(layout)

@@ -11,12 +11,13 @@ does global localisation.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
-from kejia_bt.navigation.geometry import Pose2D, wrap
+from kejia_bt.navigation.geometry import Pose2D, Rect, wrap
 from kejia_bt.navigation.interfaces import LaserScan, Odometry
 from kejia_bt.navigation.likelihood import LikelihoodField, transform_points
 from kejia_bt.navigation.motion import MotionNoise, moved, sample
@@ -93,10 +94,15 @@ class MonteCarloLocaliser:
         m: the map (its quadtrees; the likelihood field is derived from them once).
         config: the filter parameters.
         seed: the random generator's seed.
+        keepout: regions the robot's centre cannot be in although the map shows them free
+            (under a table whose top the laser does not see): random particles are not drawn
+            within ``config.clearance`` of them, and particles that move into one lose their
+            weight.
     """
 
-    def __init__(self, m: OccupancyMap, config: MclConfig | None = None, seed: int = 0) -> None:
+    def __init__(self, m: OccupancyMap, config: MclConfig | None = None, seed: int = 0, keepout: Sequence[Rect] = ()) -> None:
         self.map = m
+        self.keepout = tuple(keepout)
         self.config = c = config or MclConfig()
         self.rng = np.random.default_rng(seed)
         self.field = LikelihoodField.of(m, sigma=c.sigma, z_hit=c.z_hit, z_rand=c.z_rand)
@@ -104,7 +110,10 @@ class MonteCarloLocaliser:
         free = m.free()
         clear = cv2.distanceTransform((~m.occupied()).astype(np.uint8), cv2.DIST_L2, 5) * g.resolution
         r, col = np.nonzero(free & (clear >= c.clearance))
-        self._free_cells = g.centre(r, col)
+        cells = g.centre(r, col)
+        for rect in self.keepout:
+            cells = cells[rect.distance(cells[:, 0], cells[:, 1]) >= c.clearance]
+        self._free_cells = cells
         self._best_loglik = math.log(c.z_hit + c.z_rand)
         self.poses = np.zeros((1, 3))
         self.weights = np.ones(1)
@@ -183,6 +192,8 @@ class MonteCarloLocaliser:
             self.w_slow += c.recovery_alpha_slow * (self.fit - self.w_slow)
             self.w_fast += c.recovery_alpha_fast * (self.fit - self.w_fast)
         lw = np.log(np.maximum(self.weights, 1e-300)) + loglik / temperature
+        for rect in self.keepout:  # where the robot cannot stand
+            lw[rect.contains(self.poses[:, 0], self.poses[:, 1])] -= 50.0
         w = np.exp(lw - lw.max())
         self.weights = w / w.sum()
         self.updates += 1
