@@ -585,7 +585,7 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
             fluents.add(f"door_open({oven_name})" if open_ else f"door_close({oven_name})")
         if oven.display == "heating":
             fluents.add(f"heating({oven_name})")
-        oven.contents, oven.inside_seen = _inside(frame, pts, oven, oven_geom)
+        oven.contents, oven.inside_seen = _inside(frame, pts, oven, oven_geom, normals=normals)
         for det in oven.contents:
             if det.category is not None:
                 fluents.add(f"in({det.category},{oven_name})")
@@ -597,7 +597,8 @@ def _in_footprint(xy, oven: OvenPercept, geom, margin: float = 0.02) -> bool:
     return bool(geom.x0 - margin <= local[0] <= geom.face_x + margin and geom.y0 - margin <= local[1] <= geom.y1 + margin)
 
 
-def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15):
+def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15,
+            normals: np.ndarray | None = None):
     """What stands in the oven's cavity, seen through the open door: (detections, whether the
     cavity's floor is in view at all)."""
     s = geom.s
@@ -635,6 +636,10 @@ def _inside(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: 
         sel = labels == k
         p = pts[sel]
         colour = hsv[sel]
+        if normals is not None:  # colour from the sides (the cup's top is its corn)
+            sides = np.abs(normals[..., 2][sel]) < 0.5
+            if sides.sum() >= 10:
+                colour = colour[sides]
         sat = colour[:, 1].astype(float)
         vivid = colour[sat >= np.percentile(sat, 50)]
         hue = _circular_median(vivid[:, 0].astype(float))
