@@ -91,6 +91,7 @@ def old_perception(rev: str):
     path.write_text(text)
     spec = importlib.util.spec_from_file_location("perception_before", path)
     module = importlib.util.module_from_spec(spec)
+    sys.modules["perception_before"] = module  # (dataclasses look their module up)
     spec.loader.exec_module(module)
     return module
 
@@ -103,14 +104,13 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
     at the table from its place): render with every robot link (before) or with the links
     outside the view hidden (:func:`sim.agent.capture`, after); perception of ``baseline_rev``
     (before) and now (after); the whole ``SapienWorld.look()``. Gripper (the hand in front of the
-    oven's button, as for a press): the 128x128 camera rendered then resized to 64x64, and a
-    native 64x64 camera (a second env), each with and without the hiding."""
+    oven's button, as for a press): the 128x128 camera rendered then resized to 64x64 (before),
+    and the native 64x64 camera on the same mount (``SapienWorld.hand_image(64)``, after), each
+    also with and without the hiding."""
     import cv2
-    import gymnasium as gym
 
-    import sim
     from sim import perception_eval as pe
-    from sim.agent import HAND_CAMERA, HEAD_CAMERA, capture
+    from sim.agent import HAND_CAMERA, HAND_CAMERA_SMALL, HEAD_CAMERA, capture
     from sim.kinematics import look_pose
     from sim.perception import perceive
     from sim.snapshot import stage_gripper
@@ -155,16 +155,13 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
         f" -> {ms(out['percept_after']):.1f} ms; SapienWorld.look() {ms(out['look']):.1f} ms")
 
     # the gripper in front of the button
-    env64 = gym.make(sim.ENV_ID, obs_mode="none", sensor_configs={HAND_CAMERA: {"width": 64, "height": 64}})
-    for e in (env, env64):
-        e.reset(seed=0)
-        g = e.unwrapped.oven_geom
-        button = e.unwrapped.oven_world_point(g.button_point())
-        yaw = float(e.unwrapped.oven.pose.sp.rpy[2])
-        front = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-        stage_gripper(e.unwrapped, look_pose(button + front * 0.15, -front), base=L.places["counter"])
-        capture(e.unwrapped, HAND_CAMERA)
-    u64 = env64.unwrapped
+    env.reset(seed=0)
+    g = u.oven_geom
+    button = u.oven_world_point(g.button_point())
+    yaw = float(u.oven.pose.sp.rpy[2])
+    front = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    stage_gripper(u, look_pose(button + front * 0.15, -front), base=L.places["counter"])
+    world.hand_image(64)
 
     def from128(cull):
         rgb = capture(u, HAND_CAMERA, cull=cull)[0]["rgb"][0].cpu().numpy()
@@ -173,8 +170,8 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
     cases = {
         "hand64_from128_plain": lambda: from128(False),
         "hand64_from128_culled": lambda: from128(True),
-        "hand64_native_plain": lambda: capture(u64, HAND_CAMERA, cull=False)[0]["rgb"][0].cpu().numpy(),
-        "hand64_native_culled": lambda: capture(u64, HAND_CAMERA, cull=True)[0]["rgb"][0].cpu().numpy(),
+        "hand64_native_plain": lambda: capture(u, HAND_CAMERA_SMALL, cull=False)[0]["rgb"][0].cpu().numpy(),
+        "hand64_native_culled": lambda: world.hand_image(64),
         "hand128_plain": lambda: capture(u, HAND_CAMERA, cull=False)[0]["rgb"][0].cpu().numpy(),
         "hand128_culled": lambda: capture(u, HAND_CAMERA, cull=True)[0]["rgb"][0].cpu().numpy(),
     }
@@ -184,7 +181,6 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
     for _ in range(2 * reps):
         for key, fn in cases.items():
             out[key] += timed(fn, 1)
-    env64.close()
     out["hand_pictures_identical"] = same
     log("gripper 64x64: " + ", ".join(f"{k[7:]} {ms(v):.1f} ms" for k, v in out.items() if k.startswith("hand64")))
     return out
@@ -321,8 +317,9 @@ def main(argv=None) -> int:
         f"| perception on one frame (planes, clusters, oven, cavity) | {_ms_or(pc['perception_before'])} | {ms(pc['perception_new']):.1f} ms |",
         f"| **one percept** (render + perception) | {_ms_or(pc['percept_before'])} | **{ms(pc['percept_after']):.1f} ms** |",
         f"| `SapienWorld.look()` (percept + memory + localiser) | | {ms(pc['look']):.1f} ms (p95 {p95(pc['look']):.1f}) |",
-        f"| **gripper picture 64x64**, native 64x64 camera | {ms(pc['hand64_native_plain']):.1f} ms | **{ms(pc['hand64_native_culled']):.1f} ms** |",
-        f"| gripper picture 64x64 from the 128x128 camera (`hand_image(64)`) | {ms(pc['hand64_from128_plain']):.1f} ms | {ms(pc['hand64_from128_culled']):.1f} ms |",
+        f"| **gripper picture 64x64** (`hand_image(64)`: before the 128x128 camera shrunk, after the native 64x64 one) | {ms(pc['hand64_from128_plain']):.1f} ms | **{ms(pc['hand64_native_culled']):.1f} ms** |",
+        f"| -- 64x64 from the 128x128 camera, links hidden | | {ms(pc['hand64_from128_culled']):.1f} ms |",
+        f"| -- native 64x64 camera, every link rendered | | {ms(pc['hand64_native_plain']):.1f} ms |",
         f"| gripper picture 128x128 | {ms(pc['hand128_plain']):.1f} ms | {ms(pc['hand128_culled']):.1f} ms |",
         "",
         f"Real-time factor of stepping without images: {50.0 / ms(step_s):.0f}x (50 ms of world per step).",

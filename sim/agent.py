@@ -10,7 +10,8 @@ Differences from the stock ``fetch`` agent (see shared/FACTS.md for the measurem
 * ``head``: an RGB-D camera on ``head_camera_link`` with a Kinect-like field of view.
 * ``hand``: a gripper camera behind and above the palm, tilted down so both fingers and what
   lies between them are in view, with a narrow field of view so that a 1 cm button seen from
-  about 15 cm spans many pixels (the paper's macro camera).
+  about 15 cm spans many pixels (the paper's macro camera); 128x128. ``hand_small``: the same
+  camera at 64x64 (the end-to-end layer's input size).
 
 Action (``pd_joint_pos``, 13-D): arm 7 absolute joint positions, gripper 1 (normalised: -1
 closed .. 1 open), body 3 absolute (head pan, head tilt, torso lift), base 2 (forward speed m/s,
@@ -63,6 +64,11 @@ def qpos_from(arm=TUCK_ARM, torso=TUCK_TORSO, head=TUCK_HEAD, fingers=0.04, base
 
 HEAD_CAMERA = "head"
 HAND_CAMERA = "hand"
+#: a second gripper camera on the same mount at the end-to-end layer's 64x64 (rendering it is
+#: cheaper than rendering the 128x128 one and shrinking the picture); it follows the main one's
+#: mount, offsets and knocks included (:meth:`sim.world.SapienWorld.hand_image`)
+HAND_CAMERA_SMALL = "hand_small"
+HAND_SMALL_SIZE = 64
 # mount of the hand camera on gripper_link (x forward along the fingers, z up)
 HAND_CAMERA_POS = (-0.08, 0.0, 0.10)
 HAND_CAMERA_PITCH = 0.60  # rad, looking down past the palm at the finger tips
@@ -104,6 +110,16 @@ class KejiaFetch(Fetch):
                 pose=hand_camera_pose(),
                 width=128,
                 height=128,
+                fov=HAND_CAMERA_FOV,
+                near=0.01,
+                far=5.0,
+                entity_uid="gripper_link",
+            ),
+            CameraConfig(
+                uid=HAND_CAMERA_SMALL,
+                pose=hand_camera_pose(),
+                width=HAND_SMALL_SIZE,
+                height=HAND_SMALL_SIZE,
                 fov=HAND_CAMERA_FOV,
                 near=0.01,
                 far=5.0,

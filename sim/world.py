@@ -440,10 +440,16 @@ class SapienWorld:
                      extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64), time=self.time)
 
     def hand_image(self, size: int | None = None) -> np.ndarray:
-        """The gripper camera's RGB picture (optionally resized to ``size`` x ``size``)."""
-        from sim.agent import HAND_CAMERA, capture
+        """The gripper camera's RGB picture (optionally resized to ``size`` x ``size``). At the
+        small camera's size (64) the small camera renders it, mounted where the main one is now."""
+        from sim.agent import HAND_CAMERA, HAND_CAMERA_SMALL, HAND_SMALL_SIZE, capture
 
-        rgb = capture(self.env, HAND_CAMERA)[0]["rgb"][0].cpu().numpy()
+        uid = HAND_CAMERA
+        sensors = self.env._sensors
+        if size == HAND_SMALL_SIZE and HAND_CAMERA_SMALL in sensors and sensors[HAND_CAMERA].config.width != size:
+            uid = HAND_CAMERA_SMALL
+            sensors[uid].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
+        rgb = capture(self.env, uid)[0]["rgb"][0].cpu().numpy()
         if size is not None and rgb.shape[0] != size:
             import cv2
 
