@@ -75,6 +75,19 @@ class ConflictDetected(Event):
 
 
 @dataclass(frozen=True)
+class BeliefUpdated(Event):
+    """The world differs from the belief, but the rest of the plan is still the shortest way to
+    the goal from what was seen: the belief is corrected and the running action goes on."""
+
+    node: str
+    step: int
+    action: str
+    expected: frozenset[str] = field(default_factory=frozenset)
+    unexpected: frozenset[str] = field(default_factory=frozenset)
+    latency_s: float = 0.0
+
+
+@dataclass(frozen=True)
 class Replanned(Event):
     node: str
     latency_s: float  # from detection to the first tick of the new tree

@@ -22,6 +22,7 @@ from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.bt.requests import ReplanRequest
 from kejia_bt.compiler import compile_plan
 from kejia_bt.events import (
+    BeliefUpdated,
     ConflictDetected,
     Done,
     Event,
@@ -112,6 +113,27 @@ class Executive:
         self.emit(StepFinished(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action, status=status.value))
         if status == Status.SUCCESS and node is not None:
             node.belief = guard.step.after
+
+    def still_on_plan(self, guard: StepGuard, seen: WorldState, missing: frozenset[str], extra: frozenset[str]) -> bool:
+        """Called by a guard that sees the world differ from its step's predicted state: True
+        when the shortest plan from what it sees is the rest of the current plan (a change that
+        does not matter to the task, e.g. a pen moved, or a percept that corrects a guess), so
+        the belief is corrected and the running action goes on instead of being restarted."""
+        node = _plan_node_of(guard)
+        if node is None or node.plan is None:
+            return False
+        planner = self.planner(node)
+        if not isinstance(planner, Planner):
+            return False  # a scripted planner in a test: every plan call is scripted
+        remaining = tuple(s.action for s in node.plan.steps if s.index >= guard.step.index)
+        start = time.perf_counter()
+        result = planner.plan(seen, self._goals(node, planner), (*node.constraints, *self.extra_constraints),
+                              horizon=len(remaining))
+        if not isinstance(result, Plan) or result.actions != remaining:
+            return False
+        self.emit(BeliefUpdated(**self._stamp(), node=node.name, step=guard.step.index, action=guard.step.action,
+                                expected=missing, unexpected=extra, latency_s=time.perf_counter() - start))
+        return True
 
     # --- planning ----------------------------------------------------------------------------
 

@@ -18,6 +18,7 @@ from py_trees.common import Access, Status
 
 from kejia_bt.bt.requests import ReplanKind, ReplanRequest
 from kejia_bt.planning.plan import PlanStep
+from kejia_bt.planning.state import WorldState
 from kejia_bt.skills.base import Skill, SkillStatus
 
 
@@ -124,6 +125,8 @@ class StepGuard(py_trees.decorators.Decorator):
         percept = self.world.perceive().fluents
         universe = self.observable if self.decorated.status != Status.RUNNING else self.monitored
         missing, extra = self._conflict(percept, universe)
+        if (missing or extra) and self._absorb(missing, extra):
+            missing = extra = frozenset()
         if missing or extra:
             if self.status != Status.RUNNING:
                 self.initialise()
@@ -135,6 +138,34 @@ class StepGuard(py_trees.decorators.Decorator):
             yield self
             return
         yield from super().tick()
+
+    def _absorb(self, missing: frozenset[str], extra: frozenset[str]) -> bool:
+        """Ask the executive whether the rest of the plan still holds from what was seen; if so
+        correct this step's (and the later steps') expectations and go on (the running action is
+        not interrupted)."""
+        executive = getattr(self, "executive", None)
+        check = getattr(executive, "still_on_plan", None)
+        if check is None:
+            return False
+        seen = WorldState((self.step.before.fluents - missing) | extra)
+        if not check(self, seen, missing, extra):
+            return False
+        self.expected_before = (self.expected_before - missing) | extra
+        # later steps of this plan expect the old values too, where no step in between changes them
+        touched = frozenset()
+        parent = self.parent
+        if parent is not None:
+            after = False
+            for sibling in parent.children:
+                if sibling is self:
+                    after = True
+                    touched = self.step.added | self.step.removed
+                    continue
+                if after and isinstance(sibling, StepGuard):
+                    keep = (missing | extra) - touched
+                    sibling.expected_before = (sibling.expected_before - (missing & keep)) | (extra & keep)
+                    touched = touched | sibling.step.added | sibling.step.removed
+        return True
 
     def update(self) -> Status:
         child = self.decorated.status

@@ -9,6 +9,7 @@ from typing import IO
 import py_trees
 
 from kejia_bt.events import (
+    BeliefUpdated,
     ConflictDetected,
     Disturbance,
     Done,
@@ -36,6 +37,9 @@ def describe(event: Event) -> str:
             f"observed {', '.join(sorted(event.unexpected))}" if event.unexpected else "",
             event.reason) if x)
         return f"{head} {event.kind} at {event.step:02d} {event.action}: {detail}"
+    if isinstance(event, BeliefUpdated):
+        change = " ".join([*(f"-{f}" for f in sorted(event.expected)), *(f"+{f}" for f in sorted(event.unexpected))])
+        return f"{head} belief  {event.step:02d} {event.action}: {change} (the plan still holds, {event.latency_s * 1000:.1f} ms)"
     if isinstance(event, Replanned):
         return f"{head} replanned: {event.steps} steps, {event.latency_s * 1000:.1f} ms from detection to the new tree's first tick"
     if isinstance(event, NoPlanFound):

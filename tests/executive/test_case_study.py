@@ -151,3 +151,33 @@ def test_record_needs_the_simulated_world(capsys):
     assert main(["run", str(TREE), "--record", "run.mp4"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--record needs --world sapien" in err
+
+
+def test_a_change_that_does_not_matter_corrects_the_belief_without_interrupting(tmp_path):
+    """A person moves the pen while the robot drives: the rest of the plan is still the shortest,
+    so the belief is corrected and navigate goes on (no replan, no restart); moving the cup
+    instead matters and replans."""
+    from kejia_bt.events import BeliefUpdated, StepStarted
+
+    root = load_tree(TREE)
+    node = next(n for n in root.iterate() if type(n).__name__ == "PlanNode")
+    path = tmp_path / "pen.toml"
+    path.write_text('[[disturbance]]\nsay = "a person moves the pen"\nduring = "navigate(counter)"\nafter_ticks = 1\n'
+                    'add = ["on(pen,counter)"]\nremove = ["on(pen,table)"]\n')
+    world = SymbolicWorld(node.domain, node.instance, scenario=load_scenario(path), ticks_per_action=4)
+    result = Executive(world).run(root)
+    assert result.outcome is Outcome.SUCCESS and result.replans == 0
+    updates = [e for e in result.events if isinstance(e, BeliefUpdated)]
+    assert [(u.action, u.expected, u.unexpected) for u in updates][:1] == [
+        ("navigate(counter)", frozenset({"on(pen,table)"}), frozenset({"on(pen,counter)"}))]
+    assert len(updates) == 1  # the later steps were told too
+    starts = [e.action for e in result.events if isinstance(e, StepStarted)]
+    assert starts.count("navigate(counter)") == 2  # there and back again: never restarted
+
+    path.write_text('[[disturbance]]\nsay = "a person moves the cup"\nduring = "navigate(counter)"\nafter_ticks = 1\n'
+                    'add = ["on(cup,counter)"]\nremove = ["on(cup,table)"]\n')
+    root = load_tree(TREE)
+    node = next(n for n in root.iterate() if type(n).__name__ == "PlanNode")
+    world = SymbolicWorld(node.domain, node.instance, scenario=load_scenario(path), ticks_per_action=4)
+    result = Executive(world).run(root)
+    assert result.outcome is Outcome.SUCCESS and result.replans == 1
