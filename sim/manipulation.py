@@ -43,6 +43,7 @@ class Waypoint:
     label: str = ""
     optional: bool = False  # a failure here (no IK) ends the waypoint instead of the skill
     chain: bool = True  # a move: choose its arm configuration so the lines after it stay feasible
+    avoid: bool = False  # a move/joints: go round the scene along a collision-free RRT path (sim.motion)
 
 
 def _lerp_pose(a: sapien.Pose, b: sapien.Pose, s: float) -> sapien.Pose:
@@ -60,6 +61,9 @@ class ArmScript(Skill):
     timeout = 60.0
     blocked_error = 0.25  # rad of tracking error: the arm is blocked
     torso = 0.3
+    rrt_margin = 0.005  # m kept from the scene on RRT moves
+    rrt_budget = 0.05  # s of planning per tick
+    rrt_timeout = 20.0  # s of planning before an RRT move gives up
 
     def on_start(self) -> None:
         world = self.world
@@ -84,6 +88,7 @@ class ArmScript(Skill):
         self.steps: list[Waypoint] = []
         self.i = 0
         self.wp_state: dict = {}
+        self.rrt_log: list[tuple[str, float, int]] = []  # (label, planning seconds, path length)
 
     # hooks
     def look_target(self):
@@ -159,6 +164,13 @@ class ArmScript(Skill):
 
     def _move(self, wp: Waypoint):
         world = self.world
+        if wp.avoid:
+            if "joints" not in self.wp_state:
+                q = world.ik(wp.pose, q_init=self._commanded())
+                if q is None:
+                    return f"no IK solution for {wp.label or 'a waypoint'}"
+                self.wp_state["joints"] = q[Q_ARM]
+            return self._avoiding(wp, self.wp_state["joints"])
         if "goal" not in self.wp_state:
             q = world.ik(wp.pose, q_init=self._commanded())
             if q is None:
@@ -169,10 +181,45 @@ class ArmScript(Skill):
 
     def _joints(self, wp: Waypoint):
         world = self.world
+        if wp.avoid:
+            return self._avoiding(wp, wp.joints)
         if "goal" not in self.wp_state:
             world.ctl.arm_to(wp.joints, speed=wp.speed if wp.speed > 0.2 else 0.8)
             self.wp_state["goal"] = True
         return world.ctl.arm_settled() and world.arm_effort_error() < 0.05
+
+    def _avoiding(self, wp: Waypoint, goal: np.ndarray):
+        """A joint move round the scene: plan an RRT path a slice per tick (the robot holds
+        still meanwhile), then follow it. Falls back to the straight move when the planner
+        cannot start (the arm already touching something: it must first move off)."""
+        from sim.motion import ArmMotionPlanner
+
+        world, st = self.world, self.wp_state
+        if "planner" not in st:
+            start = world.ctl.arm_goal.copy()
+            st["planner"] = ArmMotionPlanner(world.collision_checker(margin=self.rrt_margin), start, [goal])
+        planner: ArmMotionPlanner = st["planner"]
+        if planner.failure and "path" not in st:
+            if "straight" not in st:
+                st["straight"] = True
+                world.ctl.arm_to(goal, speed=0.8)
+            self.feedback = f"{self.action}: {wp.label} (straight: {planner.failure})"
+            return world.ctl.arm_settled() and world.arm_effort_error() < 0.05
+        if "path" not in st:
+            if not planner.step(self.rrt_budget):
+                if planner.planning_s > self.rrt_timeout:
+                    return f"no collision-free path {wp.label or ''} in {self.rrt_timeout:.0f} s of planning"
+                self.feedback = f"{self.action}: planning a path {wp.label} ({planner.planning_s:.1f} s)"
+                return False
+            st["path"], st["k"] = planner.path, 0
+            self.rrt_log.append((wp.label, planner.planning_s, len(planner.path)))
+        path, k = st["path"], st["k"]
+        if world.ctl.arm_settled(1e-3):
+            if k >= len(path):
+                return world.arm_effort_error() < 0.05
+            world.ctl.arm_to(path[k], speed=0.8)
+            st["k"] = k + 1
+        return False
 
     def _gripper(self, wp: Waypoint):
         return True
@@ -331,7 +378,8 @@ def plan_starts(world, steps: list[Waypoint]) -> list[Waypoint]:
             continue
         start = chain_start(world, poses, tries=1 + len(world._kinematics().SEEDS))  # no random seeds: sane arms
         if start is not None:
-            out[i] = Waypoint("joints", joints=start[Q_ARM], gripper=wp.gripper, settle=wp.settle, label=wp.label)
+            out[i] = Waypoint("joints", joints=start[Q_ARM], gripper=wp.gripper, settle=wp.settle, label=wp.label,
+                              avoid=wp.avoid)
     return out
 
 
@@ -339,7 +387,7 @@ def home(world) -> list[Waypoint]:
     """Back to the tuck pose by way of the carry pose (straight joint motion from an arm reaching
     into the oven would sweep through the door or the counter)."""
     return [Waypoint("line", pose=carry_pose(world), speed=0.15, label="retract", optional=True),
-            Waypoint("joints", joints=TUCK_ARM, label="tuck")]
+            Waypoint("joints", joints=TUCK_ARM, label="tuck", avoid=True)]
 
 
 class Grasp(ArmScript):
@@ -536,7 +584,7 @@ class Open(_OvenSkill):
             Waypoint("arc", path=pull, duration=self.duration, gripper=OPEN, settle=8, label="pull the door"),
             Waypoint("line", pose=away, speed=0.08, gripper=CLOSED, settle=6, label="let go", optional=True),
             Waypoint("base", speed=-self.step_back, duration=1.0, label="step back"),
-            Waypoint("move", pose=p2, label="round the door's edge"),
+            Waypoint("move", pose=p2, label="round the door's edge", avoid=True),
             Waypoint("line", pose=start_sweep, speed=0.06, label="behind the door"),
             Waypoint("arc", path=sweep, duration=self.push_duration, label="sweep the door open"),
             Waypoint("line", pose=clear, speed=0.10, label="away from the door", optional=True),
@@ -583,17 +631,18 @@ class Close(_OvenSkill):
         first = sweep(0.0)
         pre = sapien.Pose(p=(np.asarray(first.p) + front * 0.12).tolist(), q=first.q)
         end = sweep(1.0)
-        towards_hinge = oven_to_world(oven, g, hinge_local) - oven_to_world(oven, g, hinge_local + np.array([0, 1.0, 0]))
-        # slide along the shut door towards the hinge: off the handle bar if it hooked the hand
-        aside = sapien.Pose(p=(np.asarray(end.p) + towards_hinge * 0.15 + front * 0.01).tolist(), q=end.q)
-        away = sapien.Pose(p=(np.asarray(aside.p) + front * 0.20 + np.array([0, 0, 0.08])).tolist(), q=end.q)
+        # lift the hand straight up along the shut door, over its top edge: off the handle bar if
+        # the sweep slid the hand behind it (backing off straight away then pulled the door ajar)
+        up = g.s.height / 2 + 0.06
+        aside = sapien.Pose(p=(np.asarray(end.p) + front * 0.005 + np.array([0, 0, up])).tolist(), q=end.q)
+        away = sapien.Pose(p=(np.asarray(aside.p) + front * 0.20).tolist(), q=end.q)
         self.world.ctl.finger = CLOSED
         return [
             Waypoint("base", speed=-self.step_back, duration=1.0, label="step back"),
-            Waypoint("move", pose=pre, label="beside the door", chain=False),
+            Waypoint("move", pose=pre, label="beside the door", chain=False, avoid=True),
             Waypoint("line", pose=first, speed=0.06, label="to the door"),
             Waypoint("arc", path=sweep, duration=self.duration, label="sweep the door shut", optional=True),
-            Waypoint("line", pose=aside, speed=0.05, label="along the door, away from the handle", optional=True),
+            Waypoint("line", pose=aside, speed=0.05, label="up the door, over its top", optional=True),
             Waypoint("line", pose=away, speed=0.08, label="back off", optional=True),
             *home(self.world),
             Waypoint("base", speed=self.step_back, duration=1.0, label="step in again"),

@@ -1,0 +1,174 @@
+"""Collision-free arm motion: RRT-Connect (OMPL) in the arm's joint space, against the live scene.
+
+The planner runs a little at a time, so a skill that calls it keeps to one control step's worth
+of work per tick: :meth:`ArmMotionPlanner.step` grows the two trees for ``budget`` seconds and
+returns; RRT-Connect keeps its trees between calls. Once a path is found it is shortened (OMPL's
+shortcutting, also in slices) and densified to joint steps of at most ``max_step`` rad, which the
+arm's controllers then follow.
+
+States are checked by :class:`sim.collision.ArmCollisionChecker` (PhysX contacts in the scene as it
+is now, with a margin) and motions at a resolution of ``resolution`` rad: OMPL's default (1 % of
+the space's extent, ~0.13 rad for this arm) misses thin things like the oven door
+(shared/FACTS.md).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from sim.collision import ArmCollisionChecker
+
+# Fetch's arm joint limits, Q_ARM order; the roll joints have none (one turn around the start)
+LOWER = np.array([-1.6056, -1.221, -np.pi, -2.251, -np.pi, -2.16, -np.pi])
+UPPER = np.array([1.6056, 1.518, np.pi, 2.251, np.pi, 2.16, np.pi])
+ROLLS = (2, 4, 6)
+
+
+class ArmMotionPlanner:
+    """Plan an arm motion from ``start`` to any of ``goals`` (7-joint configurations).
+
+    Args:
+        checker: the collision checker of the scene (its margin is kept).
+        start, goals: arm configurations; goals that are in collision are dropped.
+        resolution: rad between checked states along an edge while searching.
+        max_step: rad between the configurations of the returned path.
+        fine: rad between the states the found path is checked at before it is returned (the
+            search's coarser checks can step over a corner; such a path is searched again with
+            a third of the resolution, twice at most).
+    """
+
+    def __init__(self, checker: ArmCollisionChecker, start, goals, resolution: float = 0.03,
+                 max_step: float = 0.05, fine: float = 0.01) -> None:
+        from ompl import util as ou
+
+        ou.setLogLevel(ou.LOG_WARN)
+        self.checker = checker
+        self.resolution, self.fine = resolution, fine
+        self.start = np.asarray(start, float)
+        self.max_step = max_step
+        lower, upper = LOWER.copy(), UPPER.copy()
+        for j in ROLLS:  # no limits: a turn either way from where the joint is
+            lower[j], upper[j] = self.start[j] - np.pi, self.start[j] + np.pi
+        self.lower, self.upper = lower, upper
+        goals = [np.asarray(g, float) for g in goals]
+        for j in ROLLS:  # a roll goal a turn away from the start: the equivalent within reach
+            for g in goals:
+                g[j] = self.start[j] + (g[j] - self.start[j] + np.pi) % (2 * np.pi) - np.pi
+        self.goals = [g for g in goals if self._inside(g) and checker.is_free(g)]
+        self.failure = ""
+        self.path: list[np.ndarray] | None = None
+        self.straight = False  # the path is the straight joint move (it was free)
+        self.repairs = 0  # searches again with a finer resolution
+        self.planning_s = 0.0
+        self.simplify_left = 0.5  # s of shortcutting once a path is found
+        if not self.goals:
+            hits = {f"{c.a}-{c.b}" for g in goals if self._inside(g) for c in checker.contacts(g)}
+            self.failure = "every goal configuration collides with the scene" + (f" ({', '.join(sorted(hits))})" if hits
+                                                                               else " or is out of the joint limits")
+            return
+        if not checker.is_free(self.start):
+            hits = {f"{c.a}-{c.b}" for c in checker.contacts(self.start)}
+            self.failure = f"the arm's start configuration already touches the scene ({', '.join(sorted(hits))})"
+            return
+        t0 = time.perf_counter()
+        for g in self.goals:  # the straight move, when it is free, needs no search
+            if checker.path_free(self.start, g, resolution=fine):
+                self.path = _densify([self.start, g], max_step)
+                self.straight = True
+                break
+        self.planning_s = time.perf_counter() - t0
+        if self.path is not None:
+            return
+        self._setup()
+
+    def _setup(self) -> None:
+        from ompl import base as ob
+        from ompl import geometric as og
+
+        checker, lower, upper = self.checker, self.lower, self.upper
+        self.simplify_left = 0.5
+        space = ob.RealVectorStateSpace(7)
+        bounds = ob.RealVectorBounds(7)
+        for j in range(7):
+            bounds.setLow(j, float(lower[j]))
+            bounds.setHigh(j, float(upper[j]))
+        space.setBounds(bounds)
+        self._space = space
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(lambda s: checker.is_free([s[i] for i in range(7)]))
+        si = ss.getSpaceInformation()
+        extent = float(np.linalg.norm(upper - lower))
+        si.setStateValidityCheckingResolution(self.resolution / extent)
+        s0 = space.allocState()
+        for i in range(7):
+            s0[i] = float(self.start[i])
+        ss.setStartState(s0)
+        goal = ob.GoalStates(si)
+        for g in self.goals:
+            gs = space.allocState()
+            for i in range(7):
+                gs[i] = float(g[i])
+            goal.addState(gs)
+        ss.setGoal(goal)
+        planner = og.RRTConnect(si)
+        planner.setRange(0.5)
+        ss.setPlanner(planner)
+        ss.setup()
+        self._ss = ss
+        self._keep = (s0, goal, planner, si)  # nanobind: keep the states alive with the problem
+
+    def _inside(self, q) -> bool:
+        return bool(np.all(q >= self.lower - 1e-9) and np.all(q <= self.upper + 1e-9))
+
+    @property
+    def done(self) -> bool:
+        return self.path is not None or bool(self.failure)
+
+    def step(self, budget: float = 0.05) -> bool:
+        """Work for about ``budget`` seconds; True once a path is ready (see :attr:`path`)."""
+        if self.done:
+            return self.path is not None
+        t0 = time.perf_counter()
+        ss = self._ss
+        if not ss.haveExactSolutionPath():
+            ss.solve(budget)
+            self.planning_s += time.perf_counter() - t0
+            return False
+        if self.simplify_left > 0:
+            ss.simplifySolution(min(budget, self.simplify_left))
+            self.simplify_left -= budget
+            self.planning_s += time.perf_counter() - t0
+            return False
+        raw = ss.getSolutionPath()
+        states = [np.array([raw.getState(k)[i] for i in range(7)]) for k in range(raw.getStateCount())]
+        path = _densify(states, self.max_step)
+        if not all(self.checker.path_free(a, b, resolution=self.fine) for a, b in zip(path, path[1:], strict=False)):
+            self.planning_s += time.perf_counter() - t0
+            if self.resolution / 3 < self.fine / 3 - 1e-12:
+                self.failure = "the paths found clip the scene between their checked states"
+                return False
+            self.resolution /= 3
+            self.repairs += 1
+            self._setup()
+            return False
+        self.path = path
+        self.planning_s += time.perf_counter() - t0
+        return True
+
+    def solve(self, timeout: float = 10.0) -> list[np.ndarray] | None:
+        """Plan to the end (blocking), within ``timeout`` seconds of planning."""
+        while not self.done and self.planning_s < timeout:
+            self.step(0.1)
+        if self.path is None and not self.failure:
+            self.failure = f"no collision-free path found in {timeout:.0f} s"
+        return self.path
+
+
+def _densify(states: list[np.ndarray], max_step: float) -> list[np.ndarray]:
+    out = [states[0]]
+    for a, b in zip(states, states[1:], strict=False):
+        n = max(1, int(np.ceil(np.abs(b - a).max() / max_step)))
+        out += [a + (b - a) * (k / n) for k in range(1, n + 1)]
+    return out

@@ -1,0 +1,50 @@
+"""Collision-free arm motion (RRT-Connect through OMPL) against the live scene."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore::DeprecationWarning")]
+
+
+def _blocked_goal(checker, start):
+    """A free configuration that the straight joint move from ``start`` cannot reach."""
+    rng = np.random.default_rng(1)
+    lo = np.array([-1.6, -1.2, -3, -2.2, -3, -2.1, -3])
+    for q in rng.uniform(lo, -lo, (400, 7)):
+        if checker.is_free(q) and not checker.path_free(start, q, resolution=0.03):
+            return q
+    raise AssertionError("no blocked goal in the sample")
+
+
+def test_rrt_goes_round_what_the_straight_move_hits(driver):
+    from sim.agent import TUCK_ARM
+    from sim.collision import ArmCollisionChecker
+    from sim.motion import ArmMotionPlanner
+
+    driver.steps(5)
+    checker = ArmCollisionChecker(driver.env, margin=0.005)
+    goal = _blocked_goal(checker, TUCK_ARM)
+    planner = ArmMotionPlanner(checker, TUCK_ARM, [goal])
+    path = planner.solve(timeout=60)
+    assert path is not None, planner.failure
+    assert not planner.straight
+    assert np.allclose(path[0], TUCK_ARM) and np.allclose(path[-1], goal, atol=1e-6)
+    assert max(np.abs(b - a).max() for a, b in zip(path, path[1:], strict=False)) <= 0.05 + 1e-9
+    fine = ArmCollisionChecker(driver.env, margin=0.0)
+    assert all(fine.path_free(a, b, resolution=0.01) for a, b in zip(path, path[1:], strict=False))
+
+
+def test_a_free_straight_move_needs_no_search_and_bad_goals_are_named(driver):
+    from sim.agent import TUCK_ARM
+    from sim.collision import ArmCollisionChecker
+    from sim.motion import ArmMotionPlanner
+
+    checker = ArmCollisionChecker(driver.env)
+    near = TUCK_ARM + np.array([0.05, 0, 0, 0, 0, 0, 0])
+    planner = ArmMotionPlanner(checker, TUCK_ARM, [near])
+    assert planner.done and planner.straight and np.allclose(planner.path[-1], near)
+    hit = next(q for q in np.random.default_rng(0).uniform(-1.5, 1.5, (300, 7)) if not checker.is_free(q))
+    planner = ArmMotionPlanner(checker, TUCK_ARM, [hit])
+    assert planner.path is None and planner.failure.startswith("every goal configuration collides with the scene (")
