@@ -28,7 +28,7 @@ initial state. An instance constant that the lexicon does not describe gets word
 from __future__ import annotations
 
 import re
-import sys
+import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -38,11 +38,6 @@ import clingo
 
 from kejia_bt.errors import DomainError
 from kejia_bt.planning.program import MessageLog
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 #: Preposition classes of the core grammar (kejia_bt/nlu/grammar.py) that verb forms and
 #: relations may name, with the words a paraphrase uses for each.

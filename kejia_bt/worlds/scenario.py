@@ -43,10 +43,9 @@ move the oven, a person standing in the way). The symbolic world has no body or 
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import tomllib
 
 from kejia_bt.errors import KejiaError
 from kejia_bt.skills.base import parse_action

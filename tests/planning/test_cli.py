@@ -60,7 +60,7 @@ def test_check_locates_missing_conditions_and_effects(kitchen, tmp_path, capsys)
     path.write_text(path.read_text().replace("h(cooked(F), t) :- occurs(wait(V), t), h(in(O,V), t-1), food(F,O).\n", ""))
     assert main(["check", str(path), str(kitchen[1])]) == 2
     err = capsys.readouterr().err
-    line = next(i for i, l in enumerate(path.read_text().splitlines(), 1) if l.startswith("action(wait(V))"))
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if text.startswith("action(wait(V))"))
     assert f"{path}:{line}:1: action wait/1 has no conditions" in err
     assert f"{path}:{line}:1: action wait/1 has no effects" in err
 
