@@ -63,7 +63,8 @@ def make_pairs(N, layout, rng, n):
 def person_for(N, nav, layout, start, goal, k, rng):
     """The person of pair ``k`` (with-person condition): in the doorway, or on the planned path."""
     dx, dy = N.doorway(layout)
-    if (k // 2) % 2 == 0:
+
+    def in_the_doorway():  # then off to the corner farthest from both start and goal
         x1, (y0, y1) = layout.room_x[1], layout.room_y
         corners = [(x1 - 0.5, y1 - 0.5), (x1 - 0.5, y0 + 1.2), (x1 + 0.5, y1 - 0.5), (x1 + 0.5, y0 + 0.5)]
         corners.sort(key=lambda p: -min(math.hypot(p[0] - start.x, p[1] - start.y), math.hypot(p[0] - goal.x, p[1] - goal.y)))
@@ -71,6 +72,9 @@ def person_for(N, nav, layout, start, goal, k, rng):
         side = -1 if cx < dx else 1
         return N.WalkingPerson((dx, dy), route=[(dx + side * 0.6, dy), (cx, cy)], speed=0.6,
                                leave=float(rng.uniform(3.0, 8.0))), "doorway"
+
+    if (k // 2) % 2 == 0:
+        return in_the_doorway()
     g = nav.navigator.static_grid
     path = plan(g, g.cell(start.x, start.y), g.cell(goal.x, goal.y))
     plan_ = N.footprint_plan(layout)
@@ -88,7 +92,7 @@ def person_for(N, nav, layout, start, goal, k, rng):
             wide = PlanningGrid.from_map(nav.map, CostParams(robot_radius=0.43, lethal_margin=0.0), 0.1, nav.keepout, disc)
             if plan(wide, wide.cell(start.x, start.y), wide.cell(goal.x, goal.y)) is not None:
                 return N.WalkingPerson((float(x), float(y))), "on the path"
-    return N.WalkingPerson((dx, dy), route=[(dx - 0.6, dy + 0.6), (dx - 0.8, 2.0)], leave=5.0), "doorway"
+    return in_the_doorway()  # no spot on the path leaves a way round
 
 
 def contacts(world, robot_entities) -> set[str]:
