@@ -42,7 +42,6 @@ PRIOR = ("robot_at(table)", "on(cup,table)", "outagent(cup)", "on(bottle,counter
 _REST = {"cup": 0.045, "pen": 0.006, "box": 0.025, "bottle": 0.100}
 # geometric centre of each object above its actor origin
 _CENTRE_DZ = {"cup": 0.0, "pen": 0.0, "box": 0.0, "bottle": 0.0}
-_GONE = {"pen": (4.6, 1.6), "box": (4.6, 1.2), "bottle": (4.6, 0.8), "cup": (4.6, 0.4)}  # the second room's floor
 
 
 @dataclass
@@ -131,12 +130,10 @@ def stage(env, scene: Scene) -> None:
             p = env.oven_world_point(c)
         elif where == "counter" and obj in spots:
             p = [*spots[obj], ch + _REST[obj] + 0.001]
-        elif where == "counter":  # the bottle where reset put it
-            p = actor.pose.sp.p
-        elif where == "table":
-            p = [*table_xy[obj], th + _REST[obj] + 0.001]
+        elif where == "counter":  # the bottle where reset put it (resting on the counter)
+            p = [*actor.pose.sp.p[:2], ch + _REST[obj] + 0.001]
         else:
-            p = [*_GONE[obj], _REST[obj] + 0.001]
+            p = [*table_xy[obj], th + _REST[obj] + 0.001]
         scene.xy[obj] = (float(p[0]), float(p[1]))
         actor.set_pose(sapien.Pose(p=[float(v) for v in p], q=q))
     # the oven: door, display (its logic's state), the corn
