@@ -63,7 +63,7 @@ class ArmScript(Skill):
     torso = 0.3
     rrt_margin = 0.005  # m kept from the scene on RRT moves
     rrt_budget = 0.05  # s of planning per tick
-    rrt_timeout = 20.0  # s of planning before an RRT move gives up
+    rrt_timeout = 45.0  # s of planning before an RRT move gives up (2-60 s measured here under load)
 
     def on_start(self) -> None:
         world = self.world
@@ -518,6 +518,7 @@ class Open(_OvenSkill):
     inside to ``angle``; back off round the door and tuck."""
 
     name = "open"
+    timeout = 150.0  # world seconds: the motion planning round the door is counted in
     pull_angle = 0.6
     angle = 1.45
     step_back = 0.15  # m the base backs off for the sweep (the arm cannot point ahead close in)
@@ -602,6 +603,7 @@ class Close(_OvenSkill):
     tuck, step in again."""
 
     name = "close"
+    timeout = 150.0
     duration = 3.5
     step_back = 0.15
 

@@ -113,7 +113,8 @@ class ArmMotionPlanner:
             goal.addState(gs)
         ss.setGoal(goal)
         planner = og.RRTConnect(si)
-        planner.setRange(0.5)
+        if hasattr(planner, "setRange"):
+            planner.setRange(0.5)
         ss.setPlanner(planner)
         ss.setup()
         self._ss = ss
