@@ -344,7 +344,7 @@ def report(out: dict) -> str:
         row("navigator CPU per control step, p99 (ms)", "nav_cpu_ms_p99"),
         row("navigator CPU per control step, max (ms)", "nav_cpu_ms_max"),
         row("steps over 5 ms", "steps_over_5ms", "{:.1%}"),
-        row("... once localised (up to 300-900 particles), median (ms)", "nav_cpu_localised_ms_median"),
+        row("... once localised (KLD-sampled, >= 300 particles), median (ms)", "nav_cpu_localised_ms_median"),
         row("... once localised, p95 (ms)", "nav_cpu_localised_ms_p95"),
         row("... once localised, p99 (ms)", "nav_cpu_localised_ms_p99"),
         row("... once localised, steps over 5 ms", "steps_over_5ms_localised", "{:.1%}"),

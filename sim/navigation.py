@@ -621,7 +621,8 @@ class Drive:
     step_cpu_ms: list[float]
     sensor_cpu_ms: list[float]
     plans: int
-    localised_after: float | None  # world seconds until the localiser first converged on the truth (5 cm, 2 deg)
+    localised_after: float | None  # world seconds until the estimate first came within 5 cm and 2 deg of the truth
+    settled_after: float | None = None  # ... until the robot itself considered itself localised (spread, not relocalising)
 
     @property
     def final_error(self) -> tuple[float, float]:
@@ -646,7 +647,7 @@ def drive(world, place: str, *, person: WalkingPerson | None = None, time_limit:
     true_path, loc_path, person_path = [], [], []
     n0 = len(nav.navigator.step_cpu_times)
     t0 = world.time
-    localised_after = None
+    localised_after = settled_after = None
     status, last = SkillStatus.RUNNING, ""
     while world.time - t0 < time_limit:
         if person is not None:
@@ -659,6 +660,8 @@ def drive(world, place: str, *, person: WalkingPerson | None = None, time_limit:
         loc_path.append((e.x, e.y, e.theta))
         if localised_after is None and p.distance(e) < 0.05 and p.heading_error(e) < math.radians(2):
             localised_after = world.time - t0
+        if settled_after is None and nav.localiser.converged() and nav.navigator.state is not NavState.RELOCALISING:
+            settled_after = world.time - t0
         if log is not None and skill.feedback and skill.feedback.split(":")[0] != last:
             last = skill.feedback.split(":")[0]
             log(f"[{world.time - t0:6.1f} s] {skill.feedback}")
@@ -671,7 +674,7 @@ def drive(world, place: str, *, person: WalkingPerson | None = None, time_limit:
     nv = nav.navigator
     return Drive(status, skill.failure, goal, world.time - t0, true_path, loc_path, person_path,
                  [1000 * t for t in nv.step_cpu_times[n0:]], [1000 * t for t in nv.sensor_cpu_times[n0:]], nv.plans,
-                 localised_after)
+                 localised_after, settled_after)
 
 
 def free_pose(layout, rng: np.random.Generator, room: str, clearance: float = 0.5, away: Sequence[tuple[float, float]] = (),

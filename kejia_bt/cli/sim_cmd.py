@@ -175,7 +175,7 @@ def _navigate(args) -> int:
         d = N.drive(world, args.to, person=person, time_limit=args.time_limit, log=log)
         pos, head = d.final_error
         loc, loc_head = d.localisation_errors
-        settled = loc if d.localised_after is None else loc[int(round(d.localised_after / world.dt)):]
+        settled = loc[int(round(d.settled_after / world.dt)):] if d.settled_after is not None else loc[:0]
         if args.trail:
             import cv2
 
@@ -185,9 +185,9 @@ def _navigate(args) -> int:
                                 d.goal, title=title)
             if not cv2.imwrite(args.trail, img):
                 raise KejiaError(f"--trail {args.trail}: could not write the picture")
-        localised = f"{d.localised_after:.1f} s" if d.localised_after is not None else "never"
-        print(f"localised (5 cm, 2 deg) after {localised}; localisation error after that: "
-              f"{100 * float(np.sqrt(np.mean(settled ** 2))) if len(settled) else float('nan'):.1f} cm RMS")
+        localised = f"{d.settled_after:.1f} s" if d.settled_after is not None else "never"
+        rms = 100 * float(np.sqrt(np.mean(settled**2))) if len(settled) else float("nan")
+        print(f"localised (by its own reckoning) after {localised}; from then on {rms:.1f} cm RMS from the true pose")
         if d.status.value != "success":
             print(f"failed after {d.time:.1f} s: {d.failure}")
             return 1
