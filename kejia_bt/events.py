@@ -100,6 +100,7 @@ class NoPlanFound(Event):
     node: str
     status: str
     explanation: str
+    state: frozenset[str] = field(default_factory=frozenset)  # the belief it planned from
 
 
 @dataclass(frozen=True)

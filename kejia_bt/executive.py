@@ -153,7 +153,8 @@ class Executive:
         result = planner.plan(state, self._goals(node, planner), (*node.constraints, *self.extra_constraints), horizon=node.horizon)
         if not isinstance(result, Plan):
             self._no_plan = result.explanation
-            self.emit(NoPlanFound(**self._stamp(), node=node.name, status=result.status.value, explanation=result.explanation))
+            self.emit(NoPlanFound(**self._stamp(), node=node.name, status=result.status.value, explanation=result.explanation,
+                                  state=state.fluents))
             return None
         return result
 
