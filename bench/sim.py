@@ -49,12 +49,17 @@ def _ms_or(samples) -> str:
     return f"{ms(samples):.1f} ms" if samples else "-"
 
 
-def timed(fn, n):
+def timed(fn, n, cpu: list | None = None):
+    """Wall seconds of ``n`` calls; with ``cpu``, the process's CPU seconds of each call (all its
+    threads: lavapipe renders on several) are appended to it."""
     out = []
     for _ in range(n):
+        c = time.process_time()
         t = time.perf_counter()
         fn()
         out.append(time.perf_counter() - t)
+        if cpu is not None:
+            cpu.append(time.process_time() - c)
     return out
 
 
@@ -134,6 +139,9 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
 
     out: dict[str, list] = {k: [] for k in ("head_render_plain", "head_render_culled", "perception_before",
                                             "perception_new", "percept_before", "percept_after", "look")}
+    cpu: dict[str, list] = {k: [] for k in ("percept_before", "percept_after", "hand64_from128_plain",
+                                            "hand64_native_culled")}
+    out["cpu"] = cpu
     for view, target in views.items():
         pe.place_robot(world, view, scene, target)
         head_frame(True)
@@ -145,9 +153,10 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
             if before is not None:
                 out["perception_before"] += timed(lambda f=frame: before.perceive(f, world.place_regions, u.oven_geom), 1)
                 out["percept_before"] += timed(lambda: before.perceive(head_frame(False), world.place_regions,
-                                                                      u.oven_geom), 1)
+                                                                      u.oven_geom), 1, cpu["percept_before"])
             out["perception_new"] += timed(lambda f=frame: perceive(f, world.place_regions, u.oven_geom), 1)
-            out["percept_after"] += timed(lambda: perceive(head_frame(True), world.place_regions, u.oven_geom), 1)
+            out["percept_after"] += timed(lambda: perceive(head_frame(True), world.place_regions, u.oven_geom), 1,
+                                          cpu["percept_after"])
             out["look"] += timed(world.look, 1)
     log(f"head render: {ms(out['head_render_plain']):.1f} ms every link, {ms(out['head_render_culled']):.1f} ms "
         f"links outside the view hidden; perception {ms(out['perception_before']) if before else float('nan'):.1f} ms "
@@ -180,7 +189,7 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
     same = bool((cases["hand64_native_plain"]() == cases["hand64_native_culled"]()).all())
     for _ in range(2 * reps):
         for key, fn in cases.items():
-            out[key] += timed(fn, 1)
+            out[key] += timed(fn, 1, cpu.get(key))
     out["hand_pictures_identical"] = same
     log("gripper 64x64: " + ", ".join(f"{k[7:]} {ms(v):.1f} ms" for k, v in out.items() if k.startswith("hand64")))
     return out
@@ -316,11 +325,36 @@ def main(argv=None) -> int:
         f"| head RGB-D render + capture (320x240) | {ms(pc['head_render_plain']):.1f} ms | {ms(pc['head_render_culled']):.1f} ms |",
         f"| perception on one frame (planes, clusters, oven, cavity) | {_ms_or(pc['perception_before'])} | {ms(pc['perception_new']):.1f} ms |",
         f"| **one percept** (render + perception) | {_ms_or(pc['percept_before'])} | **{ms(pc['percept_after']):.1f} ms** |",
+        f"| -- its CPU time (all threads) | {_ms_or(pc['cpu']['percept_before'])} | {ms(pc['cpu']['percept_after']):.1f} ms |",
         f"| `SapienWorld.look()` (percept + memory + localiser) | | {ms(pc['look']):.1f} ms (p95 {p95(pc['look']):.1f}) |",
         f"| **gripper picture 64x64** (`hand_image(64)`: before the 128x128 camera shrunk, after the native 64x64 one) | {ms(pc['hand64_from128_plain']):.1f} ms | **{ms(pc['hand64_native_culled']):.1f} ms** |",
+        f"| -- its CPU time (all threads) | {ms(pc['cpu']['hand64_from128_plain']):.1f} ms | {ms(pc['cpu']['hand64_native_culled']):.1f} ms |",
         f"| -- 64x64 from the 128x128 camera, links hidden | | {ms(pc['hand64_from128_culled']):.1f} ms |",
         f"| -- native 64x64 camera, every link rendered | | {ms(pc['hand64_native_plain']):.1f} ms |",
         f"| gripper picture 128x128 | {ms(pc['hand128_plain']):.1f} ms | {ms(pc['hand128_culled']):.1f} ms |",
+        "",
+        f"The machine was shared: the control step took {ms(step_s):.2f} ms here against 1.3-1.6 ms on a quiet "
+        f"machine (shared/FACTS.md), so everything ran about {ms(step_s) / 1.45:.1f}x slower than it would alone; "
+        "compare the columns, not the figures with other runs.",
+        "",
+        "### Where the time went, and what was tried (measured 2026-12-13)",
+        "",
+        "- `update_render` is ~0.04 ms; a picture's cost is `capture` + `get_obs` (lavapipe draws and the "
+        "read-back). Rendering one camera is what SapienWorld did already (not every sensor).",
+        "- A fixed ~20 ms per picture whatever its size (a 16x16 gripper picture cost 22 ms, 128x128 29 ms, "
+        "with the load at ~1): vertex work. Fetch's visual meshes have ~125k triangles (base 30k, torso 22k, "
+        "shoulder 25k), the kitchen ~7k. Hiding the links outside the camera's frustum (bounding spheres) while "
+        "it renders cut a 64x64 gripper picture from 23 to 13 ms with the links under the head hidden and to "
+        "~1 ms with the whole robot hidden; the head camera keeps 3 of 20 links, the gripper camera ~8.",
+        "- Rendering at 128x128 and shrinking to 64x64 costs the 128x128 picture; a second, native 64x64 camera "
+        "on the same mount (`hand_small`, following the main one's offsets) renders a quarter of the pixels "
+        "(mean difference to the shrunk picture 1.3/255).",
+        "- Perception: the plane outline test (a point-in-polygon over every pixel and every hull vertex) cost "
+        "~40 % of it; a floor-plan raster of the outline, per-cluster crops, skipping the oven's own cluster "
+        "early, one normal map for everything and skipping the cavity when the door is shut brought it below "
+        "the previous version's time although it now also finds the oven's contents and hidden objects.",
+        "- A 240x180 head camera: 38/40 scenes right against 40/40 at 320x240 (the pen on the counter, ~1.2 m "
+        "away, is 2-3 pixels wide): kept 320x240.",
         "",
         f"Real-time factor of stepping without images: {50.0 / ms(step_s):.0f}x (50 ms of world per step).",
         "",

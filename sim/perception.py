@@ -585,7 +585,8 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
             fluents.add(f"door_open({oven_name})" if open_ else f"door_close({oven_name})")
         if oven.display == "heating":
             fluents.add(f"heating({oven_name})")
-        oven.contents, oven.inside_seen = _inside(frame, pts, oven, oven_geom, normals=normals)
+        if oven.door_angle is None or oven.door_angle > 0.1:  # (a shut door hides the cavity)
+            oven.contents, oven.inside_seen = _inside(frame, pts, oven, oven_geom, normals=normals)
         for det in oven.contents:
             if det.category is not None:
                 fluents.add(f"in({det.category},{oven_name})")
