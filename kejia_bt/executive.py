@@ -217,6 +217,10 @@ class Executive:
     def setup(self, root: py_trees.behaviour.Behaviour) -> None:
         for node in root.iterate():
             node.setup(world=self.world, executive=self)
+        constrain = getattr(self.world, "constrain", None)
+        if constrain is not None:  # the user's constraints reach the skills too (forbidden regions)
+            nodes = [n for n in root.iterate() if isinstance(n, PlanNode)]
+            constrain((*(c for n in nodes for c in n.constraints), *self.extra_constraints))
 
     def run(self, root: py_trees.behaviour.Behaviour, on_tick: Callable[[py_trees.behaviour.Behaviour], None] | None = None) -> RunResult:
         """Tick ``root`` until it finishes or a limit is hit; one tick = one world step."""

@@ -3,6 +3,11 @@
 Two worlds implement it: :class:`kejia_bt.worlds.symbolic.SymbolicWorld` (pure Python, the
 domain's own rules as physics) and ``sim.world.SapienWorld`` (the simulated kitchen).
 The world's clock is the only clock: trees, timeouts and logs read :attr:`World.time`.
+
+A world may also offer ``constrain(constraints)``: the executive calls it with the user
+constraints in force (the trees' and the spoken ones) before the first tick, so skills can keep
+them below the plan's level too (the simulated kitchen's path planner keeps out of a room that
+a constraint forbids the robot to be in or go to).
 """
 
 from __future__ import annotations

@@ -131,7 +131,7 @@ def forbidden_from_constraints(constraints: Iterable, region_names: Iterable[str
     names = set(region_names)
     out: list[str] = []
     for c in constraints:
-        text = str(getattr(c, "text", c))
+        text = str(getattr(c, "rule", getattr(c, "text", c)))
         for m in re.finditer(r"(?:robot_at|in_region|enter|navigate)\((\w+)\)", text):
             name = m.group(1)
             if name in names and name not in out:

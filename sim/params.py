@@ -68,6 +68,7 @@ class Layout:
         default_factory=lambda: {
             "table": (0.0, 0.45, 1.5707963267948966),
             "counter": (0.32, -1.10, -1.5707963267948966),
+            "bedroom": (4.0, 0.8, 3.141592653589793),  # the room behind the doorway (popcorn_flat.lp)
         }
     )
     start_place: str = "table"

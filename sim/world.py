@@ -100,6 +100,7 @@ class SapienWorld:
     """
 
     domains = ("kitchen",)
+    _domain_fluents: frozenset[str] = frozenset()
     OBJECTS = ("cup", "bottle", "pen", "box")
     FOOD = {"corn": "cup"}
     OVEN, BUTTON = "oven", "button"
@@ -114,10 +115,13 @@ class SapienWorld:
                 from kejia_bt.errors import KejiaError
 
                 raise KejiaError(f"the simulated kitchen runs the kitchen domain, not {stem}")
-            if prior is None and instance is not None:
+            if instance is not None:
                 from kejia_bt.planning.planner import Planner
 
-                prior = Planner(domain, instance).initial
+                planner = Planner(domain, instance)
+                self._domain_fluents = planner.fluents
+                if prior is None:
+                    prior = planner.initial
         from kejia_bt.worlds.scenario import Scenario, load_scenario
 
         if scenario is None:
@@ -157,7 +161,10 @@ class SapienWorld:
         self.last_percept = None
         self.perceive_seconds: list[float] = []
         L = self.env.layout
-        self.places = {name: pose for name, pose in L.places.items()}
+        # the scene's places the domain knows (all of them when no domain is given)
+        known = {f[len("robot_at("):-1] for f in self._domain_fluents if f.startswith("robot_at(")}
+        self.places = {name: pose for name, pose in L.places.items() if not known or name in known}
+        self.forbidden_regions: list[str] = []  # regions navigate keeps out of (see constrain)
         self.place_regions = [
             PlaceRegion("table", _span(L.table_center[0], L.table_size[0]), _span(L.table_center[1], L.table_size[1]),
                         L.table_size[2]),
@@ -216,6 +223,13 @@ class SapienWorld:
         if self.faults.gripper_jammed:
             action[7] = 1.0  # fully open
         self.gym_env.step(action)
+
+    def constrain(self, constraints) -> None:
+        """The user's constraints in force (the executive calls this before the first tick):
+        a room the robot must not be in or go to becomes a forbidden region of the path planner."""
+        from sim.navigation import forbidden_from_constraints, regions
+
+        self.forbidden_regions = forbidden_from_constraints(constraints, regions(self.env.layout))
 
     # ---- people (the scenario) ----------------------------------------------------------------
     def disturb(self, say: str, acts=(), add=(), remove=()) -> None:

@@ -98,3 +98,24 @@ def test_scenario_acts_are_reported_but_change_nothing_symbolically(tmp_path):
         path.write_text(f'[[disturbance]]\nsay = "x"\nat_tick = 1\n{body}')
         with pytest.raises(ScenarioError, match=message):
             load_scenario(path)
+
+
+def test_the_executive_tells_a_world_the_constraints_in_force():
+    """Constraints of the tree's plan nodes and spoken ones reach a world that asks for them
+    (the simulated kitchen turns rooms into forbidden regions of its path planner)."""
+    from kejia_bt.planning.plan import Constraint
+    from kejia_bt.trees import load_tree
+    from kejia_bt.worlds.symbolic import SymbolicWorld
+
+    class Listening(SymbolicWorld):
+        told: tuple = ()
+
+        def constrain(self, constraints):
+            self.told = tuple(str(c) for c in constraints)
+
+    root = load_tree(ROOT / "trees/popcorn_flat.xml")
+    node = next(n for n in root.iterate() if isinstance(n, PlanNode))
+    world = Listening(node.domain, node.instance)
+    spoken = Constraint(":- occurs(open(oven),t).", "never open the oven")
+    Executive(world, extra_constraints=(spoken,)).run(root)
+    assert world.told == (":- h(robot_at(bedroom),t).", ":- occurs(open(oven),t).")

@@ -41,3 +41,16 @@ def test_a_scenario_the_simulator_cannot_act_out_is_a_clean_error(kitchen, tmp_p
     code = main(["run", str(ROOT / "trees/popcorn.xml"), "--world", "sapien", "--scenario", str(scenario)])
     err = capsys.readouterr().err
     assert code == 2 and "cannot make cooked(corn) true" in err and "Traceback" not in err
+
+
+def test_a_constraint_on_a_room_becomes_a_forbidden_region(kitchen):
+    from kejia_bt.planning.plan import Constraint
+    from sim.world import SapienWorld
+
+    world = SapienWorld(ROOT / "domains/kitchen.lp", ROOT / "domains/instances/popcorn_flat.lp", env=kitchen)
+    assert set(world.places) == {"table", "counter", "bedroom"}
+    world.constrain([Constraint(":- h(robot_at(bedroom),t).", "don't enter the bedroom"),
+                     Constraint(":- occurs(open(oven),t).")])
+    assert world.forbidden_regions == ["bedroom"]
+    plain = SapienWorld(ROOT / "domains/kitchen.lp", ROOT / "domains/instances/popcorn.lp", env=kitchen)
+    assert set(plain.places) == {"table", "counter"}  # the scene's places the domain knows
