@@ -68,13 +68,12 @@ class ArmMotionPlanner:
             self.failure = "every goal configuration collides with the scene" + (f" ({', '.join(sorted(hits))})" if hits
                                                                                else " or is out of the joint limits")
             return
-        if not checker.is_free(self.start):
-            hits = {f"{c.a}-{c.b}" for c in checker.contacts(self.start)}
-            self.failure = f"the arm's start configuration already touches the scene ({', '.join(sorted(hits))})"
-            return
+        # an arm that starts in touch with something (it just put a cup down, a push left it
+        # against the door) may move within ``escape`` rad of where it is to get free
+        self.escaping = not checker.is_free(self.start)
         t0 = time.perf_counter()
         for g in self.goals:  # the straight move, when it is free, needs no search
-            if checker.path_free(self.start, g, resolution=fine):
+            if self._segment_free(self.start, g, fine):
                 self.path = _densify([self.start, g], max_step)
                 self.straight = True
                 break
@@ -97,7 +96,7 @@ class ArmMotionPlanner:
         space.setBounds(bounds)
         self._space = space
         ss = og.SimpleSetup(space)
-        ss.setStateValidityChecker(lambda s: checker.is_free([s[i] for i in range(7)]))
+        ss.setStateValidityChecker(lambda s: self._valid(np.array([s[i] for i in range(7)])))
         si = ss.getSpaceInformation()
         extent = float(np.linalg.norm(upper - lower))
         si.setStateValidityCheckingResolution(self.resolution / extent)
@@ -119,6 +118,17 @@ class ArmMotionPlanner:
         ss.setup()
         self._ss = ss
         self._keep = (s0, goal, planner, si)  # nanobind: keep the states alive with the problem
+
+    escape = 0.15  # rad (largest joint change) the arm may move from a start in contact
+
+    def _valid(self, q: np.ndarray) -> bool:
+        if self.escaping and np.abs(q - self.start).max() <= self.escape:
+            return True
+        return self.checker.is_free(q)
+
+    def _segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        n = max(1, int(np.ceil(np.abs(b - a).max() / resolution)))
+        return all(self._valid(a + (b - a) * (i / n)) for i in range(1, n + 1))
 
     def _inside(self, q) -> bool:
         return bool(np.all(q >= self.lower - 1e-9) and np.all(q <= self.upper + 1e-9))
@@ -145,7 +155,7 @@ class ArmMotionPlanner:
         raw = ss.getSolutionPath()
         states = [np.array([raw.getState(k)[i] for i in range(7)]) for k in range(raw.getStateCount())]
         path = _densify(states, self.max_step)
-        if not all(self.checker.path_free(a, b, resolution=self.fine) for a, b in zip(path, path[1:], strict=False)):
+        if not all(self._segment_free(a, b, self.fine) for a, b in zip(path, path[1:], strict=False)):
             self.planning_s += time.perf_counter() - t0
             if self.resolution / 3 < self.fine / 3 - 1e-12:
                 self.failure = "the paths found clip the scene between their checked states"

@@ -48,3 +48,26 @@ def test_a_free_straight_move_needs_no_search_and_bad_goals_are_named(driver):
     hit = next(q for q in np.random.default_rng(0).uniform(-1.5, 1.5, (300, 7)) if not checker.is_free(q))
     planner = ArmMotionPlanner(checker, TUCK_ARM, [hit])
     assert planner.path is None and planner.failure.startswith("every goal configuration collides with the scene (")
+
+
+def test_an_arm_that_starts_in_contact_may_move_off(driver):
+    """A start touching the table (as after putting something down) is no dead end: the arm may
+    move a little to get free, then keeps the margin."""
+    from sim.agent import TUCK_ARM
+    from sim.collision import ArmCollisionChecker
+    from sim.motion import ArmMotionPlanner
+
+    driver.steps(5)
+    checker = ArmCollisionChecker(driver.env, margin=0.005)
+    rng = np.random.default_rng(0)
+    lo = np.array([-1.6, -1.2, -3, -2.2, -3, -2.1, -3])
+    hit = next(q for q in rng.uniform(lo, -lo, (300, 7))
+               if (c := checker.contacts(q)) and len(c) == 1 and "table" in c[0].a + c[0].b)
+    ts = np.linspace(0, 1, 200)
+    touching = next(TUCK_ARM + t * (hit - TUCK_ARM) for t in ts if not checker.is_free(TUCK_ARM + t * (hit - TUCK_ARM)))
+    planner = ArmMotionPlanner(checker, touching, [TUCK_ARM])
+    path = planner.solve(timeout=60)
+    assert planner.escaping and path is not None, planner.failure
+    assert np.allclose(path[-1], TUCK_ARM)
+    far = [q for q in path if np.abs(q - touching).max() > planner.escape]
+    assert far and all(checker.is_free(q) for q in far)
