@@ -64,7 +64,9 @@ def test_an_arm_that_starts_in_contact_may_move_off(driver):
     hit = next(q for q in rng.uniform(lo, -lo, (300, 7))
                if (c := checker.contacts(q)) and len(c) == 1 and "table" in c[0].a + c[0].b)
     ts = np.linspace(0, 1, 200)
-    touching = next(TUCK_ARM + t * (hit - TUCK_ARM) for t in ts if not checker.is_free(TUCK_ARM + t * (hit - TUCK_ARM)))
+    touching = next(q for q in (TUCK_ARM + t * (hit - TUCK_ARM) for t in ts)
+                    if any("table" in c.a + c.b for c in checker.contacts(q)))
+    assert np.abs(touching - TUCK_ARM).max() > 0.5  # far enough that the way back leaves the escape zone
     planner = ArmMotionPlanner(checker, touching, [TUCK_ARM])
     path = planner.solve(timeout=60)
     assert planner.escaping and path is not None, planner.failure
