@@ -349,10 +349,12 @@ def main(argv=None) -> int:
         "- Rendering at 128x128 and shrinking to 64x64 costs the 128x128 picture; a second, native 64x64 camera "
         "on the same mount (`hand_small`, following the main one's offsets) renders a quarter of the pixels "
         "(mean difference to the shrunk picture 1.3/255).",
-        "- Perception: the plane outline test (a point-in-polygon over every pixel and every hull vertex) cost "
-        "~40 % of it; a floor-plan raster of the outline, per-cluster crops, skipping the oven's own cluster "
-        "early, one normal map for everything and skipping the cavity when the door is shut brought it below "
-        "the previous version's time although it now also finds the oven's contents and hidden objects.",
+        "- Perception (profiled): normals, plane histograms and connected components over the whole picture, "
+        "then per-cluster work. The new steps (objects above a plane's floor-plan outline, the oven's contents, "
+        "partly hidden objects) first cost more than the old total (a point-in-polygon test over every pixel "
+        "and hull vertex alone ~1/3); a raster of the outline, per-cluster crops, the oven's own cluster "
+        "skipped early, one normal map shared by every step, a cached pixel grid and no cavity search behind "
+        "a shut door brought it below the old version's time. float32 points bought nothing measurable.",
         "- A 240x180 head camera: 38/40 scenes right against 40/40 at 320x240 (the pen on the counter, ~1.2 m "
         "away, is 2-3 pixels wide): kept 320x240.",
         "",
