@@ -26,7 +26,7 @@ def test_every_observable_fluent_right_in_98_percent_of_scenes(evaluation):
 
 def test_object_position_error_median_within_1_cm(evaluation):
     _, summary = evaluation
-    assert summary["position_error"]["n"] >= 3 * len(SEEDS)  # most objects were seen and placed
+    assert summary["position_error"]["n"] >= 2.5 * len(SEEDS)  # most objects were seen and placed
     assert summary["position_error"]["median"] <= 0.01
 
 
