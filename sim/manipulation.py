@@ -154,6 +154,8 @@ class ArmScript(Skill):
         if done:
             if wp.gripper is not None and not self.wp_state.get("gripped"):
                 world.ctl.finger = wp.gripper
+                if wp.gripper >= OPEN:  # let go: whatever the hand held is out of it now, even
+                    world.held = None  # if a later waypoint fails
                 self.wp_state["gripped"] = True
                 self.wait = max(wp.settle, 12)
                 return SkillStatus.RUNNING

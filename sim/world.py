@@ -529,7 +529,8 @@ class SapienWorld:
         holds moves with it), for motion planning: ``is_free(q_arm)``, ``path_free(a, b)``."""
         from sim.collision import ArmCollisionChecker
 
-        return ArmCollisionChecker(self.env, margin=margin, attached={self.held} if self.held else ())
+        held = self.holding()
+        return ArmCollisionChecker(self.env, margin=margin, attached={held} if held else ())
 
     def arm_effort_error(self) -> float:
         """Largest gap between the arm's joint targets and positions (rad): a contact shows as

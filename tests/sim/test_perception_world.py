@@ -169,17 +169,29 @@ def test_laser_scan_and_base_interface(world):
     assert 0.08 < math.hypot(moved.x - x, moved.y - y) < 0.2
 
 
-@pytest.mark.skip(reason=(
-    "put_in's final joint-space tuck from the carry pose hits the robot itself (wrist_flex_link against "
-    "bellows_link2) since perception.py changed (the cup does land in the oven); it passes with the previous "
-    "perception.py and fails as well with the cup or oven estimate moved back by 2 mm, so the tuck path is what "
-    "is fragile (sim/manipulation.py needs a self-collision-aware move). Skipped, not xfailed: the failed skill "
-    "leaves upperarm_roll wound a turn (-0.2 - 2 pi) through env.reset, and the next test's first step spins "
-    "the arm into the torso (test_kitchen_env::test_robot_holds_its_pose then fails)"))
-def test_grasp_the_cup_and_put_it_into_the_open_oven(world):
-    """grasp(cup) at the table, navigate(counter), put_in(cup,oven) with the door opened by hand."""
+@pytest.fixture
+def own_world(kitchen):
+    """A world on an env of its own: a failed arm skill can leave a continuous joint wound a
+    turn, which would spin the shared env's arm in the tests after it."""
+    import gymnasium as gym
+
+    import sim
+    from kejia_bt.planning.state import WorldState
+    from sim.world import SapienWorld
+
+    env = gym.make(sim.ENV_ID, obs_mode="none", oven_spec={"heat_time": 1.0})
+    prior = WorldState.of(["robot_at(table)", "on(cup,table)", "on(bottle,counter)", "on(pen,table)",
+                           "on(box,table)", "door_close(oven)"])
+    yield SapienWorld.around(env, seed=0, prior=prior)
+    env.close()
+
+
+def test_grasp_the_cup_and_put_it_into_the_open_oven(own_world):
+    """grasp(cup) at the table, navigate(counter), put_in(cup,oven) with the door opened by hand
+    (its final tuck goes round the robot itself along an RRT path)."""
     from kejia_bt.skills.base import SkillStatus
 
+    world = own_world
     env = world.env
     env.oven.set_qpos(torch.tensor([[1.45, 0.0]]))  # a person opened the door
     world.memory = (world.memory - {"door_close(oven)"}) | {"door_open(oven)"}
