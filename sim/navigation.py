@@ -55,6 +55,7 @@ from kejia_bt.navigation.mcl import MclConfig, MonteCarloLocaliser
 from kejia_bt.navigation.navigator import NavConfig, Navigator, NavState
 from kejia_bt.navigation.occupancy import MapGeometry, OccupancyMap, map_error
 from kejia_bt.navigation.quadtree import QuadTree
+from kejia_bt.navigation.skill import navigator_step
 from kejia_bt.navigation.slam import GMapping
 from kejia_bt.navigation.world2d import OdometryNoise, odometry_increment
 from kejia_bt.skills.base import Skill, SkillStatus
@@ -544,16 +545,7 @@ class NavigateInKitchen(Skill):
     def on_step(self) -> SkillStatus:
         if self.error:
             return self.fail(self.error)
-        state = self.nav.step()
-        self.feedback = self.nav.feedback
-        self.progress = self.nav.progress
-        if state is NavState.SUCCEEDED:
-            return SkillStatus.SUCCESS
-        if state is NavState.FAILED:
-            return self.fail(f"navigate({self.place}) failed: {self.nav.failure}")
-        if state is NavState.IDLE:
-            return self.fail(f"navigate({self.place}) was cancelled")
-        return SkillStatus.RUNNING
+        return navigator_step(self, self.nav, self.place)
 
     def on_stop(self) -> None:
         if not self.error:

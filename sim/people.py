@@ -132,7 +132,8 @@ class People:
             return
         # stiff near the target, saturating at the hand's strength; shut means pushed past 0
         target = hand.target if hand.target > 0 else -0.2
-        self._door_torque(float(np.clip(30.0 * (target - angle) - 2.0 * speed, -hand.torque, hand.torque)))
+        kp, kd = (200.0, 5.0) if hand.hold else (30.0, 2.0)  # a holding hand is stiff
+        self._door_torque(float(np.clip(kp * (target - angle) - kd * speed, -hand.torque, hand.torque)))
 
     # ---- the oven and the objects ------------------------------------------------------------------
     def move_oven(self, dx: float = 0.0, dy: float = 0.0, yaw_deg: float = 0.0) -> None:

@@ -61,16 +61,22 @@ class NavigateSkill(Skill):
         self.feedback = self.nav.feedback
 
     def on_step(self) -> SkillStatus:
-        state = self.nav.step()
-        self.feedback = self.nav.feedback
-        self.progress = self.nav.progress
-        if state is NavState.SUCCEEDED:
-            return SkillStatus.SUCCESS
-        if state is NavState.FAILED:
-            return self.fail(f"navigate({self.place}) failed: {self.nav.failure}")
-        if state is NavState.IDLE:
-            return self.fail(f"navigate({self.place}) was cancelled")
-        return SkillStatus.RUNNING
+        return navigator_step(self, self.nav, self.place)
 
     def on_stop(self) -> None:
         self.nav.cancel()
+
+
+def navigator_step(skill: Skill, nav: Navigator, place: str) -> SkillStatus:
+    """One control step of ``nav`` for a navigate skill: its feedback and progress, and a
+    failure that says why (the navigator's reason, or a cancel)."""
+    state = nav.step()
+    skill.feedback = nav.feedback
+    skill.progress = nav.progress
+    if state is NavState.SUCCEEDED:
+        return SkillStatus.SUCCESS
+    if state is NavState.FAILED:
+        return skill.fail(f"navigate({place}) failed: {nav.failure}")
+    if state is NavState.IDLE:
+        return skill.fail(f"navigate({place}) was cancelled")
+    return SkillStatus.RUNNING
