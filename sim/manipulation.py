@@ -44,6 +44,7 @@ class Waypoint:
     optional: bool = False  # a failure here (no IK) ends the waypoint instead of the skill
     chain: bool = True  # a move: choose its arm configuration so the lines after it stay feasible
     avoid: bool = False  # a move/joints: go round the scene along a collision-free RRT path (sim.motion)
+    alternatives: tuple = ()  # more arm configurations an RRT move may end in (any will do)
 
 
 def _lerp_pose(a: sapien.Pose, b: sapien.Pose, s: float) -> sapien.Pose:
@@ -199,7 +200,8 @@ class ArmScript(Skill):
         world, st = self.world, self.wp_state
         if "planner" not in st:
             start = world.ctl.arm_goal.copy()
-            st["planner"] = ArmMotionPlanner(world.collision_checker(margin=self.rrt_margin), start, [goal])
+            st["planner"] = ArmMotionPlanner(world.collision_checker(margin=self.rrt_margin), start,
+                                             [goal, *wp.alternatives])
         planner: ArmMotionPlanner = st["planner"]
         if planner.failure and "path" not in st:
             if "straight" not in st:
@@ -332,6 +334,12 @@ def chain_start(world, poses: list[sapien.Pose], tries: int = 12, max_jump: floa
     """Arm joints for ``poses[0]`` from which IK can follow every later pose in turn without a
     jump (within the joint limits): the start of a path (approach, grasp, pull round the hinge)
     is chosen so the whole path stays feasible. None when no start found does it."""
+    found = chain_starts(world, poses, tries, max_jump, most=1)
+    return found[0] if found else None
+
+
+def chain_starts(world, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, most: int = 4):
+    """Up to ``most`` distinct such starts (:func:`chain_start`), the current arm's seed first."""
     kin = world._kinematics()
     q_now = world.qpos()
     q_now[Q_ARM] = world.ctl.arm
@@ -342,11 +350,12 @@ def chain_start(world, poses: list[sapien.Pose], tries: int = 12, max_jump: floa
         lo = np.where(np.isfinite(kin.lower[Q_ARM]), kin.lower[Q_ARM], -np.pi)
         hi = np.where(np.isfinite(kin.upper[Q_ARM]), kin.upper[Q_ARM], np.pi)
         seeds.append(rng.uniform(lo, hi))
+    found: list[np.ndarray] = []
     for arm in seeds:
         q0 = q_now.copy()
         q0[Q_ARM] = arm
         start = kin.solve(poses[0], q0, max_jump=10.0)
-        if start is None:
+        if start is None or any(np.abs(start[Q_ARM] - f[Q_ARM]).max() < 0.1 for f in found):
             continue
         q, ok = start, True
         for pose in poses[1:]:
@@ -355,8 +364,10 @@ def chain_start(world, poses: list[sapien.Pose], tries: int = 12, max_jump: floa
                 ok = False
                 break
         if ok:
-            return start
-    return None
+            found.append(start)
+            if len(found) >= most:
+                break
+    return found
 
 
 def plan_starts(world, steps: list[Waypoint]) -> list[Waypoint]:
@@ -378,10 +389,12 @@ def plan_starts(world, steps: list[Waypoint]) -> list[Waypoint]:
                 break
         if len(poses) == 1:
             continue
-        start = chain_start(world, poses, tries=1 + len(world._kinematics().SEEDS))  # no random seeds: sane arms
-        if start is not None:
-            out[i] = Waypoint("joints", joints=start[Q_ARM], gripper=wp.gripper, settle=wp.settle, label=wp.label,
-                              avoid=wp.avoid)
+        # no random seeds: sane arms; an RRT move gets several goals (any will do: RRT is far
+        # more reliable with several, shared/FACTS.md)
+        starts = chain_starts(world, poses, tries=1 + len(world._kinematics().SEEDS), most=4 if wp.avoid else 1)
+        if starts:
+            out[i] = Waypoint("joints", joints=starts[0][Q_ARM], gripper=wp.gripper, settle=wp.settle, label=wp.label,
+                              avoid=wp.avoid, alternatives=tuple(s[Q_ARM] for s in starts[1:]))
     return out
 
 

@@ -295,6 +295,11 @@ class SapienWorld:
         if self._owns_env:
             self.gym_env.close()
 
+    #: metres from the head camera to the oven within which the door's state is read (from the
+    #: table, 3.4 m away, a door ajar was read now open, now shut: the memory keeps the last
+    #: reading from near instead)
+    door_read_range = 2.0
+
     #: world seconds a percept stays fresh: the executive perceives every tick, and one look
     #: (render + perception) costs ~50-150 ms here, against ~3 ms for a control step
     perceive_period = 0.5
@@ -341,7 +346,10 @@ class SapienWorld:
                 for container in self.FOOD.values():
                     mem -= {f"on({container},{p})" for p in self.places}
                     mem.add(f"in({container},{self.OVEN})")
-            if percept.oven.door_angle is not None:
+            R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
+            camera_xy = (-R.T @ t)[:2]
+            near = float(np.linalg.norm(np.asarray(percept.oven.position[:2]) - camera_xy)) <= self.door_read_range
+            if percept.oven.door_angle is not None and near:
                 mem -= {f"door_open({self.OVEN})", f"door_close({self.OVEN})"}
                 mem |= {f for f in percept.fluents if f.startswith("door_")}
             if percept.oven.display is not None:
