@@ -101,6 +101,9 @@ class ArmScript(Skill):
     def finish(self) -> SkillStatus:
         return SkillStatus.SUCCESS
 
+    def released(self) -> None:
+        """The hand let go of what it held (the robot knows where it put it)."""
+
     # the engine
     def on_step(self) -> SkillStatus:
         world = self.world
@@ -155,8 +158,9 @@ class ArmScript(Skill):
         if done:
             if wp.gripper is not None and not self.wp_state.get("gripped"):
                 world.ctl.finger = wp.gripper
-                if wp.gripper >= OPEN:  # let go: whatever the hand held is out of it now, even
-                    world.held = None  # if a later waypoint fails
+                if wp.gripper >= OPEN and world.held is not None:  # let go: out of the hand now,
+                    world.held = None  # even if a later waypoint fails, and where it was put
+                    self.released()
                 self.wp_state["gripped"] = True
                 self.wait = max(wp.settle, 12)
                 return SkillStatus.RUNNING
@@ -497,11 +501,15 @@ class Place(ArmScript):
             *home(self.world),
         ]
 
-    def finish(self):
+    def released(self) -> None:
         world = self.world
-        world.held = None
         obj, place = self.args
-        world.memory = (world.memory - {f"in({obj},{world.OVEN})"}) | {f"on({obj},{place})"}
+        world.memory = (world.memory - {f"in({obj},{world.OVEN})"} - {f"on({obj},{p})" for p in world.places}) \
+            | {f"on({obj},{place})"}
+
+    def finish(self):
+        self.world.held = None
+        self.released()
         return SkillStatus.SUCCESS
 
 
@@ -705,11 +713,14 @@ class PutIn(_OvenSkill):
             *home(self.world),
         ]
 
-    def finish(self):
+    def released(self) -> None:
         world = self.world
         obj, oven = self.args
-        world.held = None
         world.memory = (world.memory - {f"on({obj},{p})" for p in world.places}) | {f"in({obj},{oven})"}
+
+    def finish(self):
+        self.world.held = None
+        self.released()
         return SkillStatus.SUCCESS
 
 
