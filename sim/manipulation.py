@@ -482,14 +482,18 @@ class Place(ArmScript):
             return f"no place {place} where objects can stand"
         x, y, yaw = world.base_pose()
         f = _yaw_vec(yaw)
-        target = np.array([x, y, 0.0]) + f * 0.70
-        target[0] = float(np.clip(target[0], region.x[0] + 0.1, region.x[1] - 0.1))
-        target[1] = float(np.clip(target[1], region.y[0] + 0.1, region.y[1] - 0.1))
+        try:  # a free spot, clear of the oven's door (straight ahead at the counter is its front)
+            target = np.array([*world.free_spot(place, obj), 0.0])
+        except RuntimeError:
+            target = np.array([x, y, 0.0]) + f * 0.70
+            target[0] = float(np.clip(target[0], region.x[0] + 0.1, region.x[1] - 0.1))
+            target[1] = float(np.clip(target[1], region.y[0] + 0.1, region.y[1] - 0.1))
         from sim.perception import TEMPLATES
 
         t = TEMPLATES.get(obj)
         height = t.height if t else 0.09
         z = region.height + min(0.6 * height, 0.07) + 0.01
+        self.put_at = np.array([target[0], target[1], region.height + height / 2])
         fwd = pitched(f, SIDE_PITCH)
         at = look_pose(np.array([target[0], target[1], z]) - fwd * GRASP_OFFSET, fwd)
         above = sapien.Pose(p=(np.asarray(at.p) + [0, 0, 0.08]).tolist(), q=at.q)
@@ -506,6 +510,8 @@ class Place(ArmScript):
         obj, place = self.args
         world.memory = (world.memory - {f"in({obj},{world.OVEN})"} - {f"on({obj},{p})" for p in world.places}) \
             | {f"on({obj},{place})"}
+        if getattr(self, "put_at", None) is not None:
+            world.positions[obj] = self.put_at.copy()  # where to look for it next
 
     def finish(self):
         self.world.held = None
@@ -704,6 +710,7 @@ class PutIn(_OvenSkill):
         centre[2] = g.cavity_lo[2] + min(0.6 * height, 0.07) + 0.012
         fwd = pitched(-front, SIDE_PITCH)
         target = oven_to_world(oven, g, centre) - fwd * GRASP_OFFSET
+        self.put_at = oven_to_world(oven, g, centre)
         at = look_pose(target, fwd)
         pre = look_pose(target + front * 0.32, fwd)
         return [
@@ -717,6 +724,8 @@ class PutIn(_OvenSkill):
         world = self.world
         obj, oven = self.args
         world.memory = (world.memory - {f"on({obj},{p})" for p in world.places}) | {f"in({obj},{oven})"}
+        if getattr(self, "put_at", None) is not None:
+            world.positions[obj] = self.put_at.copy()
 
     def finish(self):
         self.world.held = None

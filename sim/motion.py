@@ -86,7 +86,7 @@ class ArmMotionPlanner:
         from ompl import base as ob
         from ompl import geometric as og
 
-        checker, lower, upper = self.checker, self.lower, self.upper
+        lower, upper = self.lower, self.upper
         self.simplify_left = 0.5
         space = ob.RealVectorStateSpace(7)
         bounds = ob.RealVectorBounds(7)

@@ -156,7 +156,7 @@ class People:
 
         actor = self._actor(object)
         if place:
-            x, y = self._free_spot(place, object)
+            x, y = self.world.free_spot(place, object, truth=True)
             z = self._surface_height_of(place) + self._rest_height[object]
             actor.set_pose(sapien.Pose(p=[x, y, z]))
         else:
@@ -262,25 +262,6 @@ class People:
 
     def _surface_height_of(self, place: str) -> float:
         return next(r.height for r in self.world.place_regions if r.name == place)
-
-    def _free_spot(self, place: str, obj: str) -> tuple[float, float]:
-        """A spot on the place's surface, on the robot's side, clear of the other objects and
-        the oven (deterministic: the first of a fixed sweep that is free)."""
-        region = next(r for r in self.world.place_regions if r.name == place)
-        (x0, x1), (y0, y1) = region.x, region.y
-        robot = np.array(self.world.places[place][:2])
-        others = [a.pose.p[0, :2].cpu().numpy() for n, a in self.env.objects.items() if n != obj]
-        oven = self.env.oven.pose.p[0, :2].cpu().numpy()
-        margin = 0.10
-        xs = np.linspace(x0 + margin, x1 - margin, 15)
-        ys = np.linspace(y0 + margin, y1 - margin, 5)
-        candidates = sorted(((x, y) for x in xs for y in ys), key=lambda c: math.hypot(c[0] - robot[0], c[1] - robot[1]))
-        for x, y in candidates:
-            c = np.array([x, y])
-            if all(np.linalg.norm(c - o) >= 0.14 for o in others) and np.linalg.norm(c - oven) >= 0.42:
-                return float(x), float(y)
-        raise RuntimeError(f"no free spot for {obj} on the {place}")
-
 
 # ---- the scenario's vocabulary ------------------------------------------------------------------------
 #: how a scripted failure ([[failure]]) of an action is acted out while the action runs

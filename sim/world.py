@@ -224,6 +224,30 @@ class SapienWorld:
             action[7] = 1.0  # fully open
         self.gym_env.step(action)
 
+    def free_spot(self, place: str, obj: str, truth: bool = False) -> tuple[float, float]:
+        """Where ``obj`` can be set down on ``place``: the spot of a fixed sweep over the surface
+        nearest to where the robot stands to work there, clear of the other objects and of the
+        oven's door swing (the robot can reach it back). The robot's ``place`` judges by what it
+        perceived; a scripted person (``truth``) by where things are."""
+        region = next(r for r in self.place_regions if r.name == place)
+        (x0, x1), (y0, y1) = region.x, region.y
+        robot = np.array(self.places[place][:2])
+        if truth:
+            others = [a.pose.p[0, :2].cpu().numpy() for n, a in self.env.objects.items() if n != obj]
+            oven = self.env.oven.pose.p[0, :2].cpu().numpy()
+        else:
+            others = [np.asarray(p)[:2] for n, p in self.positions.items() if n != obj]
+            oven = np.asarray(self.oven_percept.position[:2] if self.oven_percept is not None else self.env.layout.oven_xy)
+        margin = 0.10
+        xs = np.linspace(x0 + margin, x1 - margin, 15)
+        ys = np.linspace(y0 + margin, y1 - margin, 5)
+        candidates = sorted(((x, y) for x in xs for y in ys), key=lambda c: math.hypot(c[0] - robot[0], c[1] - robot[1]))
+        for x, y in candidates:
+            c = np.array([x, y])
+            if all(np.linalg.norm(c - o) >= 0.14 for o in others) and np.linalg.norm(c - oven) >= 0.42:
+                return float(x), float(y)
+        raise RuntimeError(f"no free spot for {obj} on the {place}")
+
     def constrain(self, constraints) -> None:
         """The user's constraints in force (the executive calls this before the first tick):
         a room the robot must not be in or go to becomes a forbidden region of the path planner."""
