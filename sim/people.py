@@ -127,7 +127,8 @@ class People:
         speed = float(self.env.oven.get_qvel()[0, m.door_idx])
         error = hand.target - angle
         hand.ticks -= 1
-        if hand.ticks <= 0 or (not hand.hold and abs(error) < 0.03):
+        if hand.ticks <= 0 or (not hand.hold and abs(error) < 0.03 and abs(speed) < 0.05):  # there and still:
+            # a door let go while it swings bounces off its frame and stands ajar
             self.release_door()
             return
         # stiff near the target, saturating at the hand's strength; shut means pushed past 0
