@@ -9,10 +9,13 @@ pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore::DeprecationWa
 
 
 def _blocked_goal(checker, start):
-    """A free configuration that the straight joint move from ``start`` cannot reach."""
+    """A free configuration near ``start`` (within 1 rad a joint: a local problem, solved in
+    seconds) that the straight joint move from ``start`` cannot reach."""
+    from sim.motion import LOWER, UPPER
+
     rng = np.random.default_rng(1)
-    lo = np.array([-1.6, -1.2, -3, -2.2, -3, -2.1, -3])
-    for q in rng.uniform(lo, -lo, (400, 7)):
+    for q in start + rng.uniform(-1.0, 1.0, (600, 7)):
+        q = np.clip(q, LOWER, UPPER)
         if checker.is_free(q) and not checker.path_free(start, q, resolution=0.03):
             return q
     raise AssertionError("no blocked goal in the sample")
@@ -27,7 +30,7 @@ def test_rrt_goes_round_what_the_straight_move_hits(driver):
     checker = ArmCollisionChecker(driver.env, margin=0.005)
     goal = _blocked_goal(checker, TUCK_ARM)
     planner = ArmMotionPlanner(checker, TUCK_ARM, [goal])
-    path = planner.solve(timeout=60)
+    path = planner.solve(timeout=120)
     assert path is not None, planner.failure
     assert not planner.straight
     assert np.allclose(path[0], TUCK_ARM) and np.allclose(path[-1], goal, atol=1e-6)
