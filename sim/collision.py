@@ -95,12 +95,14 @@ class ArmCollisionChecker:
         self.checks += 1
         return found
 
-    def path_free(self, q_from, q_to, resolution: float = 0.003) -> bool:
+    def path_free(self, q_from, q_to, resolution: float = 0.003, valid=None) -> bool:
         """Whether the straight joint-space segment is free, checked every ``resolution`` rad
-        (the default edge resolution of OMPL misses thin obstacles: shared/FACTS.md)."""
+        (the default edge resolution of OMPL misses thin obstacles: shared/FACTS.md); ``valid``
+        replaces :meth:`is_free` as the test of each state."""
         a, b = np.asarray(q_from, float), np.asarray(q_to, float)
+        valid = valid or self.is_free
         n = max(1, int(np.ceil(np.abs(b - a).max() / resolution)))
-        return all(self.is_free(a + (b - a) * (i / n)) for i in range(1, n + 1))
+        return all(valid(a + (b - a) * (i / n)) for i in range(1, n + 1))
 
     # ---- contacts ---------------------------------------------------------------------------------
     def _offending(self, first_only: bool) -> list[Contact]:

@@ -65,6 +65,7 @@ class ArmScript(Skill):
     rrt_margin = 0.005  # m kept from the scene on RRT moves
     rrt_budget = 0.05  # s of planning per tick
     rrt_timeout = 45.0  # s of planning before an RRT move gives up (2-60 s measured here under load)
+    put_at: np.ndarray | None = None  # where the skill sets its object down (place, put_in)
 
     def on_start(self) -> None:
         world = self.world
@@ -510,7 +511,7 @@ class Place(ArmScript):
         obj, place = self.args
         world.memory = (world.memory - {f"in({obj},{world.OVEN})"} - {f"on({obj},{p})" for p in world.places}) \
             | {f"on({obj},{place})"}
-        if getattr(self, "put_at", None) is not None:
+        if self.put_at is not None:
             world.positions[obj] = self.put_at.copy()  # where to look for it next
 
     def finish(self):
@@ -724,7 +725,7 @@ class PutIn(_OvenSkill):
         world = self.world
         obj, oven = self.args
         world.memory = (world.memory - {f"on({obj},{p})" for p in world.places}) | {f"in({obj},{oven})"}
-        if getattr(self, "put_at", None) is not None:
+        if self.put_at is not None:
             world.positions[obj] = self.put_at.copy()
 
     def finish(self):

@@ -127,8 +127,7 @@ class ArmMotionPlanner:
         return self.checker.is_free(q)
 
     def _segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
-        n = max(1, int(np.ceil(np.abs(b - a).max() / resolution)))
-        return all(self._valid(a + (b - a) * (i / n)) for i in range(1, n + 1))
+        return self.checker.path_free(a, b, resolution, valid=self._valid)
 
     def _inside(self, q) -> bool:
         return bool(np.all(q >= self.lower - 1e-9) and np.all(q <= self.upper + 1e-9))

@@ -60,6 +60,7 @@ class VideoRecorder:
         import cv2
 
         from sim.agent import HAND_CAMERA, HEAD_CAMERA
+        from sim.snapshot import _rgb
 
         env = self.world.env
         env.scene.update_render(update_sensors=True, update_human_render_cameras=True)
@@ -89,11 +90,6 @@ class VideoRecorder:
         if self.event in self.world.listeners:
             self.world.listeners.remove(self.event)
         return self.path
-
-
-def _rgb(camera) -> np.ndarray:
-    camera.capture()
-    return camera.get_obs(rgb=True, depth=False, segmentation=False, position=False)["rgb"][0].cpu().numpy()
 
 
 def _fit(img: np.ndarray, height: int) -> np.ndarray:
