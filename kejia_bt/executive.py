@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import py_trees
-from py_trees.common import Status
+from py_trees.common import Access, Status
 
 from kejia_bt.bt.behaviours import StepGuard
+from kejia_bt.bt.host import GuardHost, PlanHost
 from kejia_bt.bt.plan_node import PlanNode
-from kejia_bt.bt.requests import ReplanRequest
+from kejia_bt.bt.requests import ReplanKind, ReplanRequest
 from kejia_bt.compiler import compile_plan
 from kejia_bt.events import (
     BeliefUpdated,
@@ -57,8 +58,9 @@ def merge(belief: WorldState, percept: WorldState, observable: frozenset[str]) -
     return WorldState((belief.fluents - observable) | (percept.fluents & observable))
 
 
-class Executive:
-    """Runs a tree in a world, replanning its plan nodes (Algorithm 1).
+class Executive(GuardHost, PlanHost):
+    """Runs a tree in a world, replanning its plan nodes (Algorithm 1): the host of its guards
+    and plan nodes.
 
     Args:
         world: the world to act in.
@@ -92,6 +94,8 @@ class Executive:
         self._no_plan = ""
         self.last_conflict: ConflictDetected | None = None
         self.current_plans: dict[str, Plan] = {}
+        # reads (and clears) the replan requests the guards post under each plan node's key
+        self.blackboard = py_trees.blackboard.Client(name="executive")
 
     # --- events ------------------------------------------------------------------------------
 
@@ -180,8 +184,7 @@ class Executive:
 
     def replan(self, node: PlanNode) -> bool:
         """The plan node's child failed: perceive, replan, graft. False when it cannot go on."""
-        blackboard = py_trees.blackboard.Blackboard
-        request: ReplanRequest | None = blackboard.storage.pop(node.request_key, None)
+        request = self._take_request(node.request_key)
         if request is not None:
             event = ConflictDetected(**self._stamp(), node=node.name, step=request.step, action=request.action,
                                      kind=request.kind.value, expected=request.expected,
@@ -189,7 +192,7 @@ class Executive:
             self.last_conflict = event
             self.emit(event)
         else:
-            request = ReplanRequest(0, "", _failed(), tick=self.world.tick, detected_at=time.perf_counter())
+            request = ReplanRequest(0, "", ReplanKind.ACTION_FAILED, tick=self.world.tick, detected_at=time.perf_counter())
         if self.replans >= self.max_replans:
             self._gave_up = f"replan budget of {self.max_replans} spent"
             return False
@@ -207,7 +210,16 @@ class Executive:
         self.emit(PlanMade(**self._stamp(), node=node.name, actions=plan.actions, latency_s=plan_latency, reason="replan"))
         return True
 
-    def first_tick(self, node: PlanNode, pending) -> None:
+    def _take_request(self, key: str) -> ReplanRequest | None:
+        """The request posted under ``key`` (None if none), removed from the blackboard."""
+        self.blackboard.register_key(key=key, access=Access.WRITE)  # (again after a Blackboard.clear())
+        if not self.blackboard.exists(key):
+            return None
+        request: ReplanRequest = self.blackboard.get(key)
+        self.blackboard.unset(key)
+        return request
+
+    def first_tick(self, node: PlanNode, pending: tuple[ReplanRequest, float]) -> None:
         request, plan_latency = pending
         latency = time.perf_counter() - request.detected_at
         self.emit(Replanned(**self._stamp(), node=node.name, latency_s=latency, plan_latency_s=plan_latency, steps=len(node.plan or ())))
@@ -255,12 +267,6 @@ class Executive:
                 root.stop(Status.INVALID)  # cancels the running skill
         self.emit(Done(**self._stamp(), outcome=outcome, reason=reason, replans=self.replans))
         return RunResult(outcome, reason, self.ticks, self.replans, list(self.events))
-
-
-def _failed():
-    from kejia_bt.bt.requests import ReplanKind
-
-    return ReplanKind.ACTION_FAILED
 
 
 def _plan_node_of(node: py_trees.behaviour.Behaviour) -> PlanNode | None:

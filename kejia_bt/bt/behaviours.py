@@ -16,10 +16,12 @@ import time
 import py_trees
 from py_trees.common import Access, Status
 
+from kejia_bt.bt.host import NO_HOST, GuardHost
 from kejia_bt.bt.requests import ReplanKind, ReplanRequest
 from kejia_bt.planning.plan import PlanStep
 from kejia_bt.planning.state import WorldState
 from kejia_bt.skills.base import Skill, SkillStatus
+from kejia_bt.world import World
 
 
 class ActionLeaf(py_trees.behaviour.Behaviour):
@@ -30,7 +32,7 @@ class ActionLeaf(py_trees.behaviour.Behaviour):
     def __init__(self, name: str, action: str) -> None:
         super().__init__(name=name)
         self.action = action
-        self.world = None
+        self.world: World = None  # type: ignore[assignment]  # (set by setup())
         self.skill: Skill | None = None
         self.ticks = 0
 
@@ -57,6 +59,11 @@ class ActionLeaf(py_trees.behaviour.Behaviour):
         if new_status == Status.INVALID and self.skill is not None:
             self.skill.stop()
 
+    @property
+    def failure(self) -> str:
+        """Why the skill last failed (``""`` when it has not run or did not fail)."""
+        return self.skill.failure if self.skill is not None else ""
+
 
 class StepGuard(py_trees.decorators.Decorator):
     """The condition-check decorator of one plan step (the paper's continuous monitor).
@@ -66,12 +73,16 @@ class StepGuard(py_trees.decorators.Decorator):
         observable: the fluents perception can report; only these are compared.
         request_key: the blackboard key to post a :class:`ReplanRequest` on.
 
-    Needs ``setup(world=...)`` (for the percept and the clock).
+    Needs ``setup(world=...)`` (for the percept and the clock); ``setup(executive=...)`` (or
+    ``host=``) names its :class:`~kejia_bt.bt.host.GuardHost`, :data:`~kejia_bt.bt.host.NO_HOST`
+    otherwise.
     """
 
-    def __init__(self, name: str, child: py_trees.behaviour.Behaviour, step: PlanStep,
+    def __init__(self, name: str, child: ActionLeaf, step: PlanStep,
                  observable: frozenset[str], request_key: str) -> None:
         super().__init__(name=name, child=child)
+        self.leaf = child
+        self.host: GuardHost = NO_HOST
         self.step = step
         self.observable = observable
         self.expected_before = step.before.fluents & observable
@@ -80,7 +91,7 @@ class StepGuard(py_trees.decorators.Decorator):
         self.monitored = observable - changing
         self.effects_added = step.added & observable
         self.effects_removed = step.removed & observable
-        self.world = None
+        self.world: World = None  # type: ignore[assignment]  # (set by setup())
         self.request_key = request_key
         self.blackboard = self.attach_blackboard_client(name=f"guard {name}")
         self.blackboard.register_key(key=request_key, access=Access.WRITE)
@@ -88,14 +99,14 @@ class StepGuard(py_trees.decorators.Decorator):
 
     def setup(self, **kwargs) -> None:
         self.world = kwargs.get("world", self.world)
-        self.executive = kwargs.get("executive", getattr(self, "executive", None))
+        host = kwargs.get("host", kwargs.get("executive"))
+        if host is not None:
+            self.host = host
         if self.world is None:
             raise RuntimeError(f"{self.name}: setup() needs world=")
 
     def _notify(self, status: Status | None) -> None:
-        executive = getattr(self, "executive", None)
-        if executive is not None:
-            executive.on_step(self, status)
+        self.host.on_step(self, status)
 
     def initialise(self) -> None:
         self._notify(None)
@@ -140,19 +151,15 @@ class StepGuard(py_trees.decorators.Decorator):
         yield from super().tick()
 
     def _absorb(self, missing: frozenset[str], extra: frozenset[str]) -> bool:
-        """Ask the executive whether the rest of the plan still holds from what was seen; if so
+        """Ask the host whether the rest of the plan still holds from what was seen; if so
         correct this step's (and the later steps') expectations and go on (the running action is
         not interrupted)."""
-        executive = getattr(self, "executive", None)
-        check = getattr(executive, "still_on_plan", None)
-        if check is None:
-            return False
         seen = WorldState((self.step.before.fluents - missing) | extra)
-        if not check(self, seen, missing, extra):
+        if not self.host.still_on_plan(self, seen, missing, extra):
             return False
         self.expected_before = (self.expected_before - missing) | extra
         # later steps of this plan expect the old values too, where no step in between changes them
-        touched = frozenset()
+        touched: frozenset[str] = frozenset()
         parent = self.parent
         if parent is not None:
             after = False
@@ -173,7 +180,7 @@ class StepGuard(py_trees.decorators.Decorator):
             self.feedback_message = self.decorated.feedback_message
             return Status.RUNNING
         if child == Status.FAILURE:
-            reason = getattr(getattr(self.decorated, "skill", None), "failure", "") or "the skill failed"
+            reason = self.leaf.failure or "the skill failed"
             return self._post(ReplanKind.ACTION_FAILED, reason=reason)
         percept = self.world.perceive().fluents
         missing = self.effects_added - percept
@@ -190,7 +197,7 @@ class GoalCheck(py_trees.behaviour.Behaviour):
     def __init__(self, name: str, goals: tuple[str, ...], observable: frozenset[str], request_key: str) -> None:
         super().__init__(name=name)
         self.goals = frozenset(goals) & observable
-        self.world = None
+        self.world: World = None  # type: ignore[assignment]  # (set by setup())
         self.request_key = request_key
         self.blackboard = self.attach_blackboard_client(name=f"goal {name}")
         self.blackboard.register_key(key=request_key, access=Access.WRITE)

@@ -13,7 +13,9 @@ from collections.abc import Sequence
 import py_trees
 from py_trees.common import Status
 
-from kejia_bt.planning.plan import Constraint
+from kejia_bt.bt.host import PlanHost
+from kejia_bt.bt.requests import ReplanRequest
+from kejia_bt.planning.plan import Constraint, Plan
 from kejia_bt.planning.state import WorldState
 
 
@@ -26,7 +28,7 @@ class PlanNode(py_trees.decorators.Decorator):
         constraints: user constraints.
         horizon: the most steps a plan may have.
 
-    Needs ``setup(executive=...)``.
+    Needs ``setup(executive=...)`` (its :class:`~kejia_bt.bt.host.PlanHost`).
     """
 
     def __init__(self, name: str, domain: str, instance: str | None = None, goals: Sequence[str] = (),
@@ -37,12 +39,13 @@ class PlanNode(py_trees.decorators.Decorator):
         self.goals = tuple(goals)
         self.constraints = tuple(constraints)
         self.horizon = horizon
-        self.executive = None
+        self.executive: PlanHost | None = None
         self.setup_kwargs: dict = {}
         self.belief: WorldState | None = None  # the predicted state, kept by the executive
-        self.plan = None
+        self.plan: Plan | None = None
         self.failed_for_good = False
-        self.awaiting_first_tick = None  # the request whose replan is waiting to be ticked
+        # the request whose replan is waiting to be ticked, and the plan's latency
+        self.awaiting_first_tick: tuple[ReplanRequest, float] | None = None
         self.request_key = f"/kejia/replan/{self.id.hex}"
 
     def setup(self, **kwargs) -> None:
@@ -61,13 +64,18 @@ class PlanNode(py_trees.decorators.Decorator):
         for node in subtree.iterate():
             node.setup(**self.setup_kwargs)
 
+    def _host(self) -> PlanHost:
+        if self.executive is None:
+            raise RuntimeError(f"{self.name}: setup() needs executive=")
+        return self.executive
+
     def initialise(self) -> None:
         self.failed_for_good = False
-        self.executive.expand(self)
+        self._host().expand(self)
 
     def tick(self):
         if self.awaiting_first_tick is not None and self.status == Status.RUNNING:
-            self.executive.first_tick(self, self.awaiting_first_tick)
+            self._host().first_tick(self, self.awaiting_first_tick)
             self.awaiting_first_tick = None
         yield from super().tick()
 
@@ -80,6 +88,6 @@ class PlanNode(py_trees.decorators.Decorator):
             return Status.SUCCESS
         if child == Status.RUNNING:
             return Status.RUNNING
-        if self.executive.replan(self):
+        if self._host().replan(self):
             return Status.RUNNING
         return Status.FAILURE

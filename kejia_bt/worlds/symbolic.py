@@ -66,7 +66,7 @@ class SymbolicWorld:
     def __init__(self, domain: str | Path, instance: str | Path | None = None, *, scenario: Scenario | None = None,
                  ticks_per_action: int = 3, dt: float = 0.05, state: WorldState | None = None, planner: Planner | None = None) -> None:
         self.planner = planner or Planner(domain, instance)
-        self.domains = (Path(domain).stem,)
+        self.domains: tuple[str, ...] = (Path(domain).stem,)
         self.scenario = scenario or Scenario()
         self.dt = dt
         self.tick = 0
