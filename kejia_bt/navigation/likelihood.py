@@ -3,12 +3,22 @@
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import cv2
 import numpy as np
 
-from kejia_bt.navigation.occupancy import MapGeometry, OccupancyMap, unpack_offsets
+from kejia_bt.navigation.grid import MapGeometry, unpack_offsets
 from kejia_bt.navigation.quadtree import QuadTree
+
+
+class MapLike(Protocol):
+    """What a likelihood field is made of: an :class:`~kejia_bt.navigation.occupancy.OccupancyMap`."""
+
+    geometry: MapGeometry
+    hits: QuadTree
+
+    def occupied(self) -> np.ndarray: ...
 
 
 class LikelihoodField:
@@ -26,7 +36,7 @@ class LikelihoodField:
         geometry: where the grid lies.
         occupied: boolean grid of obstacle cells.
         hits: the packed hit-point offsets (int16, see
-            :func:`~kejia_bt.navigation.occupancy.pack_offsets`) as a grid or a quadtree;
+            :func:`~kejia_bt.navigation.grid.pack_offsets`) as a grid or a quadtree;
             cell centres if None.
         sigma: end point noise, metres (sensor noise plus map error).
         max_dist: distances are capped here.
@@ -68,7 +78,7 @@ class LikelihoodField:
         self.floor = math.log(z_rand)
 
     @classmethod
-    def of(cls, m: OccupancyMap, **kwargs) -> LikelihoodField:
+    def of(cls, m: MapLike, **kwargs) -> LikelihoodField:
         return cls(m.geometry, m.occupied(), m.hits, **kwargs)
 
     def distance(self, xy: np.ndarray) -> np.ndarray:

@@ -1,4 +1,8 @@
-"""The occupancy map: log-odds in a quadtree, updated from scans, thresholded, scored, saved as PNG."""
+"""The occupancy map: log-odds in a quadtree, updated from scans, thresholded, scored, saved as PNG.
+
+:class:`MapGeometry` and the hit-point packing live in :mod:`.grid` (the likelihood field needs
+them too, and this module scores maps with the likelihood field); they are importable from here too.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +15,9 @@ import numpy as np
 
 from kejia_bt.navigation.floorplan import FloorPlan
 from kejia_bt.navigation.geometry import Pose2D, Rect
+from kejia_bt.navigation.grid import HIT_SCALE, MapGeometry, pack_offsets, unpack_offsets  # noqa: F401  (also named here)
 from kejia_bt.navigation.interfaces import LaserScan
+from kejia_bt.navigation.likelihood import LikelihoodField
 from kejia_bt.navigation.quadtree import QuadTree
 
 UNKNOWN, FREE, OCCUPIED = -1, 0, 1
@@ -35,35 +41,6 @@ class LogOdds:
 
     def units(self, value: float) -> int:
         return int(round(value / self.unit))
-
-
-@dataclass(frozen=True)
-class MapGeometry:
-    """Where the grid lies: cell (row, col) has its centre at ``origin + ((col, row) + 0.5) * resolution``."""
-
-    origin: tuple[float, float]
-    resolution: float
-    shape: tuple[int, int]  # rows (y), cols (x)
-
-    def cell_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Integer (rows, cols) of points ``(..., 2)`` (may lie outside)."""
-        c = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        r = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        return r, c
-
-    def inside(self, rows, cols) -> np.ndarray:
-        return (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
-
-    def centre(self, rows, cols) -> np.ndarray:
-        rows, cols = np.asarray(rows), np.asarray(cols)
-        return np.stack((self.origin[0] + (cols + 0.5) * self.resolution, self.origin[1] + (rows + 0.5) * self.resolution), axis=-1)
-
-    @classmethod
-    def around(cls, plan: FloorPlan, resolution: float, margin: float = 0.4) -> MapGeometry:
-        b = plan.bounds
-        cols = int(math.ceil((b.x1 - b.x0 + 2 * margin) / resolution))
-        rows = int(math.ceil((b.y1 - b.y0 + 2 * margin) / resolution))
-        return cls((b.x0 - margin, b.y0 - margin), resolution, (rows, cols))
 
 
 class ScanRays:
@@ -115,24 +92,6 @@ def trace_scan(geometry: MapGeometry, pose: Pose2D, scan: LaserScan, max_free: f
     """Cells a scan from ``pose`` sees free and occupied, as flat row-major indices."""
     free, occ, _ = ScanRays(scan, geometry.resolution, max_free).cells(geometry, pose)
     return free, occ
-
-
-HIT_SCALE = 254  # a cell's mean hit point is stored as offsets from its centre in 1/254 of a cell
-
-
-def pack_offsets(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-    """Offsets in cells (-0.5..0.5) to int16 words: x in the high byte, y in the low byte."""
-    qx = np.clip(np.rint(dx * HIT_SCALE), -127, 127).astype(np.int16)
-    qy = np.clip(np.rint(dy * HIT_SCALE), -127, 127).astype(np.int16)
-    return ((qx << 8) | (qy & 0xFF)).astype(np.int16)
-
-
-def unpack_offsets(words: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """int16 words to offsets in cells."""
-    w = np.asarray(words, np.int16)
-    qx = w >> 8
-    qy = ((w & 0xFF) + 128) % 256 - 128  # the low byte as a signed one
-    return qx / HIT_SCALE, qy / HIT_SCALE
 
 
 class OccupancyMap:
@@ -384,8 +343,6 @@ def map_error(m: OccupancyMap, plan: FloorPlan) -> dict[str, float]:
             than one cell (free where the truth is occupied and vice versa).
         coverage: fraction of the truly free cells the map knows.
     """
-    from kejia_bt.navigation.likelihood import LikelihoodField  # (it builds on this module)
-
     g = m.geometry
     truth = plan.rasterise(g.resolution, g.origin, g.shape)
     centres = g.centre(*np.indices(g.shape))
