@@ -1,19 +1,33 @@
 """The ``kejia`` command line: ``kejia plan``, ``kejia check``, ``kejia run`` ...
 
-Every sub-command is a module here with ``add_parser(subparsers)`` and ``run(args) -> int``.
+Every sub-command is a module with ``add_parser(subparsers)`` (which sets ``func``: ``run(args)
+-> int``): the built-in ones here, others from the entry point group ``kejia_bt.commands`` of
+any installed distribution (this repository's ``sim`` package adds ``kejia sim``)::
+
+    [project.entry-points."kejia_bt.commands"]
+    sim = "sim.cli"
+
+A plugin command is imported only when it is the command given (``kejia --help`` lists it by
+the first line of its module's docstring, read without importing it), so a slow or broken one
+costs the others nothing; a broken one, when given, is one line on stderr and exit 2.
 Faults in the user's input (:class:`kejia_bt.errors.KejiaError`) print one line and exit 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
+import importlib
+import importlib.util
 import sys
 from collections.abc import Sequence
+from importlib.metadata import EntryPoint
+from pathlib import Path
 
-from kejia_bt import __version__
+from kejia_bt import __version__, plugins
 from kejia_bt.errors import KejiaError
 
-COMMANDS = ("plan", "check", "run", "render", "parse", "sim")
+COMMANDS = ("plan", "check", "run", "render", "parse")  # built in: kejia_bt.cli.<name>_cmd
 
 
 class _Parser(argparse.ArgumentParser):
@@ -21,22 +35,96 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _warn(message: str) -> None:
+    print(f"kejia: warning: {message}", file=sys.stderr)
+
+
+def command_plugins() -> list[EntryPoint]:
+    """The ``kejia_bt.commands`` entry points (a name of a built-in command is skipped, with a warning)."""
+    found = []
+    for ep in plugins.entry_points(plugins.COMMANDS):
+        if ep.name in COMMANDS:
+            _warn(f"command plugin {plugins.describe(ep)} is skipped: {ep.name!r} is a built-in command")
+        else:
+            found.append(ep)
+    return found
+
+
+def _summary(module: str) -> str:
+    """The first line of a module's docstring, read from its file without importing it ("" if not found)."""
+    try:
+        if module in sys.modules:
+            doc = sys.modules[module].__doc__ or ""
+        else:
+            top, *rest = module.split(".")
+            spec = importlib.util.find_spec(top)  # a top-level name: nothing is imported
+            if spec is None:
+                return ""
+            if rest:
+                folder = Path(next(iter(spec.submodule_search_locations or ())), *rest[:-1])
+                file = folder / f"{rest[-1]}.py"
+                file = file if file.is_file() else folder / rest[-1] / "__init__.py"
+            else:
+                file = Path(spec.origin or "")
+            doc = ast.get_docstring(ast.parse(file.read_text(encoding="utf-8"))) or ""
+    except (OSError, SyntaxError, ValueError, StopIteration, ImportError):
+        return ""
+    return doc.strip().splitlines()[0].rstrip(".") if doc.strip() else ""
+
+
+def _add_plugin(sub, ep: EntryPoint) -> None:
+    """Load the plugin command and let it add its parser; if it is broken, a stand-in that says so."""
+    try:
+        module = ep.load()
+        module.add_parser(sub)
+    except Exception as exc:
+        _add_stand_in(sub, ep, f"command plugin {plugins.describe(ep)} does not load: {plugins.failure(exc)}")
+
+
+def _add_stand_in(sub, ep: EntryPoint, broken: str | None = None) -> None:
+    """A parser that takes any arguments: it loads the plugin when run (``broken``: say why it cannot)."""
+    summary = _summary(ep.value.partition(":")[0])
+    if ep.name in sub.choices:  # its own add_parser got as far as adding it before it failed
+        del sub.choices[ep.name]
+    p = sub.add_parser(ep.name, help=summary or f"a plugin command ({ep.value}): kejia {ep.name} --help",
+                       add_help=False, prefix_chars="\0")
+    p.add_argument("arguments", nargs=argparse.REMAINDER)
+
+    def run(args) -> int:
+        if broken is not None:
+            raise KejiaError(broken)
+        return main([ep.name, *args.arguments])
+
+    p.set_defaults(func=run)
+
+
+def _command_word(argv: Sequence[str]) -> str | None:
+    """The sub-command named on the command line (the first word that is not an option)."""
+    return next((word for word in argv if not word.startswith("-")), None)
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser of every command. Of the plugin commands, only the one ``argv`` names is
+    imported (to add its real parser); the others stand in until they are run."""
     parser = _Parser(prog="kejia", description="KeJia-BT: ASP plans as behaviour trees that replan.")
     parser.add_argument("--version", action="version", version=f"kejia {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    import importlib
-
     for name in COMMANDS:
-        module = importlib.import_module(f"kejia_bt.cli.{name}_cmd")
-        module.add_parser(sub)
+        importlib.import_module(f"kejia_bt.cli.{name}_cmd").add_parser(sub)
+    wanted = _command_word(argv) if argv is not None else None
+    for ep in command_plugins():
+        if ep.name == wanted:
+            _add_plugin(sub, ep)
+        else:
+            _add_stand_in(sub, ep)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 task failed, 2 bad input)."""
-    parser = build_parser()
-    args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(arguments)
+    args = parser.parse_args(arguments)
     try:
         return int(args.func(args))
     except KejiaError as exc:

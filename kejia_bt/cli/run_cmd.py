@@ -10,13 +10,17 @@ from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
 from kejia_bt.errors import KejiaError
 from kejia_bt.executive import Executive
+from kejia_bt.planning.plan import Constraint
 from kejia_bt.trees import load_tree
+from kejia_bt.world import World
+from kejia_bt.worlds.registry import WorldKind, world_kind, world_kinds
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("run", help="run a tree file (trees/*.xml) in a world")
     p.add_argument("tree")
-    p.add_argument("--world", choices=["symbolic", "sapien"], default="symbolic")
+    p.add_argument("--world", default="symbolic", metavar="KIND",
+                   help=f"the world to run in: {', '.join(world_kinds())} (default %(default)s)")
     p.add_argument("--scenario", metavar="FILE", help="people and failures to script (TOML)")
     p.add_argument("--log", metavar="FILE.jsonl", help="write every tick and event as JSON lines")
     p.add_argument("--say", metavar="SENTENCE", help="an English command: its goals, constraints and facts apply")
@@ -27,7 +31,7 @@ def add_parser(sub) -> None:
     p.add_argument("--ticks-per-action", type=int, default=3, help="symbolic world: ticks an action takes")
     p.add_argument("--rate", type=float, default=None, metavar="HZ", help="pace ticks in real time (default: 20 Hz on a terminal, unpaced otherwise)")
     p.add_argument("--render", metavar="FILE.svg", help="draw the tree as it stood at the end (SVG/PNG/dot)")
-    p.add_argument("--record", metavar="FILE.mp4", help="sapien world: a video from the overview, head and gripper cameras")
+    p.add_argument("--record", metavar="FILE.mp4", help="a video, in a world kind with a recorder (sapien: the overview, head and gripper cameras)")
     p.add_argument("--strict", action="store_true")
     p.set_defaults(func=run)
 
@@ -36,27 +40,29 @@ def _plan_nodes(root) -> list[PlanNode]:
     return [n for n in root.iterate() if isinstance(n, PlanNode)]
 
 
-def make_world(kind: str, root, scenario_path: str | None, ticks_per_action: int):
+def _kind(name: str) -> WorldKind:
+    try:
+        return world_kind(name)
+    except KejiaError as exc:
+        raise KejiaError(f"--world {name}: {exc}") from None
+
+
+def make_world(kind: str | WorldKind, root, scenario_path: str | None, ticks_per_action: int) -> World:
+    """A world of ``kind`` for the domain of the tree's first ``<Plan>`` node."""
+    if isinstance(kind, str):
+        kind = _kind(kind)
     nodes = _plan_nodes(root)
     if not nodes:
         raise KejiaError("the tree has no <Plan> node: the world needs a domain")
-    domain, instance = nodes[0].domain, nodes[0].instance
-    if kind == "symbolic":
-        from kejia_bt.worlds.scenario import Scenario, load_scenario
-        from kejia_bt.worlds.symbolic import SymbolicWorld
-
-        scenario = load_scenario(scenario_path) if scenario_path else Scenario()
-        return SymbolicWorld(domain, instance, scenario=scenario, ticks_per_action=ticks_per_action)
-    try:
-        from sim.world import SapienWorld  # type: ignore[import-not-found]
-    except ImportError as exc:
-        raise KejiaError(f"the sapien world is not available here ({exc}); use --world symbolic") from None
-    return SapienWorld(domain, instance, scenario=scenario_path)
+    return kind.make(nodes[0].domain, nodes[0].instance, scenario=scenario_path, ticks_per_action=ticks_per_action)
 
 
 def run(args) -> int:
+    kind = _kind(args.world)
     root = load_tree(args.tree)
-    goals, constraints, facts = (), (), ()
+    goals: tuple[str, ...] = ()
+    constraints: tuple[Constraint, ...] = ()
+    facts: tuple[str, ...] = ()
     if args.say or args.listen:
         if args.say and args.listen:
             raise KejiaError("give --say or --listen, not both")
@@ -76,11 +82,13 @@ def run(args) -> int:
         goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
         if not args.yes:
             print(f"understood: {command.paraphrase}", file=sys.stderr)
-    if args.record and args.world != "sapien":
-        raise KejiaError("--record needs --world sapien (the symbolic world has no cameras)")
+    if args.record and kind.recorder is None:
+        others = [name for name in world_kinds() if name != kind.name]
+        suggestion = f"--world {' or '.join(others)}" if others else "a world kind with a recorder"
+        raise KejiaError(f"--record needs {suggestion} (the {kind.name} world has no recorder)")
     if args.record and Path(args.record).suffix.lower() != ".mp4":
         raise KejiaError(f"--record {args.record}: give a .mp4 file")
-    world = make_world(args.world, root, args.scenario, args.ticks_per_action)
+    world = make_world(kind, root, args.scenario, args.ticks_per_action)
     executive = Executive(world, max_replans=args.max_replans, time_limit=args.time_limit,
                           extra_goals=goals, extra_constraints=constraints, facts=facts, strict=args.strict)
     live = is_terminal(sys.stdout)
@@ -96,10 +104,8 @@ def run(args) -> int:
     if hasattr(world, "listeners"):
         world.listeners.extend(executive.listeners)
     recorder = None
-    if args.record:
-        from sim.recorder import VideoRecorder  # type: ignore[import-not-found]
-
-        recorder = VideoRecorder(world, args.record)
+    if args.record and kind.recorder is not None:
+        recorder = kind.recorder(world, args.record)
         executive.listeners.append(recorder.event)
 
     def on_tick(tree) -> None:

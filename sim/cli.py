@@ -1,4 +1,7 @@
-"""``kejia sim snapshot|map|navigate``: the simulated kitchen from the command line.
+"""The simulated kitchen: kejia sim snapshot|map|navigate (needs the sim extra).
+
+A plugin command of ``kejia`` (the entry point ``sim = "sim.cli"`` of the group
+``kejia_bt.commands``, see :mod:`kejia_bt.cli`).
 
 * ``kejia sim snapshot [--seed N] [--out DIR]``: pictures of the kitchen from every camera.
 * ``kejia sim map [--seed N] [--out DIR]``: the prior exploration (GMapping-style SLAM from the
