@@ -3,7 +3,7 @@
 py_trees 2.6 ships an experimental reader for this format, but its node classes must be
 PortsMixin subclasses wired through blackboard remappings, and its errors carry neither file nor
 line. This module reads the same format with expat, so every fault names ``file:line`` and the
-node path, and builds plain py_trees nodes. Node types::
+node path, and builds plain py_trees nodes. The built-in node types::
 
     <Sequence> <Fallback> (alias <Selector>)      composites (children in order)
     <Retry num_attempts="3"> (alias <RetryUntilSuccessful>)
@@ -14,15 +14,27 @@ node path, and builds plain py_trees nodes. Node types::
     <AlwaysSuccess/> <AlwaysFailure/>
     <SubTree ID="Other"/>                         another <BehaviorTree> of the same file
 
-Paths in ``domain`` and ``instance`` are relative to the tree file.
+Paths in ``domain`` and ``instance`` are relative to the tree file. Every node takes ``name``.
+
+Node types are registered with their ports (the attributes they take: required or with a
+default, and a type), so any module adds its own without editing this one::
+
+    register_node_type("BatteryAbove", lambda node: BatteryAbove(node.name, node.ports["percent"]),
+                       ports=[Port("percent", float)])
+
+A missing or unknown port, a value of the wrong type, or children where none are taken are
+located errors (``file:line: node/path: message``) from the registered ports.
 """
 
 from __future__ import annotations
 
 import re
 import xml.parsers.expat
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal
 
 import py_trees
 from py_trees.common import Status
@@ -68,24 +80,161 @@ def _read_xml(path: Path) -> _Element:
     return root[0]
 
 
-_PORTS: dict[str, tuple[set[str], set[str]]] = {  # tag -> (required, optional) attributes
-    "Sequence": (set(), {"name", "memory"}),
-    "Fallback": (set(), {"name", "memory"}),
-    "Selector": (set(), {"name", "memory"}),
-    "Retry": ({"num_attempts"}, {"name"}),
-    "RetryUntilSuccessful": ({"num_attempts"}, {"name"}),
-    "Timeout": ({"msec"}, {"name"}),
-    "Inverter": (set(), {"name"}),
-    "ForceSuccess": (set(), {"name"}),
-    "ForceFailure": (set(), {"name"}),
-    "Plan": ({"domain"}, {"name", "instance", "goal", "constraints", "horizon"}),
-    "Skill": ({"action"}, {"name"}),
-    "AlwaysSuccess": (set(), {"name"}),
-    "AlwaysFailure": (set(), {"name"}),
-    "SubTree": ({"ID"}, {"name"}),
-}
-_DECORATORS = {"Retry", "RetryUntilSuccessful", "Timeout", "Inverter", "ForceSuccess", "ForceFailure"}
-_COMPOSITES = {"Sequence", "Fallback", "Selector"}
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+REQUIRED: Any = _Required()
+"""The default of a port that must be given."""
+
+_TYPE_NAMES: dict[Any, str] = {int: "an integer", float: "a number", bool: "true or false", str: "text"}
+
+
+def _boolean(text: str) -> bool:
+    word = text.strip().lower()
+    if word in ("true", "1", "yes"):
+        return True
+    if word in ("false", "0", "no"):
+        return False
+    raise ValueError(text)
+
+
+@dataclass(frozen=True)
+class Port:
+    """An attribute a node type takes.
+
+    Args:
+        name: the attribute's name in the XML.
+        type: ``str``, ``int``, ``float``, ``bool`` (true/false, 1/0, yes/no) or any function of
+            the text that raises ``ValueError`` for a bad value.
+        default: the value when the attribute is absent; :data:`REQUIRED` (the default): it must be given.
+        description: what it means (for documentation).
+    """
+
+    name: str
+    type: Callable[[str], Any] = str
+    default: Any = REQUIRED
+    description: str = ""
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    def parse(self, text: str) -> Any:
+        """The attribute's value; ``ValueError`` with what was expected when it is not one."""
+        convert = _boolean if self.type is bool else self.type
+        try:
+            return convert(text)
+        except (ValueError, TypeError):
+            kind = _TYPE_NAMES.get(self.type) or f"a {getattr(self.type, '__name__', 'value')}"
+            raise ValueError(f"port {self.name!r} must be {kind}, not {text!r}") from None
+
+
+NAME = Port("name", default=None, description="the node's name (default: its tag); made unique in the tree")
+
+Children = Literal["none", "one", "any"]
+
+
+@dataclass
+class NodeSpec:
+    """What a node type's builder gets for one element of a tree file.
+
+    Attributes:
+        tag: the element's tag.
+        name: the node's name, unique in the tree (``name`` or the tag, numbered on repeats).
+        ports: every port of the node type: the file's value (parsed to the port's type) or the default.
+        children: the children, already built (none, one or any, as the node type takes).
+        file, line: where the element is.
+        where: the node path (``/Main/heat/Plan``).
+    """
+
+    tag: str
+    name: str
+    ports: dict[str, Any]
+    children: list[py_trees.behaviour.Behaviour]
+    file: Path
+    line: int
+    where: str
+    _builder: _Builder = field(repr=False)
+    _depth: int = field(default=0, repr=False)
+
+    @property
+    def child(self) -> py_trees.behaviour.Behaviour:
+        """The one child of a node type that takes one."""
+        return self.children[0]
+
+    def fail(self, message: str) -> TreeFileError:
+        """A located error about this node: ``raise node.fail("...")``."""
+        return TreeFileError(f"{self.file}:{self.line}: {self.where}: {message}")
+
+    def path(self, port: str) -> Path:
+        """A port's value as a path relative to the tree file."""
+        return self.file.parent / self.ports[port]
+
+    def subtree(self, tree_id: str) -> py_trees.behaviour.Behaviour:
+        """Build another ``<BehaviorTree>`` of the same file here."""
+        trees = self._builder.trees
+        if tree_id not in trees:
+            raise self.fail(f"no <BehaviorTree ID={tree_id!r}>{close_matches(tree_id, trees)}")
+        if self._depth > 16:
+            raise self.fail("subtrees nest more than 16 deep (a cycle?)")
+        return self._builder.tree(tree_id, self.where, self._depth + 1)
+
+
+@dataclass(frozen=True)
+class NodeType:
+    """A registered node type: its tag, builder, ports and how many children it takes."""
+
+    tag: str
+    builder: Callable[[NodeSpec], py_trees.behaviour.Behaviour]
+    ports: tuple[Port, ...]
+    children: Children = "none"
+    description: str = ""
+
+    def port_names(self) -> list[str]:
+        return [p.name for p in self.ports]
+
+
+_NODE_TYPES: dict[str, NodeType] = {}
+
+
+def register_node_type(tag: str, builder: Callable[[NodeSpec], py_trees.behaviour.Behaviour],
+                       ports: Iterable[Port] = (), *, children: Children = "none", description: str = "",
+                       replace: bool = False) -> NodeType:
+    """Make ``<tag .../>`` a node type of tree files.
+
+    Args:
+        tag: the XML tag.
+        builder: makes the py_trees node from a :class:`NodeSpec` (raise ``node.fail(...)`` for
+            a fault the ports cannot express).
+        ports: the attributes it takes (``name`` is taken by every node type).
+        children: ``"none"`` (a leaf), ``"one"`` (a decorator) or ``"any"`` (a composite).
+        description: one line for documentation.
+        replace: replace a node type of the same tag (else that is a ``ValueError``).
+    """
+    if children not in ("none", "one", "any"):
+        raise ValueError(f"children must be 'none', 'one' or 'any', not {children!r}")
+    ports = tuple(ports)
+    names = [p.name for p in ports]
+    if len(set(names)) != len(names):
+        raise ValueError(f"<{tag}>: a port is named twice in {names}")
+    if NAME.name not in names:
+        ports = (*ports, NAME)
+    if tag in _NODE_TYPES and not replace:
+        raise ValueError(f"the node type <{tag}> is registered already (replace=True replaces it)")
+    node_type = _NODE_TYPES[tag] = NodeType(tag, builder, ports, children, description)
+    return node_type
+
+
+def unregister_node_type(tag: str) -> None:
+    """Remove a node type (a test that registered one cleans up)."""
+    del _NODE_TYPES[tag]
+
+
+def node_types() -> Mapping[str, NodeType]:
+    """The registered node types by tag (read-only)."""
+    return MappingProxyType(_NODE_TYPES)
 
 
 def split_list(text: str) -> list[str]:
@@ -96,6 +245,70 @@ def split_list(text: str) -> list[str]:
 def split_constraints(text: str) -> list[str]:
     """Integrity constraints one after another: each starts with ``:-``."""
     return [part.strip() for part in re.split(r"(?=:-)", text) if part.strip()]
+
+
+# --- the built-in node types ------------------------------------------------------------------
+
+
+def _memory(text: str) -> bool:
+    return text.lower() != "false"  # (anything else keeps memory on, as before)
+
+
+_MEMORY = Port("memory", _memory, default=True, description="false: re-tick finished children every tick")
+
+
+def _plan(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+    domain = node.path("domain")
+    instance = node.path("instance") if node.ports["instance"] else None
+    for label, file in (("domain", domain), ("instance", instance)):
+        if file is not None and not file.is_file():
+            raise node.fail(f"{label} file {file} does not exist")
+    constraints = [Constraint(c) for c in split_constraints(node.ports["constraints"])]
+    return PlanNode(node.name, str(domain), str(instance) if instance else None,
+                    split_list(node.ports["goal"]), constraints, node.ports["horizon"])
+
+
+def _register_builtins() -> None:
+    def sequence(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+        return py_trees.composites.Sequence(name=node.name, memory=node.ports["memory"], children=node.children)
+
+    def selector(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+        return py_trees.composites.Selector(name=node.name, memory=node.ports["memory"], children=node.children)
+
+    def retry(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+        return py_trees.decorators.Retry(name=node.name, child=node.child, num_failures=node.ports["num_attempts"])
+
+    def timeout(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+        return WorldTimeout(name=node.name, child=node.child, duration=node.ports["msec"] / 1000.0)
+
+    register_node_type("Sequence", sequence, [_MEMORY], children="any", description="children in order until one fails")
+    for tag in ("Fallback", "Selector"):
+        register_node_type(tag, selector, [_MEMORY], children="any", description="children in order until one succeeds")
+    for tag in ("Retry", "RetryUntilSuccessful"):
+        register_node_type(tag, retry, [Port("num_attempts", int)], children="one", description="retry the child on failure")
+    register_node_type("Timeout", timeout, [Port("msec", int, description="on the world's clock")], children="one",
+                       description="fail the child after msec of world time")
+    register_node_type("Inverter", lambda n: py_trees.decorators.Inverter(name=n.name, child=n.child), children="one")
+    register_node_type("ForceSuccess", lambda n: py_trees.decorators.FailureIsSuccess(name=n.name, child=n.child),
+                       children="one")
+    register_node_type("ForceFailure", lambda n: py_trees.decorators.SuccessIsFailure(name=n.name, child=n.child),
+                       children="one")
+    register_node_type("Plan", _plan, [
+        Port("domain", description="the ASP domain file"),
+        Port("instance", default="", description="the instance file (static facts, prior state, goals)"),
+        Port("goal", default="", description="goals, separated by ';' (default: the instance's)"),
+        Port("constraints", default="", description="integrity constraints over step t"),
+        Port("horizon", int, default=30, description="the most steps a plan may have"),
+    ], description="plans at run time and runs the plan, replanning")
+    register_node_type("Skill", lambda n: ActionLeaf(name=n.name, action=n.ports["action"]), [Port("action")],
+                       description="one skill, no plan around it")
+    register_node_type("AlwaysSuccess", lambda n: py_trees.behaviours.Success(name=n.name))
+    register_node_type("AlwaysFailure", lambda n: py_trees.behaviours.Failure(name=n.name))
+    register_node_type("SubTree", lambda n: n.subtree(n.ports["ID"]), [Port("ID")],
+                       description="another <BehaviorTree> of the same file")
+
+
+_register_builtins()
 
 
 class _Builder:
@@ -115,68 +328,35 @@ class _Builder:
     def build(self, element: _Element, where: str, depth: int = 0) -> py_trees.behaviour.Behaviour:
         tag = element.tag
         where = f"{where}/{element.attrs.get('name', tag)}"
-        if tag not in _PORTS:
-            raise self.fail(element, where, f"unknown node type <{tag}>{close_matches(tag, _PORTS)}")
-        required, optional = _PORTS[tag]
-        missing = required - set(element.attrs)
+        node_type = _NODE_TYPES.get(tag)
+        if node_type is None:
+            raise self.fail(element, where, f"unknown node type <{tag}>{close_matches(tag, _NODE_TYPES)}")
+        ports = {p.name: p for p in node_type.ports}
+        missing = sorted(name for name, p in ports.items() if p.required and name not in element.attrs)
         if missing:
-            raise self.fail(element, where, f"<{tag}> needs the port {sorted(missing)[0]!r}")
-        unknown = set(element.attrs) - required - optional
+            raise self.fail(element, where, f"<{tag}> needs the port {missing[0]!r}")
+        unknown = set(element.attrs) - set(ports)
         if unknown:
-            port = sorted(unknown)[0]
-            raise self.fail(element, where, f"<{tag}> has no port {port!r}{close_matches(port, required | optional)}")
+            first = sorted(unknown)[0]
+            raise self.fail(element, where, f"<{tag}> has no port {first!r}{close_matches(first, ports)}")
         name = self.unique(element.attrs.get("name", tag))
         kids = element.children
-        if tag in _COMPOSITES:
-            children = [self.build(c, where, depth) for c in kids]
-            memory = element.attrs.get("memory", "true").lower() != "false"
-            cls = py_trees.composites.Sequence if tag == "Sequence" else py_trees.composites.Selector
-            return cls(name=name, memory=memory, children=children)
-        if tag in _DECORATORS:
-            if len(kids) != 1:
-                raise self.fail(element, where, f"<{tag}> needs exactly one child, has {len(kids)}")
-            child = self.build(kids[0], where, depth)
-            if tag in ("Retry", "RetryUntilSuccessful"):
-                return py_trees.decorators.Retry(name=name, child=child, num_failures=self._int(element, where, "num_attempts"))
-            if tag == "Timeout":
-                return WorldTimeout(name=name, child=child, duration=self._int(element, where, "msec") / 1000.0)
-            if tag == "Inverter":
-                return py_trees.decorators.Inverter(name=name, child=child)
-            if tag == "ForceSuccess":
-                return py_trees.decorators.FailureIsSuccess(name=name, child=child)
-            return py_trees.decorators.SuccessIsFailure(name=name, child=child)
-        if kids:
+        if node_type.children == "one" and len(kids) != 1:
+            raise self.fail(element, where, f"<{tag}> needs exactly one child, has {len(kids)}")
+        if node_type.children == "none" and kids:
             raise self.fail(element, where, f"<{tag}> is a leaf and takes no children")
-        if tag == "Plan":
-            base = self.path.parent
-            domain = base / element.attrs["domain"]
-            instance = base / element.attrs["instance"] if element.attrs.get("instance") else None
-            for label, file in (("domain", domain), ("instance", instance)):
-                if file is not None and not file.is_file():
-                    raise self.fail(element, where, f"{label} file {file} does not exist")
-            constraints = [Constraint(c) for c in split_constraints(element.attrs.get("constraints", ""))]
-            horizon = self._int(element, where, "horizon") if "horizon" in element.attrs else 30
-            return PlanNode(name, str(domain), str(instance) if instance else None,
-                            split_list(element.attrs.get("goal", "")), constraints, horizon)
-        if tag == "Skill":
-            return ActionLeaf(name=name, action=element.attrs["action"])
-        if tag == "AlwaysSuccess":
-            return py_trees.behaviours.Success(name=name)
-        if tag == "AlwaysFailure":
-            return py_trees.behaviours.Failure(name=name)
-        # SubTree
-        target = element.attrs["ID"]
-        if target not in self.trees:
-            raise self.fail(element, where, f"no <BehaviorTree ID={target!r}>{close_matches(target, self.trees)}")
-        if depth > 16:
-            raise self.fail(element, where, "subtrees nest more than 16 deep (a cycle?)")
-        return self.tree(target, where, depth + 1)
-
-    def _int(self, element: _Element, where: str, port: str) -> int:
-        try:
-            return int(element.attrs[port])
-        except ValueError:
-            raise self.fail(element, where, f"port {port!r} must be an integer, not {element.attrs[port]!r}") from None
+        children = [self.build(c, where, depth) for c in kids]
+        values: dict[str, Any] = {}
+        for port in node_type.ports:
+            if port.name not in element.attrs:
+                values[port.name] = port.default
+                continue
+            try:
+                values[port.name] = port.parse(element.attrs[port.name])
+            except ValueError as exc:
+                raise self.fail(element, where, str(exc)) from None
+        spec = NodeSpec(tag, name, values, children, self.path, element.line, where, self, depth)
+        return node_type.builder(spec)
 
     def tree(self, tree_id: str, where: str = "", depth: int = 0) -> py_trees.behaviour.Behaviour:
         element = self.trees[tree_id]
