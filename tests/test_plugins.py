@@ -164,7 +164,9 @@ def test_kejia_help_lists_the_plugin_commands(monkeypatch, capsys, hello):
         main(["--help"])
     out = capsys.readouterr().out
     assert exit_.value.code == 0
-    assert "sim " in out and "The simulated kitchen" in out and "hello " in out and "Say hello" in out
+    listed = {line.split()[0]: line for line in out.splitlines() if line.startswith("    ") and line.split()}
+    assert "sim" in listed and "plan" in listed  # (sim's line: the first line of sim/cli.py's docstring)
+    assert listed["hello"].split(None, 1)[1] == "Say hello: a user's own sub-command"
 
 
 def test_a_plugin_command_is_imported_only_when_given(monkeypatch, capsys):
