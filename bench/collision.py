@@ -1,4 +1,4 @@
-"""Benchmark of arm collision checks in the live scene (sim/collision.py).
+"""Benchmark of arm collision checks in the live scene (sim/robot/collision.py).
 
     .venv/bin/python bench/collision.py [--samples 500] [--batches 5]
 
@@ -39,8 +39,8 @@ def main(argv=None) -> int:
     import torch
 
     import sim
-    from sim.agent import Q_ARM, qpos_from
-    from sim.collision import ArmCollisionChecker
+    from sim.env.agent import Q_ARM, qpos_from
+    from sim.robot.collision import ArmCollisionChecker
 
     load = os.getloadavg()[0]
     env = gym.make(sim.ENV_ID, obs_mode="none")

@@ -108,11 +108,10 @@ def contacts(world, robot_entities) -> set[str]:
 
 def run_pair(N, world, start, goal, person, time_limit=150.0, keep_trail=False, odometry_seed=0) -> dict:
     N.teleport(world, start)
-    world._odometry_model = N.NoisyOdometry(seed=odometry_seed)  # each pair replayable on its own (--only K)
-    world._odometry_tick = None
+    world.robot.reset_odometry(odometry_seed)  # each pair replayable on its own (--only K)
     world.env.place_person()
-    nav = N.navigation(world, reset=True, initial_guess=None)
-    nav.places["goal"] = goal
+    nav = world.renavigate(initial_guess=None)
+    world.places["goal"] = goal
     robot = {link._objs[0].entity for link in world.env.agent.robot.get_links()}
     skill = world.skill("navigate(goal)")
     skill.start("navigate(goal)")
@@ -126,7 +125,7 @@ def run_pair(N, world, start, goal, person, time_limit=150.0, keep_trail=False, 
         if person is not None:
             pp.append(person.tick(world))
         status = skill.step()
-        p, e = N.true_pose(world), nav.navigator.pose
+        p, e = world.robot.true_base_pose(), nav.navigator.pose
         true.append((p.x, p.y, p.theta))
         est.append((e.x, e.y, e.theta))
         if localised is None and nav.localiser.converged() and nav.navigator.state is not NavState.RELOCALISING:
@@ -215,15 +214,14 @@ def main() -> int:
     ap.add_argument("--time-limit", type=float, default=150.0, help="world seconds per run")
     ap.add_argument("--only", type=int, nargs="*", help="replay these pairs only (prints, writes nothing)")
     args = ap.parse_args()
-    import sim  # noqa: F401
-    from sim import navigation as N
+    import sim.navigation as N
     from sim.world import SapienWorld
 
     load0 = os.getloadavg()
     t_start = time.perf_counter()
     world = SapienWorld(seed=args.seed)
     layout = world.env.layout
-    nav = N.navigation(world)
+    nav = world.navigation
     rng = np.random.default_rng(args.seed)
     pairs = make_pairs(N, layout, rng, args.pairs)
     runs = {"as mapped": [], "with the person": []}
@@ -243,7 +241,7 @@ def main() -> int:
         print(f"{k:3d} {cond:16s} {kind:12s} {r['status']:8s} {r['pos_err_cm']:5.2f} cm {r['head_err_deg']:5.2f} deg "
               f"{r['time_s']:5.1f} s  localised after {r['localise_s']} s, then {r['loc_rms_cm']:.1f} cm RMS, "
               f"{r['loc_max_cm']:.1f} max  {r['failure'][:90]} {r['contacts'] or ''}", flush=True)
-        nav = N.navigation(world)
+        nav = world.navigation
     wall = time.perf_counter() - t_start
     if args.only is not None:
         return 0

@@ -6,7 +6,7 @@ Run by hand from the repository root (the tests run a subset, tests/sim/test_per
     .venv/bin/python bench/perception.py               # seeds 0..199, ~2 minutes on 2 cores
     .venv/bin/python bench/perception.py --seeds 40    # fewer
 
-For each seed :mod:`sim.perception_eval` resets the env (randomised poses, colours, lights,
+For each seed :mod:`sim.perception.evaluation` resets the env (randomised poses, colours, lights,
 camera mounts), stages a scene state (cup on the table / counter / in the oven, door closed or
 open at an angle, display idle / heating / done, distractors moved, the robot's pose
 and torso height at its places), lets a SapienWorld whose prior is the popcorn instance look at
@@ -47,7 +47,7 @@ def failure_pictures(env, results, path: Path, most: int = 4) -> bool:
     import numpy as np
 
     from kejia_bt.planning.state import WorldState
-    from sim import perception_eval as pe
+    from sim.perception import evaluation as pe
     from sim.world import SapienWorld
 
     failed = [r for r in results if r.wrong][:most]
@@ -63,7 +63,7 @@ def failure_pictures(env, results, path: Path, most: int = 4) -> bool:
         for place, target in (("table", [L.table_center[0], L.table_center[1] - 0.12, L.table_size[2]]),
                               ("counter", [L.oven_xy[0], L.oven_xy[1], L.counter_size[2] + 0.15])):
             pe.place_robot(world, place, scene, target)
-            rgb = cv2.cvtColor(world.head_frame().rgb, cv2.COLOR_RGB2BGR).copy()
+            rgb = cv2.cvtColor(world.robot.true_head_frame().rgb, cv2.COLOR_RGB2BGR).copy()
             cv2.putText(rgb, f"seed {r.seed} {place}", (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 255), 1)
             pics.append(rgb)
         text = "; ".join(f"{f}: truth {t}" for f, (t, _p) in r.wrong.items())[:90]
@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     import torch
 
     import sim
-    from sim import perception_eval as pe
+    from sim.perception import evaluation as pe
 
     torch.set_num_threads(1)
     env = gym.make(sim.ENV_ID, obs_mode="none")

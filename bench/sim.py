@@ -107,17 +107,18 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
 
     Head (320x240 RGB-D, the robot at the counter looking at the oven as the oven skills do, and
     at the table from its place): render with every robot link (before) or with the links
-    outside the view hidden (:func:`sim.agent.capture`, after); perception of ``baseline_rev``
+    outside the view hidden (:func:`sim.env.agent.capture`, after); perception of ``baseline_rev``
     (before) and now (after); the whole ``SapienWorld.look()``. Gripper (the hand in front of the
     oven's button, as for a press): the 128x128 camera rendered then resized to 64x64 (before),
     and the native 64x64 camera on the same mount (``SapienWorld.hand_image(64)``, after), each
     also with and without the hiding."""
     import cv2
 
-    from sim import perception_eval as pe
-    from sim.agent import HAND_CAMERA, HAND_CAMERA_SMALL, HEAD_CAMERA, capture
-    from sim.kinematics import look_pose
+    from sim.env.agent import HAND_CAMERA, HAND_CAMERA_SMALL, HEAD_CAMERA
+    from sim.perception import evaluation as pe
     from sim.perception import perceive
+    from sim.robot.cameras import capture
+    from sim.robot.kinematics import look_pose
     from sim.snapshot import stage_gripper
     from sim.world import SapienWorld
 
@@ -151,11 +152,11 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
                 frame = head_frame(cull)
                 out[key].append(time.perf_counter() - t)
             if before is not None:
-                out["perception_before"] += timed(lambda f=frame: before.perceive(f, world.place_regions, u.oven_geom), 1)
-                out["percept_before"] += timed(lambda: before.perceive(head_frame(False), world.place_regions,
+                out["perception_before"] += timed(lambda f=frame: before.perceive(f, world.kitchen.surfaces, u.oven_geom), 1)
+                out["percept_before"] += timed(lambda: before.perceive(head_frame(False), world.kitchen.surfaces,
                                                                       u.oven_geom), 1, cpu["percept_before"])
-            out["perception_new"] += timed(lambda f=frame: perceive(f, world.place_regions, u.oven_geom), 1)
-            out["percept_after"] += timed(lambda: perceive(head_frame(True), world.place_regions, u.oven_geom), 1,
+            out["perception_new"] += timed(lambda f=frame: perceive(f, world.kitchen.surfaces, u.oven_geom), 1)
+            out["percept_after"] += timed(lambda: perceive(head_frame(True), world.kitchen.surfaces, u.oven_geom), 1,
                                           cpu["percept_after"])
             out["look"] += timed(world.look, 1)
     log(f"head render: {ms(out['head_render_plain']):.1f} ms every link, {ms(out['head_render_culled']):.1f} ms "
@@ -170,7 +171,7 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
     yaw = float(u.oven.pose.sp.rpy[2])
     front = np.array([np.cos(yaw), np.sin(yaw), 0.0])
     stage_gripper(u, look_pose(button + front * 0.15, -front), base=L.places["counter"])
-    world.hand_image(64)
+    world.robot.hand_image(64)
 
     def from128(cull):
         rgb = capture(u, HAND_CAMERA, cull=cull)[0]["rgb"][0].cpu().numpy()
@@ -180,7 +181,7 @@ def percept_cases(env, reps: int, baseline_rev: str, log) -> dict:
         "hand64_from128_plain": lambda: from128(False),
         "hand64_from128_culled": lambda: from128(True),
         "hand64_native_plain": lambda: capture(u, HAND_CAMERA_SMALL, cull=False)[0]["rgb"][0].cpu().numpy(),
-        "hand64_native_culled": lambda: world.hand_image(64),
+        "hand64_native_culled": lambda: world.robot.hand_image(64),
         "hand128_plain": lambda: capture(u, HAND_CAMERA, cull=False)[0]["rgb"][0].cpu().numpy(),
         "hand128_culled": lambda: capture(u, HAND_CAMERA, cull=True)[0]["rgb"][0].cpu().numpy(),
     }
@@ -215,7 +216,7 @@ def main(argv=None) -> int:
     import torch
 
     import sim
-    from sim.agent import HEAD_CAMERA
+    from sim.env.agent import HEAD_CAMERA
     from sim.world import SapienWorld
 
     torch.set_num_threads(1)
@@ -277,7 +278,7 @@ def main(argv=None) -> int:
         c = (g.cavity_lo + g.cavity_hi) / 2
         c[2] = g.cavity_lo[2] + 0.048
         u.cup.set_pose(sapien.Pose(p=u.oven_world_point(c)))
-        world.memory = (world.memory - {"on(cup,table)"}) | {"in(cup,oven)"}
+        world.belief.memory = (world.belief.memory - {"on(cup,table)"}) | {"in(cup,oven)"}
         ok, ticks, wall, why = run_skill(world, "press(button)")
         pressed = bool(u.evaluate()["heating"][0] or u.evaluate()["cooked"][0])
         ok_wait, ticks_w, wall_w, _ = run_skill(world, "wait(oven)", limit=4000) if ok else (False, 0, 0.0, "")
@@ -316,7 +317,7 @@ def main(argv=None) -> int:
         "",
         "Each pair measured interleaved in this run (medians over both head views, counter and table). "
         "Before: every robot link rendered, and the perception of " + f"`{args.baseline_rev}`" + ". After: the "
-        "robot's links outside the camera's view hidden while it renders (`sim/agent.py` `capture`, exact: "
+        "robot's links outside the camera's view hidden while it renders (`sim/robot/cameras.py` `capture`, exact: "
         + ("the pictures are identical" if pc["hand_pictures_identical"] else "PICTURES DIFFER") + "), and the "
         "current `sim/perception.py`.",
         "",

@@ -134,6 +134,8 @@ h(cooked(F), t) :- h(cooked(F), t-1).
 :- h(robot_at(P), t), h(robot_at(Q), t), P < Q.
 :- #count { P : h(robot_at(P), t) } = 0.
 :- h(heating(V), t), h(door_open(V), t).
+% the oven heats only with food inside (a press of an empty oven's button does nothing)
+:- h(heating(V), t), oven(V), not h(in(O,V), t) : food(F,O).
 
 % ---- goal ---------------------------------------------------------------------------------------
 #external query(t).

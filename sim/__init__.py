@@ -10,8 +10,6 @@ Importing this package registers the env and the ``kejia_fetch`` agent::
 This package imports sapien, mani_skill and torch; ``kejia_bt`` never imports it at import time.
 """
 
-from sim import agent as _agent  # noqa: F401  (registers the agent)
-from sim.kitchen import ENV_ID, KejiaKitchenEnv  # noqa: F401  (registers the env)
-from sim.params import Layout, OvenSpec, Randomization  # noqa: F401
+from sim.env import ENV_ID, KejiaKitchenEnv, Layout, OvenSpec, Randomization  # (registers the env and the agent)
 
 __all__ = ["ENV_ID", "KejiaKitchenEnv", "Layout", "OvenSpec", "Randomization"]

@@ -50,8 +50,7 @@ def add_parser(sub) -> None:
 
 def _load_sim():
     try:
-        import sim  # noqa: F401
-        from sim import snapshot
+        import sim.snapshot as snapshot
     except ImportError as exc:
         raise KejiaError(f"the simulator is not installed ({exc}); install the project's 'sim' extra") from None
     return snapshot
@@ -77,7 +76,7 @@ def run(args) -> int:
 
 def _navigation():
     _load_sim()
-    from sim import navigation
+    import sim.navigation as navigation
 
     return navigation
 
@@ -96,7 +95,7 @@ def _map(args) -> int:
     built = N.build_map(seed=args.seed)
     png = built.raw.save_png(out / "kitchen_map.png", [built.truth], scale=4) if built.raw is not None else None
     N.save_map(out / "kitchen_map.npz", built.map, built.info)
-    from sim.params import Layout
+    from sim.env.params import Layout
 
     cached = N.map_path(Layout(), args.seed)
     try:  # navigate loads it from there (the committed sim/maps/ copy first)
@@ -142,7 +141,7 @@ def _navigate(args) -> int:
 
     start = _parse_start(args.start)
     N = _navigation()
-    from sim.params import Layout
+    from sim.env.params import Layout
 
     layout = Layout()
     if args.to not in layout.places:
@@ -168,7 +167,7 @@ def _navigate(args) -> int:
             start = N.free_pose(layout, rng, room)
         N.teleport(world, start)
         world.forbidden_regions = list(args.forbid)
-        nav = N.navigation(world, reset=True, initial_guess=None)
+        nav = world.renavigate(initial_guess=None)
         person = None
         if args.person_in_doorway:
             dx, dy = N.doorway(layout)

@@ -59,7 +59,7 @@ class VideoRecorder:
         """The current picture: overview | head over hand, with the caption."""
         import cv2
 
-        from sim.agent import HAND_CAMERA, HEAD_CAMERA
+        from sim.env.agent import HAND_CAMERA, HEAD_CAMERA
         from sim.snapshot import _rgb
 
         env = self.world.env

@@ -42,8 +42,8 @@ def _depth_image(camera, far: float = 3.0) -> np.ndarray:
 def stage_gripper(env, target, base=None, torso: float = 0.3):
     """Teleport the robot (base pose ``base`` = x, y, yaw) and put its gripper at ``target`` by IK.
     Returns the qpos, or None when IK finds none. No physics step is taken."""
-    from sim.agent import qpos_from
-    from sim.kinematics import ArmKinematics
+    from sim.env.agent import qpos_from
+    from sim.robot.kinematics import ArmKinematics
 
     q = env.agent.robot.get_qpos()[0].cpu().numpy().astype(np.float64)
     if base is not None:
@@ -61,14 +61,14 @@ def snapshot(seed: int = 0, out: str | Path = "snapshots", button_distance: floa
     import cv2
     import gymnasium as gym
 
-    import sim
-    from sim.agent import HAND_CAMERA, HEAD_CAMERA
-    from sim.kinematics import look_pose
+    from sim.env import ENV_ID
+    from sim.env.agent import HAND_CAMERA, HEAD_CAMERA
+    from sim.robot.kinematics import look_pose
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    env = gym.make(sim.ENV_ID, obs_mode="none")
+    env = gym.make(ENV_ID, obs_mode="none")
     u = env.unwrapped
     env.reset(seed=seed)
     log(f"env ready in {time.perf_counter() - t0:.1f} s (seed {seed})")

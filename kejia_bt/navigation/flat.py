@@ -82,5 +82,8 @@ class FlatWorld:
     def step(self) -> None:
         self.sim.step()
 
+    def prepare_to_drive(self) -> None:
+        """Nothing to fold in: a 2D robot is its base."""
+
     def close(self) -> None:
         self.sim.stop()

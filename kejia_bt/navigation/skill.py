@@ -29,6 +29,10 @@ class NavigationWorld(Protocol):
     regions: Mapping[str, Rect]
     forbidden_regions: Sequence[str]
 
+    def prepare_to_drive(self) -> None:
+        """Make the robot safe to drive (fold an arm in); called as each drive starts."""
+        ...
+
 
 class NavigateSkill(Skill):
     """``navigate(P)``: drive to ``places[P]``; each step is one control step of the navigator.
@@ -55,6 +59,7 @@ class NavigateSkill(Skill):
             if name not in world.regions:
                 raise KejiaError(f"{self.action}: no region {name!r} to keep out of{close_matches(name, world.regions)}")
             forbidden.append(world.regions[name])
+        world.prepare_to_drive()
         self.nav: Navigator = world.navigator
         self.place = place
         self.nav.go_to(world.places[place], place, forbidden)

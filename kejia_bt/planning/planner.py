@@ -38,6 +38,7 @@ from kejia_bt.planning.program import (
     parse_text,
     split_instance,
 )
+from kejia_bt.planning.repair import StateRepair
 from kejia_bt.planning.state import WorldState, normalise
 
 _KEJIA_BASE = """
@@ -95,6 +96,8 @@ class Planner:
             inst.static += more.static
             inst.initial.update(more.initial)
             inst.goals.update(more.goals)
+        self._static_statements = [*statements, *inst.static]  # (the state repair grounds them too)
+        self._repair: StateRepair | None = None
         self._log = MessageLog()
         self._ctl = clingo.Control(["--models=1"], logger=self._log, message_limit=1000)
         self._ctl.configuration.solve.models = "1"  # type: ignore[union-attr]
@@ -432,6 +435,25 @@ class Planner:
         # Step 1 is live for an action; for none it is idle (kejia_off(1)) and inertia alone acts.
         decoded = (self._decode(s) for s in symbols or [])
         return WorldState(frozenset(text for name, step, text in decoded if name == "h" and step == 1))
+
+
+    def consistent(self, state: WorldState) -> bool:
+        """Whether ``state`` satisfies the domain's state constraints."""
+        return self.apply(state, None) is not None
+
+    def nearest_consistent(self, believed: WorldState, keep: Iterable[str] = (), drop: Iterable[str] = ()) -> WorldState | None:
+        """The consistent state nearest to ``believed`` with all of ``keep`` and none of ``drop``
+        (what was seen or told wins over what was remembered); None if the domain allows none
+        (:class:`~kejia_bt.planning.repair.StateRepair`)."""
+        if self._repair is None:
+            self._repair = StateRepair(self._static_statements)
+        return self._repair.nearest(believed, keep, drop)
+
+    def static(self, name: str, arity: int) -> list[tuple[str, ...]]:
+        """The arguments of the domain's and the instance's static atoms ``name/arity``
+        (``static("food", 2)`` -> ``[("corn", "cup")]``)."""
+        return sorted(tuple(str(a) for a in atom.symbol.arguments)
+                      for atom in self._ctl.symbolic_atoms.by_signature(name, arity))
 
 
 def _explain(horizon: int, words: list[str]) -> str:

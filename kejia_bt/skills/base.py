@@ -44,6 +44,8 @@ class Skill:
         feedback: a short text for the live view ("opening the door: 40 deg").
         progress: 0..1 when the skill can tell.
         failure: why it failed, when it did.
+        phase: the stage it is in, for skills that have stages ("approach"; "" otherwise):
+            scenario files can time a disturbance by it.
     """
 
     name = "skill"
@@ -55,6 +57,7 @@ class Skill:
         self.feedback = ""
         self.progress = 0.0
         self.failure = ""
+        self.phase = ""
         self.running = False
 
     def start(self, action: str) -> None:

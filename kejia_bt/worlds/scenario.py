@@ -34,7 +34,7 @@
     navigate = 6
 
 The simulated kitchen reads the same file: where a disturbance's meaning is the same (a person
-closes the door, moves the cup), it acts it out physically (``sim/people.py``), and it performs
+closes the door, moves the cup), it acts it out physically (``sim/people/``), and it performs
 the ``act`` entries (push the arm, turn a camera, offset a joint, add backlash or sensor noise,
 move the oven, a person standing in the way). The symbolic world has no body or sensors: an
 ``act`` there changes nothing but is still reported as a disturbance, and ``stage`` is ignored

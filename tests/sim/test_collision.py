@@ -12,7 +12,7 @@ INTO_TABLE = np.array([0.0, 0.9, 0.0, 1.6, 0.0, 1.2, 0.0])  # reaching down over
 
 @pytest.fixture
 def checker(driver):
-    from sim.collision import ArmCollisionChecker
+    from sim.robot.collision import ArmCollisionChecker
 
     driver.steps(5)
     return ArmCollisionChecker(driver.env)
@@ -35,7 +35,7 @@ def _into_the_table(checker):
 
 
 def test_the_tuck_pose_is_free_and_a_check_moves_nothing(checker):
-    from sim.agent import TUCK_ARM
+    from sim.env.agent import TUCK_ARM
 
     env = checker.env
     before = _state(env)
@@ -49,8 +49,8 @@ def test_the_tuck_pose_is_free_and_a_check_moves_nothing(checker):
 def test_the_margin_is_kept_from_the_scene(checker):
     """Along a straight joint move into the table, the last configuration free with no margin is
     not free with a 1 cm margin: the margin is a clearance, not a penetration test."""
-    from sim.agent import TUCK_ARM
-    from sim.collision import ArmCollisionChecker
+    from sim.env.agent import TUCK_ARM
+    from sim.robot.collision import ArmCollisionChecker
 
     hit = _into_the_table(checker)
     tight = ArmCollisionChecker(checker.env, margin=0.0)
@@ -69,10 +69,10 @@ def test_the_margin_is_kept_from_the_scene(checker):
 
 def test_the_world_offers_a_checker_that_carries_what_it_holds(kitchen):
     from kejia_bt.planning.state import WorldState
-    from sim.agent import TUCK_ARM
+    from sim.env.agent import TUCK_ARM
     from sim.world import SapienWorld
 
     world = SapienWorld(seed=0, prior=WorldState.of(["robot_at(table)"]), env=kitchen)
-    assert world.collision_checker().is_free(TUCK_ARM)
-    world.held = "cup"  # the gripper was closed on the cup, but it is open: nothing is carried
-    assert world.collision_checker().attached == set()
+    assert world.robot.collision_checker().is_free(TUCK_ARM)
+    world.robot.held = "cup"  # the gripper was closed on the cup, but it is open: nothing is carried
+    assert world.robot.collision_checker().attached == set()

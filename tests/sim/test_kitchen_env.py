@@ -227,7 +227,7 @@ def test_determinism_for_a_fixed_seed(kitchen, Driver):
 
 
 def test_images_deterministic_for_a_fixed_seed(kitchen, Driver):
-    from sim.agent import HEAD_CAMERA
+    from sim.env.agent import HEAD_CAMERA
 
     def head(seed):
         Driver(kitchen, seed=seed)

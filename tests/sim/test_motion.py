@@ -11,7 +11,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore::DeprecationWa
 def _blocked_goal(checker, start):
     """A free configuration near ``start`` (within 1 rad a joint: a local problem, solved in
     seconds) that the straight joint move from ``start`` cannot reach."""
-    from sim.motion import LOWER, UPPER
+    from sim.robot.motion import LOWER, UPPER
 
     rng = np.random.default_rng(1)
     for q in start + rng.uniform(-1.0, 1.0, (600, 7)):
@@ -22,9 +22,9 @@ def _blocked_goal(checker, start):
 
 
 def test_rrt_goes_round_what_the_straight_move_hits(driver):
-    from sim.agent import TUCK_ARM
-    from sim.collision import ArmCollisionChecker
-    from sim.motion import ArmMotionPlanner
+    from sim.env.agent import TUCK_ARM
+    from sim.robot.collision import ArmCollisionChecker
+    from sim.robot.motion import ArmMotionPlanner
 
     driver.steps(5)
     checker = ArmCollisionChecker(driver.env, margin=0.005)
@@ -40,9 +40,9 @@ def test_rrt_goes_round_what_the_straight_move_hits(driver):
 
 
 def test_a_free_straight_move_needs_no_search_and_bad_goals_are_named(driver):
-    from sim.agent import TUCK_ARM
-    from sim.collision import ArmCollisionChecker
-    from sim.motion import ArmMotionPlanner
+    from sim.env.agent import TUCK_ARM
+    from sim.robot.collision import ArmCollisionChecker
+    from sim.robot.motion import ArmMotionPlanner
 
     checker = ArmCollisionChecker(driver.env)
     near = TUCK_ARM + np.array([0.05, 0, 0, 0, 0, 0, 0])
@@ -56,9 +56,9 @@ def test_a_free_straight_move_needs_no_search_and_bad_goals_are_named(driver):
 def test_an_arm_that_starts_in_contact_may_move_off(driver):
     """A start touching the table (as after putting something down) is no dead end: the arm may
     move a little to get free, then keeps the margin."""
-    from sim.agent import TUCK_ARM
-    from sim.collision import ArmCollisionChecker
-    from sim.motion import ArmMotionPlanner
+    from sim.env.agent import TUCK_ARM
+    from sim.robot.collision import ArmCollisionChecker
+    from sim.robot.motion import ArmMotionPlanner
 
     driver.steps(5)
     checker = ArmCollisionChecker(driver.env, margin=0.005)

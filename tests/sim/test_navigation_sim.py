@@ -22,14 +22,14 @@ def world(kitchen):
 
 
 def _start(world, pose, uniform=True):
-    from sim import navigation as N
+    import sim.navigation as N
 
     N.teleport(world, pose)
-    return N.navigation(world, reset=True, initial_guess=None if uniform else pose)
+    return world.renavigate(initial_guess=None if uniform else pose)
 
 
 def _min_clearance(d, person_xy) -> float:
-    from sim.kitchen import PERSON_RADIUS
+    from sim.env.props import PERSON_RADIUS
 
     t = np.array(d.true_path)[:, :2]
     return float(np.hypot(*(t - np.asarray(person_xy)).T).min()) - PERSON_RADIUS
@@ -38,31 +38,31 @@ def _min_clearance(d, person_xy) -> float:
 @pytest.mark.parametrize("room, seed", [("kitchen", 1), ("kitchen", 2), ("bedroom", 3), ("bedroom", 4)])
 def test_global_localisation_converges_from_a_uniform_prior(world, room, seed):
     """Turning in place from a uniform prior over the map: within 5 cm and 2 deg in 3 s."""
+    import sim.navigation as N
     from kejia_bt.navigation.geometry import wrap
-    from sim import navigation as N
 
     start = N.free_pose(world.env.layout, np.random.default_rng(seed), room)
     nav = _start(world, start)
     loc = nav.localiser
     assert loc.spread()[0] > 1.0  # really uniform
     for _ in range(int(3.0 / world.dt)):
-        world.set_velocity(0.0, 0.6)
-        loc.update(world.odometry(), world.laser_scan())
-        e, p = loc.estimate(world.odometry()), N.true_pose(world)
+        world.robot.set_velocity(0.0, 0.6)
+        loc.update(world.robot.odometry(), world.robot.laser_scan())
+        e, p = loc.estimate(world.robot.odometry()), world.robot.true_base_pose()
         if math.hypot(e.x - p.x, e.y - p.y) < 0.05 and abs(wrap(e.theta - p.theta)) < math.radians(2) and loc.converged():
             break
         world.step()
     else:
         pytest.fail(f"not localised in 3 s from {start}: estimate {e}, truth {p}")
-    world.stop()
+    world.robot.stop()
 
 
 def test_reaches_the_oven_front_from_a_random_kitchen_start(world):
     """No pose given: the robot localises, drives to the counter (the oven's front) and docks."""
+    import sim.navigation as N
     from kejia_bt.skills.base import SkillStatus
-    from sim import navigation as N
 
-    start = N.free_pose(world.env.layout, np.random.default_rng(11), "kitchen", away=[world.places["counter"][:2]], keep=1.5)
+    start = N.free_pose(world.env.layout, np.random.default_rng(11), "kitchen", away=[(world.places["counter"].x, world.places["counter"].y)], keep=1.5)
     _start(world, start)
     d = N.drive(world, "counter", time_limit=90)
     assert d.status is SkillStatus.SUCCESS, d.failure
@@ -75,8 +75,8 @@ def test_passes_the_person_in_the_doorway_from_a_random_start_in_the_second_room
     """A person stands in the doorway (not on the map), then steps aside into the kitchen: the
     robot, started in the second room with no pose given, waits or steers round and keeps clear
     of the person, then reaches the oven front."""
+    import sim.navigation as N
     from kejia_bt.skills.base import SkillStatus
-    from sim import navigation as N
 
     layout = world.env.layout
     start = N.free_pose(layout, np.random.default_rng(5), "bedroom")
@@ -91,7 +91,7 @@ def test_passes_the_person_in_the_doorway_from_a_random_start_in_the_second_room
     t = np.array(d.true_path)[:, :2]
     pp = np.array(d.person_path)
     n = min(len(t), len(pp))
-    from sim.kitchen import PERSON_RADIUS
+    from sim.env.props import PERSON_RADIUS
 
     gap = np.hypot(*(t[:n] - pp[:n]).T).min() - PERSON_RADIUS
     assert gap > 0.28, f"came within {gap:.2f} m of the person"
@@ -99,11 +99,11 @@ def test_passes_the_person_in_the_doorway_from_a_random_start_in_the_second_room
 
 def test_steers_round_a_person_standing_in_the_way(world):
     """A person stands on the straight line from the table to the counter: VFH* steers round."""
+    import sim.navigation as N
     from kejia_bt.skills.base import SkillStatus
-    from sim import navigation as N
 
     world.env.place_person(0.2, -0.35)
-    nav = N.navigation(world, reset=True)  # the start place, as the instance says
+    nav = world.renavigate()  # the start place, as the instance says
     d = N.drive(world, "counter", time_limit=90)
     assert d.status is SkillStatus.SUCCESS, d.failure
     assert _min_clearance(d, (0.2, -0.35)) > 0.3
@@ -113,12 +113,13 @@ def test_steers_round_a_person_standing_in_the_way(world):
 def test_forbidden_regions(world):
     """A goal inside a forbidden region: no path; a forbidden strip across the direct way: the
     robot goes round it, its body kept out (A* treats the edge as a wall, VFH* sees it too)."""
+    import sim.navigation as N
+    from kejia_bt.errors import KejiaError
     from kejia_bt.navigation.geometry import Rect
     from kejia_bt.skills.base import SkillStatus
-    from sim import navigation as N
 
-    nav = N.navigation(world, reset=True)
-    nav.places["far_corner"] = N.free_pose(world.env.layout, np.random.default_rng(2), "bedroom")
+    world.renavigate()
+    world.places["far_corner"] = N.free_pose(world.env.layout, np.random.default_rng(2), "bedroom")
     world.forbidden_regions = ["bedroom"]
     skill = world.skill("navigate(far_corner)")
     skill.start("navigate(far_corner)")
@@ -130,52 +131,49 @@ def test_forbidden_regions(world):
     assert status is SkillStatus.FAILURE and "no path" in skill.failure and "forbidden" in skill.failure
     # a strip between the table and the counter
     strip = Rect(-1.0, -0.75, 1.4, -0.25, "strip")
-    nav.regions["strip"] = strip
+    world.regions["strip"] = strip
     world.forbidden_regions = ["strip"]
     d = N.drive(world, "counter", time_limit=90)
     assert d.status is SkillStatus.SUCCESS, d.failure
     t = np.array(d.true_path)
     assert strip.distance(t[:, 0], t[:, 1]).min() > 0.2  # the body (0.28 m radius) kept out, give or take
-    world.forbidden_regions = ["nowhere"]
+    world.forbidden_regions = ["nowhere"]  # a region no map has: a fault, as in every world
     skill = world.skill("navigate(table)")
-    skill.start("navigate(table)")
-    assert skill.step() is SkillStatus.FAILURE and "no region 'nowhere'" in skill.failure
+    with pytest.raises(KejiaError, match="no region 'nowhere'"):
+        skill.start("navigate(table)")
 
 
 def test_robot_at_comes_from_the_localised_pose(world):
     """The percept's robot_at follows the localiser, not the joints: told it stands at the
     counter while it stands at the table, the robot believes the counter until the laser
     disagrees."""
-    from kejia_bt.navigation.geometry import Pose2D
-    from sim import navigation as N
 
-    assert "robot_at(table)" in world._proprioception(set())
-    nav = N.navigation(world)
-    nav.localiser.reset(Pose2D(*world.places["counter"]), 0.02, 0.01)
+    assert world.perceive().holds("robot_at(table)")
+    nav = world.navigation
+    nav.localiser.reset(world.places["counter"], 0.02, 0.01)
     assert world.nearest_place() == "counter"  # the belief
-    assert "robot_at(counter)" in world._proprioception(set())
-    assert math.hypot(world.base_pose()[0] - world.places["table"][0], world.base_pose()[1] - world.places["table"][1]) < 0.1
+    assert world.perceive().holds("robot_at(counter)")
+    assert math.hypot(world.robot.base_pose()[0] - world.places["table"].x, world.robot.base_pose()[1] - world.places["table"].y) < 0.1
     nav.reset("start")
     assert world.nearest_place() == "table"
 
 
 def test_odometry_drifts_and_is_seeded(kitchen):
-    from sim import navigation as N
     from sim.world import SapienWorld
 
     ends = []
     for _ in range(2):
         w = SapienWorld.around(kitchen, seed=7)
-        o0 = w.odometry().pose
-        w.set_velocity(0.0, 1.0)
+        o0 = w.robot.odometry().pose
+        w.robot.set_velocity(0.0, 1.0)
         for _ in range(30):
             w.step()
-        w.set_velocity(0.3, 0.0)
+        w.robot.set_velocity(0.3, 0.0)
         for _ in range(20):
             w.step()
-        w.stop()
+        w.robot.stop()
         w.step()
-        odo, truth = o0.between(w.odometry().pose), w._odometry_model.origin.between(N.true_pose(w))
+        odo, truth = o0.between(w.robot.odometry().pose), w.robot.odometry_model.origin.between(w.robot.true_base_pose())
         ends.append((odo.x, odo.y, odo.theta))
         assert 1e-4 < math.hypot(odo.x - truth.x, odo.y - truth.y) < 0.05  # drifts, a little
     assert ends[0] == ends[1]  # same seed, same drift
@@ -187,11 +185,11 @@ def test_person_actor(kitchen):
 
     w = SapienWorld.around(kitchen, seed=0)
     assert math.hypot(*kitchen.person_xy()) > 20
-    x, y, yaw = w.base_pose()
-    ahead = w.laser_scan().ranges[110]
+    x, y, yaw = w.robot.base_pose()
+    ahead = w.robot.laser_scan().ranges[110]
     kitchen.place_person(x, y + 1.2)  # in front of the robot (it faces +y)
     w.step()
-    seen = w.laser_scan().ranges[110]
+    seen = w.robot.laser_scan().ranges[110]
     assert seen < ahead and abs(seen - (1.2 - 0.2 - 0.235)) < 0.04
     kitchen.place_person(2.55, -1.0, vy=0.5)
     for _ in range(20):
@@ -216,8 +214,8 @@ def test_cli_navigate_bad_input(argv, message, capsys):
 
 
 def test_forbidden_regions_from_constraints():
+    from sim.env.params import Layout
     from sim.navigation import forbidden_from_constraints, regions
-    from sim.params import Layout
 
     names = regions(Layout())
     cs = [":- h(robot_at(bedroom),t).", ":- occurs(navigate(kitchen),t).", ":- occurs(open(oven),t).", ":- h(robot_at(attic),t)."]
@@ -227,9 +225,9 @@ def test_forbidden_regions_from_constraints():
 def test_the_committed_map_is_the_default_layout_s_and_scores_well():
     """The map navigate loads is the prior exploration's of the current layout (a changed layout
     would be re-explored), close to the true floor plan, and smaller as quadtrees than as grids."""
+    import sim.navigation as N
     from kejia_bt.navigation.occupancy import map_error
-    from sim import navigation as N
-    from sim.params import Layout
+    from sim.env.params import Layout
 
     layout = Layout()
     path = N.map_path(layout, 0, N.COMMITTED_MAPS)
@@ -244,14 +242,14 @@ def test_recovers_from_being_carried_away(world):
     """Localised at the table, the robot is carried into the second room (its odometry sees
     nothing): the scans stop fitting, the localiser injects particles, the robot relocalises
     and still reaches the oven front."""
+    import sim.navigation as N
     from kejia_bt.navigation.geometry import Pose2D
     from kejia_bt.skills.base import SkillStatus
-    from sim import navigation as N
 
-    nav = N.navigation(world, reset=True)
-    assert nav.pose().distance(N.true_pose(world)) < 0.03
+    nav = world.renavigate()
+    assert nav.pose().distance(world.robot.true_base_pose()) < 0.03
     N.teleport(world, Pose2D(4.2, -1.5, 2.0))
-    assert nav.localiser.estimate(world.odometry()).distance(N.true_pose(world)) > 3.0  # still believes the table
+    assert nav.localiser.estimate(world.robot.odometry()).distance(world.robot.true_base_pose()) > 3.0  # still believes the table
     d = N.drive(world, "counter", time_limit=90)
     assert d.status is SkillStatus.SUCCESS, d.failure
     assert d.localised_after is not None  # it found itself again (the first step believed the table)

@@ -96,62 +96,62 @@ def test_the_cup_moves_with_the_oven_and_can_be_taken_away(kitchen):
 def test_a_push_moves_the_arm_and_the_controller_brings_it_back(kitchen):
     world = _world(kitchen)
     _steps(world, 5)
-    before = world.qpos()[5]
+    before = world.robot.qpos()[5]
     world.disturb("a person pushes the arm", [("push_arm", {"joint": "shoulder_pan", "torque": 80.0})])
     peak = 0.0
     for _ in range(40):
         world.step()
-        peak = max(peak, abs(world.qpos()[5] - before), world.arm_effort_error())
+        peak = max(peak, abs(world.robot.qpos()[5] - before), world.robot.arm_effort_error())
     assert peak > 0.05  # the robot feels it (tracking error)
-    assert abs(world.qpos()[5] - before) < 0.01  # and the stiff drive recovers
+    assert abs(world.robot.qpos()[5] - before) < 0.01  # and the stiff drive recovers
 
 
 def test_a_joint_offset_shifts_the_true_arm_but_not_the_reading(kitchen):
     world = _world(kitchen)
     _steps(world, 5)
-    true0, read0 = world._true_qpos()[7], world.qpos()[7]
+    true0, read0 = world.robot.true_qpos()[7], world.robot.qpos()[7]
     world.disturb("the shoulder is off by 2 degrees", [("offset_joint", {"joint": "shoulder_lift", "deg": 2.0})])
     _steps(world, 30)
-    assert abs(world.qpos()[7] - read0) < 0.003  # the robot sees its arm where it wanted it
-    assert abs(world._true_qpos()[7] - true0 - math.radians(2.0)) < 0.003  # it is 2 degrees off
+    assert abs(world.robot.qpos()[7] - read0) < 0.003  # the robot sees its arm where it wanted it
+    assert abs(world.robot.true_qpos()[7] - true0 - math.radians(2.0)) < 0.003  # it is 2 degrees off
 
 
 def test_backlash_makes_a_reversal_fall_short(kitchen):
     world = _world(kitchen)
     world.disturb("worn gears", [("backlash", {"joint": "shoulder_pan", "deg": 2.0})])
-    start = world.ctl.arm.copy()
+    start = world.robot.ctl.arm.copy()
     for delta in (0.2, 0.0):  # out and back: the reversal leaves the output a clearance short
         goal = start.copy()
         goal[0] += delta
-        world.ctl.arm_to(goal)
+        world.robot.ctl.arm_to(goal)
         _steps(world, 30)
-    assert abs(world.qpos()[5] - start[0]) < 0.003
-    assert abs((world._true_qpos()[5] - start[0]) - math.radians(1.0)) < 0.004
+    assert abs(world.robot.qpos()[5] - start[0]) < 0.003
+    assert abs((world.robot.true_qpos()[5] - start[0]) - math.radians(1.0)) < 0.004
 
 
 def test_a_turned_camera_displaces_what_the_robot_sees(kitchen):
     world = _world(kitchen)
     _steps(world, 3)
     world.look()
-    cup0 = world.positions["cup"].copy()
+    cup0 = world.belief.positions["cup"].copy()
     truth = world.env.cup.pose.p[0].numpy()
     assert np.linalg.norm(cup0[:2] - truth[:2]) < 0.02
     world.disturb("a person knocks the head camera", [("turn_camera", {"camera": "head", "yaw_deg": 4.0})])
     world.look()
-    moved = np.linalg.norm(world.positions["cup"][:2] - truth[:2])
-    dist = np.linalg.norm(truth[:2] - np.array(world.base_pose()[:2]))
+    moved = np.linalg.norm(world.belief.positions["cup"][:2] - truth[:2])
+    dist = np.linalg.norm(truth[:2] - np.array(world.robot.base_pose()[:2]))
     assert moved > 0.5 * dist * math.radians(4.0)  # displaced roughly by distance x angle
 
 
 def test_sensor_noise(kitchen):
     world = _world(kitchen)
-    clean = world.laser_scan().ranges.copy()
+    clean = world.robot.laser_scan().ranges.copy()
     world.disturb("noisy sensors", [("sensor_noise", {"laser_m": 0.02, "depth_m": 0.005})])
-    noisy = world.laser_scan().ranges
+    noisy = world.robot.laser_scan().ranges
     ok = np.isfinite(clean) & np.isfinite(noisy)
     assert 0.01 < np.std(noisy[ok] - clean[ok]) < 0.03
-    frame = world.faults.frame("fetch_head", world.head_frame())
-    raw = world.head_frame()
+    frame = world.robot.faults.frame("fetch_head", world.robot.true_head_frame())
+    raw = world.robot.true_head_frame()
     valid = raw.depth > 0
     assert 0.003 < np.std(frame.depth[valid] - raw.depth[valid]) < 0.008
 
@@ -213,7 +213,7 @@ SHIPPED = sorted((__import__("pathlib").Path(__file__).parents[2] / "scenarios")
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_every_shipped_scenario_can_be_acted_out(kitchen, path):
     from kejia_bt.worlds.scenario import load_scenario
-    from sim.people import check_scenario
+    from sim.people.scenario import check_scenario
 
     check_scenario(load_scenario(path), kitchen.layout.places, ("cup", "bottle", "pen", "box"))
 

@@ -1,5 +1,5 @@
 """Perception against ground truth over randomised scenes (issue 4's thresholds), on a subset of
-the 200 scenes of ``bench/perception.py`` (same code: :mod:`sim.perception_eval`)."""
+the 200 scenes of ``bench/perception.py`` (same code: :mod:`sim.perception.evaluation`)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ SEEDS = range(40)
 
 @pytest.fixture(scope="module")
 def evaluation(kitchen):
-    from sim import perception_eval as pe
+    from sim.perception import evaluation as pe
 
     return pe.run(kitchen, SEEDS)
 

@@ -12,7 +12,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.filterwarnings("ignore::DeprecationWa
 
 
 def _frame(env):
-    from sim.agent import HEAD_CAMERA
+    from sim.env.agent import HEAD_CAMERA
     from sim.perception import Frame
 
     env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
@@ -48,7 +48,7 @@ def test_objects_on_the_table(kitchen, Driver, seed):
 
 
 def _at_counter(kitchen, door: float):
-    from sim.agent import qpos_from
+    from sim.env.agent import qpos_from
 
     bx, by, byaw = kitchen.layout.places["counter"]
     q = qpos_from(base=(bx, by, byaw), head=(0.0, 0.40), torso=0.3)
@@ -132,15 +132,16 @@ def test_navigate_press_wait(world):
 
     status, skill = _run(world, "navigate(counter)")
     assert status is SkillStatus.SUCCESS, skill.failure
-    x, y, yaw = world.base_pose()
-    gx, gy, gyaw = world.places["counter"]
+    x, y, yaw = world.robot.base_pose()
+    goal = world.places["counter"]
+    gx, gy, gyaw = goal.x, goal.y, goal.theta
     assert math.hypot(x - gx, y - gy) < 0.05 and abs(yaw - gyaw) < 0.05
     env = world.env
     g = env.oven_geom
     c = (g.cavity_lo + g.cavity_hi) / 2
     c[2] = g.cavity_lo[2] + 0.048
     env.cup.set_pose(sapien.Pose(p=env.oven_world_point(c)))  # a person helps
-    world.memory = (world.memory - {"on(cup,table)"}) | {"in(cup,oven)"}
+    world.belief.memory = (world.belief.memory - {"on(cup,table)"}) | {"in(cup,oven)"}
     status, skill = _run(world, "press(button)")
     assert status is SkillStatus.SUCCESS, skill.failure
     status, skill = _run(world, "wait(oven)")
@@ -153,19 +154,19 @@ def test_navigate_press_wait(world):
 def test_laser_scan_and_base_interface(world):
     from kejia_bt.navigation.interfaces import BaseController
 
-    assert isinstance(world, BaseController)
-    scan = world.laser_scan()
+    assert isinstance(world.robot, BaseController)
+    scan = world.robot.laser_scan()
     assert len(scan.ranges) == 221 and scan.valid.mean() > 0.9
-    x, y, yaw = world.base_pose()
+    x, y, yaw = world.robot.base_pose()
     ahead = scan.ranges[len(scan.ranges) // 2]  # along +y, under the table: the +y wall
     expect = world.env.layout.room_y[1] - (y + 0.235 * math.sin(yaw))
     assert abs(ahead - expect) < 0.03
-    world.set_velocity(0.3, 0.0)
+    world.robot.set_velocity(0.3, 0.0)
     for _ in range(10):
         world.step()
-    world.stop()
+    world.robot.stop()
     world.step()
-    moved = world.odometry().pose
+    moved = world.robot.odometry().pose
     assert 0.08 < math.hypot(moved.x - x, moved.y - y) < 0.2
 
 
@@ -194,7 +195,7 @@ def test_grasp_the_cup_and_put_it_into_the_open_oven(own_world):
     world = own_world
     env = world.env
     env.oven.set_qpos(torch.tensor([[1.45, 0.0]]))  # a person opened the door
-    world.memory = (world.memory - {"door_close(oven)"}) | {"door_open(oven)"}
+    world.belief.memory = (world.belief.memory - {"door_close(oven)"}) | {"door_open(oven)"}
     world.perceive()
     status, skill = _run(world, "grasp(cup)")
     assert status is SkillStatus.SUCCESS, skill.failure
@@ -213,14 +214,14 @@ def test_grasp_the_cup_and_put_it_into_the_open_oven(own_world):
 
 @pytest.mark.parametrize("uid", ["head", "hand"])
 def test_hiding_links_outside_the_view_leaves_the_picture_unchanged(kitchen, Driver, uid):
-    """sim.agent.capture hides the robot's links outside a camera's view while it renders."""
-    from sim.agent import capture, robot_culler
+    """sim.env.agent.capture hides the robot's links outside a camera's view while it renders."""
+    from sim.robot.cameras import capture, robot_culler
 
     Driver(kitchen, seed=2)
     _at_counter(kitchen, 0.6)
     for q_arm in (None, [0.2, 0.3, 0.0, 1.2, 0.0, 1.0, 0.0]):  # tucked; reaching in front
         if q_arm is not None:
-            from sim.agent import Q_ARM
+            from sim.env.agent import Q_ARM
 
             q = kitchen.agent.robot.get_qpos().clone()
             q[0, Q_ARM] = torch.tensor(q_arm)

@@ -2,7 +2,7 @@
 
 A scenario file (:mod:`kejia_bt.worlds.scenario`) says *when* a person acts; this module says
 *how*, in the physics. Each act is a method of :class:`People` with keyword parameters, listed
-in :data:`ACTS` (the scenario's ``act`` and ``params``)::
+in :data:`sim.people.scenario.ACTS` (the scenario's ``act`` and ``params``)::
 
     open_door      deg=80, torque=6       a hand swings the door open (a torque on the hinge)
     close_door     torque=6               ... or shut
@@ -19,27 +19,18 @@ in :data:`ACTS` (the scenario's ``act`` and ``params``)::
     sensor_noise   depth_m=0, rgb=0, laser_m=0   noise on depth, colour and laser readings
     person         x, y, vx=0, vy=0, seconds=0   a person stands (or walks) in the room
 
-The fluent changes of a disturbance (``add``/``remove``, the format the symbolic world uses)
-are acted out where their meaning is physical: ``door_open(oven)`` -> ``open_door``,
-``door_close(oven)`` -> ``close_door``, ``on(O,P)`` -> ``move_object``, ``in(O,oven)`` ->
-``put_in_oven``, an object removed from every place -> ``take_away``. Anything else (a person
-cannot make ``cooked(corn)`` true) is a :class:`~kejia_bt.worlds.scenario.ScenarioError` when
-the world loads the scenario, not in the middle of a run.
+Which acts a scenario's fluent changes become, and the check of a scenario file before the run:
+:mod:`sim.people.scenario`; the driver that runs a scenario in the world: :mod:`sim.people.driver`.
 """
 
 from __future__ import annotations
 
-import inspect
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from kejia_bt.errors import close_matches
-from kejia_bt.skills.base import parse_action
-from kejia_bt.worlds.scenario import Disturbance, Scenario, ScenarioError
-from sim.faults import ARM_JOINTS, joint_index, rotation
+from sim.robot.faults import joint_index, rotation
 
 PARK = (9.0, 8.0)  # where objects carried out of the room go (outside the walls, on the floor)
 
@@ -55,13 +46,21 @@ class _DoorHand:
 
 
 class People:
-    """The people of one :class:`sim.world.SapienWorld`. Acts take effect at once (teleports)
-    or over the next ticks (a hand on the door, a walking person); :meth:`step` runs the
-    ongoing ones and is called by the world before every control step."""
+    """The people of one kitchen: they act on the env's physics and on the robot's hardware
+    (``robot.faults``). Acts take effect at once (teleports) or over the next ticks (a hand on
+    the door, a walking person); :meth:`step` runs the ongoing ones and is called by the world
+    before every control step.
 
-    def __init__(self, world) -> None:
-        self.world = world
-        self.env = world.env
+    Args:
+        env: the kitchen env (unwrapped): people see and move the true scene.
+        robot: the :class:`sim.robot.robot.Robot` they push, knock and break.
+        kitchen: the kitchen's places and surfaces (:class:`sim.scene.KitchenModel`).
+    """
+
+    def __init__(self, env, robot, kitchen) -> None:
+        self.env = env
+        self.robot = robot
+        self.kitchen = kitchen
         self._door: _DoorHand | None = None
         self._pushes: list[tuple[int, float, int]] = []  # (qpos index, torque, ticks left)
         self._pushed = False
@@ -70,13 +69,6 @@ class People:
                              for name, actor in self.env.objects.items()}
 
     # ---- acting out scenario entries ------------------------------------------------------------
-    def acts_for(self, d: Disturbance) -> list[tuple[str, dict]]:
-        """The physical acts of a disturbance: its fluent changes' and its own ``act``."""
-        acts = fluent_acts(d.add, d.remove, self.world.places)
-        if d.act is not None:
-            acts.append((d.act, dict(d.params)))
-        return acts
-
     def perform(self, act: str, params: dict) -> None:
         getattr(self, act)(**params)
 
@@ -92,7 +84,7 @@ class People:
             self.env.agent.robot.set_qf(torch.zeros(1, self.env.agent.robot.max_dof))
             self._pushed = False
         if self._walking is not None:
-            self._walking -= self.world.dt
+            self._walking -= self.robot.dt
             if self._walking <= 0:  # stop where it got to
                 self.env.place_person(*self.env.person_xy())
                 self._walking = None
@@ -105,7 +97,17 @@ class People:
         self._door = _DoorHand(0.0, torque, ticks=80)
 
     def hold_door(self, deg: float = 0.0, torque: float = 40.0, seconds: float = 5.0) -> None:
-        self._door = _DoorHand(math.radians(deg), torque, ticks=max(1, round(seconds / self.world.dt)), hold=True)
+        self._door = _DoorHand(math.radians(deg), torque, ticks=max(1, round(seconds / self.robot.dt)), hold=True)
+
+    def set_door(self, angle: float) -> None:
+        """Set the door at ``angle`` (rad) at once, still (a scenario's initial state)."""
+        import torch
+
+        m = self.env.mechanics
+        q = self.env.oven.get_qpos().clone()
+        q[0, m.door_idx] = angle
+        self.env.oven.set_qpos(q)
+        self.env.oven.set_qvel(torch.zeros_like(q))
 
     def release_door(self) -> None:
         if self._door is not None:
@@ -157,7 +159,9 @@ class People:
 
         actor = self._actor(object)
         if place:
-            x, y = self.world.free_spot(place, object, truth=True)
+            others = [a.pose.p[0, :2].cpu().numpy() for n, a in self.env.objects.items() if n != object]
+            oven = self.env.oven.pose.p[0, :2].cpu().numpy()
+            x, y = self.kitchen.free_spot(place, self.kitchen.places[place], others, oven)
             z = self._surface_height_of(place) + self._rest_height[object]
             actor.set_pose(sapien.Pose(p=[x, y, z]))
         else:
@@ -192,9 +196,9 @@ class People:
         """A person shoves the arm: a torque (N m) on one joint for a moment. The arm's drives
         (stiffness 1000 N m/rad here) give way by about torque / stiffness, and the robot feels
         it as a tracking error, as the paper's robot felt a push in its motor currents."""
-        from sim.agent import Q_ARM
+        from sim.env.agent import Q_ARM
 
-        self._pushes.append((Q_ARM[joint_index(joint)], float(torque), max(1, round(seconds / self.world.dt))))
+        self._pushes.append((Q_ARM[joint_index(joint)], float(torque), max(1, round(seconds / self.robot.dt))))
 
     def _push_step(self) -> None:
         import torch
@@ -210,20 +214,20 @@ class People:
         self._pushed = True
 
     def offset_joint(self, joint: str, deg: float) -> None:
-        self.world.faults.arm_offset[joint_index(joint)] += math.radians(deg)
+        self.robot.faults.arm_offset[joint_index(joint)] += math.radians(deg)
 
     def backlash(self, joint: str = "all", deg: float = 1.0) -> None:
         if joint == "all":
-            self.world.faults.backlash[:] = math.radians(deg)
+            self.robot.faults.backlash[:] = math.radians(deg)
         else:
-            self.world.faults.backlash[joint_index(joint)] = math.radians(deg)
+            self.robot.faults.backlash[joint_index(joint)] = math.radians(deg)
 
     def turn_camera(self, camera: str = "head", yaw_deg: float = 0.0, pitch_deg: float = 0.0, roll_deg: float = 0.0) -> None:
         """Knock a camera: its mount turns (yaw left, pitch down, roll about the view axis, in
         the camera's frame); the robot's calibration does not know."""
         import sapien
 
-        from sim.agent import HAND_CAMERA, HEAD_CAMERA
+        from sim.env.agent import HAND_CAMERA, HEAD_CAMERA
 
         uid = {"head": HEAD_CAMERA, "hand": HAND_CAMERA, "gripper": HAND_CAMERA}[camera]
         turn = rotation(math.radians(roll_deg), math.radians(pitch_deg), math.radians(yaw_deg))
@@ -231,14 +235,14 @@ class People:
         local = cam._render_cameras[0].get_local_pose()
         q = _quat_from_matrix(turn)
         cam.set_local_pose(local * sapien.Pose(q=q))
-        self.world.faults.turn_camera(uid, turn)
+        self.robot.faults.turn_camera(uid, turn)
 
     def jam_gripper(self, jammed: bool = True) -> None:
         """The gripper's fingers stay open whatever the robot commands (a broken gripper)."""
-        self.world.faults.gripper_jammed = bool(jammed)
+        self.robot.faults.gripper_jammed = bool(jammed)
 
     def sensor_noise(self, depth_m: float = 0.0, rgb: float = 0.0, laser_m: float = 0.0) -> None:
-        f = self.world.faults
+        f = self.robot.faults
         f.depth_noise, f.rgb_noise, f.laser_noise = float(depth_m), float(rgb), float(laser_m)
 
     def person(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0, seconds: float = 0.0) -> None:
@@ -253,122 +257,15 @@ class People:
 
     def _let_go(self, name: str) -> None:
         """An object a person takes is no longer in the robot's hand."""
-        if self.world.held == name:
-            self.world.held = None
+        self.robot.taken(name)
 
     def _surface_height(self, name: str) -> float:
         p = self.env.objects[name].pose.p[0].cpu().numpy()
-        best = min(self.world.place_regions, key=lambda r: _distance_to_region(r, p))
+        best = min(self.kitchen.surfaces, key=lambda r: _distance_to_region(r, p))
         return best.height
 
     def _surface_height_of(self, place: str) -> float:
-        return next(r.height for r in self.world.place_regions if r.name == place)
-
-# ---- the scenario's vocabulary ------------------------------------------------------------------------
-#: how a scripted failure ([[failure]]) of an action is acted out while the action runs
-FAILURES = {
-    "open": ("hold_door", {"deg": 0.0, "seconds": 600.0}),  # a person holds the door shut
-    "close": ("hold_door", {"deg": 80.0, "seconds": 600.0}),  # ... or open
-    "grasp": ("jam_gripper", {}),  # the fingers do not close
-}
-
-ACTS: dict[str, Callable] = {name: getattr(People, name) for name in (
-    "open_door", "close_door", "hold_door", "move_oven", "move_object", "put_in_oven", "take_away",
-    "push_arm", "offset_joint", "backlash", "turn_camera", "jam_gripper", "sensor_noise", "person")}
-
-
-def fluent_acts(add, remove, places) -> list[tuple[str, dict]]:
-    """The physical acts that make fluent changes true (raises ValueError for one that has none)."""
-    add, remove = [_norm(f) for f in add], [_norm(f) for f in remove]
-    acts: list[tuple[str, dict]] = []
-    moved: set[str] = set()
-    for fluent in add:
-        name, args = parse_action(fluent)
-        if fluent == "door_open(oven)":
-            acts.append(("open_door", {}))
-        elif fluent == "door_close(oven)":
-            acts.append(("close_door", {}))
-        elif name == "on" and len(args) == 2 and args[1] in places:
-            acts.append(("move_object", {"object": args[0], "place": args[1]}))
-            moved.add(args[0])
-        elif name == "in" and args == (args[0], "oven"):
-            acts.append(("put_in_oven", {"object": args[0]}))
-            moved.add(args[0])
-        else:
-            raise ValueError(f"the simulator cannot make {fluent} true (it acts out door_open, door_close, on(O,P), in(O,oven))")
-    for fluent in remove:
-        name, args = parse_action(fluent)
-        if fluent in ("door_open(oven)", "door_close(oven)"):
-            if not any(a in ("open_door", "close_door") for a, _ in acts):
-                raise ValueError(f"removing {fluent} needs its opposite added (door_open/door_close)")
-        elif fluent == "heating(oven)":  # the oven stops heating when its door opens
-            if not any(a == "open_door" for a, _ in acts):
-                raise ValueError("the simulator stops the heating only by opening the door (add door_open(oven))")
-        elif name in ("on", "in") and len(args) == 2:
-            if args[0] not in moved:
-                acts.append(("take_away", {"object": args[0]}))
-                moved.add(args[0])
-        else:
-            raise ValueError(f"the simulator cannot make {fluent} false")
-    return acts
-
-
-def check_scenario(scenario: Scenario, places, objects, has_person: bool = True) -> None:
-    """Raise a located ScenarioError for anything the simulator cannot act out."""
-    where = scenario.path or "scenario"
-    for i, d in enumerate(scenario.disturbances, 1):
-        at = f"{where}: [[disturbance]] {i} ({d.say})"
-        try:
-            acts = fluent_acts(d.add, d.remove, places)
-        except ValueError as exc:
-            raise ScenarioError(f"{at}: {exc}") from None
-        if d.act is not None:
-            acts.append((d.act, dict(d.params)))
-        for act, params in acts:
-            _check_act(at, act, params, objects, places, has_person)
-    try:
-        fluent_acts(scenario.initial_add, scenario.initial_remove, places)
-    except ValueError as exc:
-        raise ScenarioError(f"{where}: [initial]: {exc}") from None
-    for i, f in enumerate(scenario.failures, 1):
-        name = f.action.split("(")[0]
-        if name not in FAILURES:
-            raise ScenarioError(f"{where}: [[failure]] {i}: the simulator acts out failures of "
-                                f"{', '.join(FAILURES)} only, not {f.action}; script a disturbance instead")
-
-
-def _check_act(at: str, act: str, params: dict, objects, places, has_person: bool) -> None:
-    if act not in ACTS:
-        raise ScenarioError(f"{at}: no act {act!r}{close_matches(act, ACTS)} (acts: {', '.join(ACTS)})")
-    sig = inspect.signature(ACTS[act])
-    names = [p for p in sig.parameters if p != "self"]
-    for key, value in params.items():
-        if key not in names:
-            raise ScenarioError(f"{at}: {act} has no parameter {key!r}{close_matches(key, names)} (it takes {', '.join(names)})")
-        default = sig.parameters[key].default
-        if default is not inspect.Parameter.empty and isinstance(default, float) and not isinstance(value, int | float):
-            raise ScenarioError(f"{at}: {act}: {key} must be a number, not {value!r}")
-    missing = [p for p in names if sig.parameters[p].default is inspect.Parameter.empty and p not in params]
-    if missing:
-        raise ScenarioError(f"{at}: {act} needs {', '.join(missing)}")
-    if "object" in params and params["object"] not in objects:
-        raise ScenarioError(f"{at}: {act}: no object {params['object']!r}{close_matches(str(params['object']), objects)}")
-    if params.get("place") and params["place"] not in places:
-        raise ScenarioError(f"{at}: {act}: no place {params['place']!r}{close_matches(str(params['place']), places)}")
-    if "joint" in params and params["joint"] != "all":
-        try:
-            joint_index(str(params["joint"]))
-        except Exception as exc:
-            raise ScenarioError(f"{at}: {act}: {exc}") from None
-    if act == "turn_camera" and params.get("camera", "head") not in ("head", "hand", "gripper"):
-        raise ScenarioError(f"{at}: turn_camera: camera is 'head' or 'hand', not {params['camera']!r}")
-    if act == "person" and not has_person:
-        raise ScenarioError(f"{at}: this kitchen has no person to place")
-
-
-def _norm(fluent: str) -> str:
-    return fluent.replace(" ", "")
-
+        return next(r.height for r in self.kitchen.surfaces if r.name == place)
 
 def _yaw_quat(yaw: float) -> list[float]:
     return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
@@ -403,4 +300,4 @@ def _still(obj, articulation: bool = False) -> None:
         obj.set_angular_velocity(z3)
 
 
-__all__ = ["ACTS", "ARM_JOINTS", "People", "check_scenario", "fluent_acts"]
+__all__ = ["People"]

@@ -26,7 +26,7 @@ import dataclasses
 
 import numpy as np
 
-#: the arm's joints in ``Q_ARM`` order (sim.agent)
+#: the arm's joints in ``Q_ARM`` order (sim.env.agent)
 ARM_JOINTS = ("shoulder_pan", "shoulder_lift", "upperarm_roll", "elbow_flex", "forearm_roll", "wrist_flex", "wrist_roll")
 
 # SAPIEN's camera frame (x forward, y left, z up) -> OpenCV's (x right, y down, z forward)

@@ -3,9 +3,9 @@
 Scene (world frame, z up, metres): a kitchen (``Layout.room_x`` x ``room_y``) walled in, with
 a doorway in its +x wall to a second room; a table in front of the robot's start with the cup
 of corn, a pen and a box on it; a counter along the -y wall with the microwave oven (see
-:mod:`sim.oven`) and a bottle on it. The robot is :class:`sim.agent.KejiaFetch`.
+:mod:`sim.env.oven`) and a bottle on it. The robot is :class:`sim.env.agent.KejiaFetch`.
 
-Randomised per seeded episode (ranges in :class:`sim.params.Randomization`): the robot's start
+Randomised per seeded episode (ranges in :class:`sim.env.params.Randomization`): the robot's start
 pose, the oven's pose on the counter, the objects' poses, every colour, the lights, the two
 robot cameras' mounting poses. The oven logic (heating, popcorn, display) is part of the state:
 ``get_state_dict()`` carries it under ``"kitchen"``, so saving and restoring a state restores it.
@@ -31,9 +31,26 @@ from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs import Pose
 from mani_skill.utils.structs.types import SimConfig
 
-from sim.agent import HAND_CAMERA, HEAD_CAMERA, KejiaFetch, qpos_from
-from sim.oven import DISPLAY_COLORS, DISPLAY_EMISSION, OvenGeometry, OvenMechanics, build_oven, material
-from sim.params import Layout, OvenSpec, Randomization, coerce
+from sim.env.agent import HAND_CAMERA, HEAD_CAMERA, KejiaFetch, qpos_from
+from sim.env.lighting import build_lights, randomize_lights
+from sim.env.oven import DISPLAY_COLORS, DISPLAY_EMISSION, OvenGeometry, OvenMechanics, build_oven, material
+from sim.env.params import Layout, OvenSpec, Randomization, coerce
+from sim.env.props import (
+    BOTTLE_HEIGHT,
+    BOX_HALF,
+    CORN,
+    CUP_HEIGHT,
+    PEN_RADIUS,
+    PERSON_PARK,
+    POPCORN,
+    build_bottle,
+    build_box,
+    build_cup,
+    build_pen,
+    build_person,
+    static_boxes,
+    yaw_quat,
+)
 
 ENV_ID = "KejiaKitchen-v1"
 
@@ -58,38 +75,6 @@ COLORS: dict[str, tuple[float, float, float]] = {
     "pen": (0.85, 0.10, 0.60),
     "box": (0.10, 0.70, 0.65),
 }
-CORN = (0.98, 0.78, 0.10)
-POPCORN = (0.99, 0.97, 0.88)
-
-# object dimensions
-CUP_RADIUS, CUP_HEIGHT = 0.035, 0.09
-BOTTLE_RADIUS, BOTTLE_HEIGHT = 0.032, 0.20
-PEN_RADIUS, PEN_HALF_LENGTH = 0.006, 0.065
-BOX_HALF = (0.045, 0.03, 0.025)
-OBJECTS = ("cup", "bottle", "pen", "box")
-# the person (an unmapped obstacle for navigation): a kinematic upright cylinder, 0.4 m wide, 1.7 m tall
-PERSON_RADIUS, PERSON_HEIGHT = 0.2, 1.7
-PERSON_PARK = (30.0, 30.0)  # where the person waits out of the flat (beyond the laser's 8 m from anywhere inside)
-
-_Q_X_TO_Z = [np.sqrt(0.5), 0.0, -np.sqrt(0.5), 0.0]  # rotation about y by -90 deg: x -> z (upright cylinders)
-
-
-def yaw_quat(yaw: float) -> list[float]:
-    return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
-
-
-def _static_boxes(scene, name, boxes, mat, initial_pose=None):
-    """A static actor from boxes given as (lo, hi) corners."""
-    b = scene.create_actor_builder()
-    for lo, hi in boxes:
-        lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-        pose = sapien.Pose(p=((lo + hi) / 2).tolist())
-        half = ((hi - lo) / 2).tolist()
-        b.add_box_collision(pose=pose, half_size=half)
-        b.add_box_visual(pose=pose, half_size=half, material=mat)
-    b.initial_pose = initial_pose or sapien.Pose()
-    return b.build_static(name=name)
-
 
 @register_env(ENV_ID, max_episode_steps=None)
 class KejiaKitchenEnv(BaseEnv):
@@ -165,8 +150,8 @@ class KejiaKitchenEnv(BaseEnv):
             ((x1, d1, 0), (x1 + t, y1, h)),
             ((x1, d0, L.doorway_height), (x1 + t, d1, h)),  # lintel
         ]
-        self.walls = _static_boxes(self.scene, "walls", walls, self._mat("wall"))
-        self.cabinet = _static_boxes(
+        self.walls = static_boxes(self.scene, "walls", walls, self._mat("wall"))
+        self.cabinet = static_boxes(
             self.scene, "cabinet", [((x2 - 0.5, y1 - 1.4, 0), (x2, y1 - 0.4, 0.9))], self._mat("cabinet"))
 
         # table: top and four legs
@@ -208,62 +193,13 @@ class KejiaKitchenEnv(BaseEnv):
         self.oven_links = {link.name.split("_")[-1]: link for link in self.oven.get_links()}
 
         # objects
-        self.cup = self._build_cup()
-        self.bottle = self._build_bottle()
-        self.pen = self._build_pen()
-        self.box = self._build_box()
+        self.cup, self._content_mat = build_cup(self.scene, self._mat)
+        self.bottle = build_bottle(self.scene, self._mat)
+        self.pen = build_pen(self.scene, self._mat)
+        self.box = build_box(self.scene, self._mat)
         self.objects = {"cup": self.cup, "bottle": self.bottle, "pen": self.pen, "box": self.box}
-        self.person = self._build_person()
+        self.person = build_person(self.scene)
         self._person_velocity = (0.0, 0.0)
-
-    def _build_cup(self):
-        b = self.scene.create_actor_builder()
-        up = sapien.Pose(q=_Q_X_TO_Z)
-        b.add_cylinder_collision(pose=up, radius=CUP_RADIUS, half_length=CUP_HEIGHT / 2, density=400)
-        b.add_cylinder_visual(pose=up, radius=CUP_RADIUS, half_length=CUP_HEIGHT / 2,
-                              material=self._mat("cup", roughness=0.3))
-        self._content_mat = material(CORN, roughness=0.9)
-        b.add_cylinder_visual(pose=sapien.Pose(p=[0, 0, CUP_HEIGHT / 2], q=_Q_X_TO_Z), radius=CUP_RADIUS - 0.005,
-                              half_length=0.0015, material=self._content_mat, name="content")
-        b.initial_pose = sapien.Pose(p=[0, 1.2, 1.0])
-        return b.build(name="cup")
-
-    def _build_bottle(self):
-        b = self.scene.create_actor_builder()
-        body = sapien.Pose(p=[0, 0, -0.025], q=_Q_X_TO_Z)
-        neck = sapien.Pose(p=[0, 0, BOTTLE_HEIGHT / 2 - 0.025], q=_Q_X_TO_Z)
-        b.add_cylinder_collision(pose=body, radius=BOTTLE_RADIUS, half_length=BOTTLE_HEIGHT / 2 - 0.025, density=300)
-        b.add_cylinder_visual(pose=body, radius=BOTTLE_RADIUS, half_length=BOTTLE_HEIGHT / 2 - 0.025,
-                              material=self._mat("bottle", roughness=0.2))
-        b.add_cylinder_collision(pose=neck, radius=0.013, half_length=0.025, density=300)
-        b.add_cylinder_visual(pose=neck, radius=0.013, half_length=0.025, material=self._mat("bottle_cap"))
-        b.initial_pose = sapien.Pose(p=[-0.5, -2.1, 1.0])
-        return b.build(name="bottle")
-
-    def _build_pen(self):
-        b = self.scene.create_actor_builder()
-        b.add_capsule_collision(radius=PEN_RADIUS, half_length=PEN_HALF_LENGTH, density=800)
-        b.add_capsule_visual(radius=PEN_RADIUS, half_length=PEN_HALF_LENGTH, material=self._mat("pen", roughness=0.4))
-        b.initial_pose = sapien.Pose(p=[0.3, 1.2, 1.0])
-        return b.build(name="pen")
-
-    def _build_box(self):
-        b = self.scene.create_actor_builder()
-        b.add_box_collision(half_size=list(BOX_HALF), density=300)
-        b.add_box_visual(half_size=list(BOX_HALF), material=self._mat("box", roughness=0.8))
-        b.initial_pose = sapien.Pose(p=[-0.3, 1.2, 1.0])
-        return b.build(name="box")
-
-    def _build_person(self):
-        b = self.scene.create_actor_builder()
-        body = sapien.Pose(p=[0, 0, PERSON_HEIGHT / 2], q=_Q_X_TO_Z)
-        b.add_cylinder_collision(pose=body, radius=PERSON_RADIUS, half_length=PERSON_HEIGHT / 2)
-        b.add_cylinder_visual(pose=body, radius=PERSON_RADIUS, half_length=PERSON_HEIGHT / 2 - 0.12,
-                              material=material((0.45, 0.25, 0.55), roughness=0.8))
-        b.add_sphere_visual(pose=sapien.Pose(p=[0, 0, PERSON_HEIGHT - 0.12]), radius=0.11,
-                            material=material((0.85, 0.68, 0.55), roughness=0.8))
-        b.initial_pose = sapien.Pose(p=[*PERSON_PARK, 0.0])
-        return b.build_kinematic(name="person")
 
     def place_person(self, x: float | None = None, y: float | None = None, vx: float = 0.0, vy: float = 0.0) -> None:
         """Put the person (a kinematic 0.4 m x 1.7 m cylinder that the laser and the cameras see,
@@ -285,35 +221,10 @@ class KejiaKitchenEnv(BaseEnv):
         return float(p[0]), float(p[1])
 
     def _load_lighting(self, options: dict):
-        """Ambient light, a sun-like directional light and a ceiling lamp in each room.
-        Kept as handles so every episode can randomise them."""
+        """Ambient light, a sun-like directional light and a ceiling lamp in each room, kept as
+        handles so every episode can randomise them (:mod:`sim.env.lighting`)."""
         self.scene.set_ambient_light([0.35, 0.35, 0.35])
-        self._lights = []
-        sub = self.scene.sub_scenes[0]
-        L = self.layout
-
-        def add(component, pose, base_color, direction=None):
-            entity = sapien.Entity()
-            entity.name = "kitchen_light"
-            entity.add_component(component)
-            component.color = base_color
-            component.pose = pose
-            sub.add_entity(entity)
-            self._lights.append((component, np.array(base_color, float), direction, pose))
-
-        sun = sapien.render.RenderDirectionalLightComponent()
-        sun.shadow = self.enable_shadow
-        if self.enable_shadow:
-            sun.shadow_half_size = 5.0
-            sun.shadow_map_size = 2048
-        d = np.array([0.4, -0.3, -1.0])
-        add(sun, sapien.Pose(q=sapien.math.shortest_rotation([1, 0, 0], d / np.linalg.norm(d))), [1.2, 1.15, 1.1], d)
-        cx, cy = L.counter_center
-        for p in ([0.0, 0.6, L.wall_height - 0.1], [cx, cy + 0.9, L.wall_height - 0.1],
-                  [(L.room_x[1] + L.second_room_x) / 2, 0.0, L.wall_height - 0.1]):
-            lamp = sapien.render.RenderPointLightComponent()
-            lamp.shadow = False
-            add(lamp, sapien.Pose(p=p), [2.5, 2.45, 2.3])
+        self._lights = build_lights(self.scene.sub_scenes[0], self.layout, self.enable_shadow)
 
     def _after_reconfigure(self, options):
         self.mechanics = OvenMechanics(self.oven_spec, self.oven, self.cup)
@@ -382,13 +293,7 @@ class KejiaKitchenEnv(BaseEnv):
             color = np.clip(base + np.array([u(R.color_jitter) for _ in range(3)]), 0.0, 1.0)
             for m in mats:
                 m.base_color = [*color, 1.0]
-        scale = u(R.light_intensity)
-        for component, base, direction, _pose in self._lights:
-            tint = np.array([u(R.light_tint) for _ in range(3)])
-            component.color = np.clip(base * scale * (1 + tint), 0, None).tolist()
-            if direction is not None:
-                d = direction + np.array([u(R.light_direction), u(R.light_direction), 0.0])
-                component.pose = sapien.Pose(q=sapien.math.shortest_rotation([1, 0, 0], d / np.linalg.norm(d)))
+        randomize_lights(self._lights, u, R)
         a = u(R.ambient)
         self.scene.set_ambient_light([a, a, a])
         for uid, (rot, pos) in {HEAD_CAMERA: (R.head_camera_rot, R.head_camera_pos),
@@ -488,7 +393,7 @@ class KejiaKitchenEnv(BaseEnv):
     def hold_action(self) -> np.ndarray:
         """The ``pd_joint_pos`` action that holds the robot where it is (base still)."""
         q = self.agent.robot.get_qpos()[0].cpu().numpy()
-        from sim.agent import Q_ARM, Q_FINGERS, Q_HEAD, Q_TORSO
+        from sim.env.agent import Q_ARM, Q_FINGERS, Q_HEAD, Q_TORSO
 
         finger = float(q[Q_FINGERS].mean())
         return np.concatenate([q[Q_ARM], [np.clip((finger + 0.01) / 0.03 - 1.0, -1, 1)],

@@ -18,7 +18,7 @@ import numpy as np
 import sapien
 import torch
 
-from sim.params import OvenSpec
+from sim.env.params import OvenSpec
 
 IDLE, HEATING, DONE = 0, 1, 2
 DISPLAY_NAMES = ("idle", "heating", "done")

@@ -1,7 +1,7 @@
 """Perception against ground truth over randomised scenes (used by ``bench/perception.py`` and
 ``tests/sim/test_perception_accuracy.py``).
 
-For each seed: reset the env (its :class:`sim.params.Randomization`: poses, colours, lights,
+For each seed: reset the env (its :class:`sim.env.params.Randomization`: poses, colours, lights,
 camera mounts), then stage a scene state drawn from the seed (:func:`draw_scene`: the cup on
 the table, on the counter or inside the oven; the door closed or open at an angle; the display
 idle / heating / done; the pen and the box on the table or on the counter; the bottle on
@@ -151,20 +151,21 @@ def stage(env, scene: Scene) -> None:
 def place_robot(world, place: str, scene: Scene, target) -> None:
     """Stand the robot at ``place`` (with the scene's pose noise), arm tucked, and point the head
     at ``target`` as the skills do (:meth:`SapienWorld.look_at`); no physics step."""
-    from sim.agent import Q_HEAD, Q_TORSO, qpos_from
+    from sim.env.agent import Q_HEAD, Q_TORSO, qpos_from
 
     env = world.env
-    bx, by, byaw = world.places[place]
+    p = world.places[place]
+    bx, by, byaw = p.x, p.y, p.theta
     nx, ny, nyaw = scene.base_noise
     q = qpos_from(base=(bx + nx, by + ny, byaw + nyaw), torso=scene.torso)
     for _ in range(3):  # the head's links move with the pan: iterate the look-at
         env.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
-        world.look_at(target)
-        q[Q_HEAD] = world.ctl.head
+        world.robot.look_at(target)
+        q[Q_HEAD] = world.robot.ctl.head
     q[Q_TORSO] = scene.torso
     env.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
-    world.ctl.head = q[Q_HEAD].copy()
-    world.ctl.torso = scene.torso
+    world.robot.ctl.head = q[Q_HEAD].copy()
+    world.robot.ctl.torso = scene.torso
     world.step()  # one control step: the odometry (and the localiser) see the robot's move
 
 
@@ -173,8 +174,8 @@ def truth(env, world) -> dict[str, bool]:
     L = env.layout
     m = env.mechanics
     out: dict[str, bool] = {}
-    regions = {r.name: r for r in world.place_regions}
-    held = world.holding()
+    regions = {r.name: r for r in world.kitchen.surfaces}
+    held = world.robot.holding()
     for obj in OBJECTS:
         p = env.objects[obj].pose.sp.p
         bottom = p[2] - _REST[obj]
@@ -255,7 +256,7 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
     visible: dict[str, int] = {o: 0 for o in OBJECTS}
 
     def count_visible():  # ground truth: each object's pixels in the picture just taken
-        from sim.agent import HEAD_CAMERA
+        from sim.env.agent import HEAD_CAMERA
 
         seg = env._sensors[HEAD_CAMERA].get_obs(rgb=False, depth=False, segmentation=True, position=False)
         ids = seg["segmentation"][0, ..., 0].cpu().numpy()
@@ -263,7 +264,7 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
             visible[o] += int((ids == int(env.objects[o].per_scene_id[0])).sum())
 
     def score_detections():
-        for det in world.last_percept.detections:
+        for det in world.belief.last_percept.detections:
             if det.category is None:
                 continue
             truths = {o: _centre(env, o) for o in OBJECTS}
@@ -296,7 +297,7 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
     gt = truth(env, world)
     skip = unobservable(env, scene, gt, visible)
     wrong = {f: (v, state.holds(f)) for f, v in gt.items() if f not in skip and state.holds(f) != v}
-    oven = world.last_percept.oven
+    oven = world.belief.last_percept.oven
     pose = env.oven.pose.sp
     door = float(env.mechanics.door_angle[0])
     oven_err = yaw_err = door_err = None

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.agent import Q_ARM
+from sim.env.agent import Q_ARM
 
 #: links that stand on the floor (contacts with the ground are expected)
 FLOOR_LINKS = {"root", "root_arm_1_link_1", "root_arm_1_link_2", "base_link", "r_wheel_link", "l_wheel_link"}

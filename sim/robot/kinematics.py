@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import sapien
 
-from sim.agent import Q_ARM, Q_TORSO
+from sim.env.agent import Q_ARM, Q_TORSO
 
 
 class ArmKinematics:

@@ -6,7 +6,7 @@ returns; RRT-Connect keeps its trees between calls. Once a path is found it is s
 shortcutting, also in slices) and densified to joint steps of at most ``max_step`` rad, which the
 arm's controllers then follow.
 
-States are checked by :class:`sim.collision.ArmCollisionChecker` (PhysX contacts in the scene as it
+States are checked by :class:`sim.robot.collision.ArmCollisionChecker` (PhysX contacts in the scene as it
 is now, with a margin) and motions at a resolution of ``resolution`` rad: OMPL's default (1 % of
 the space's extent, ~0.13 rad for this arm) misses thin things like the oven door
 (shared/FACTS.md).
@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from sim.collision import ArmCollisionChecker
+from sim.robot.collision import ArmCollisionChecker
 
 # Fetch's arm joint limits, Q_ARM order; the roll joints have none (one turn around the start)
 LOWER = np.array([-1.6056, -1.221, -np.pi, -2.251, -np.pi, -2.16, -np.pi])

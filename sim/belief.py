@@ -1,0 +1,237 @@
+"""What the robot believes about the kitchen: percepts merged into a memory, in the domain's fluents.
+
+The executive compares a *complete* percept with its belief, but one look of the head camera
+sees only part of the kitchen. :class:`Belief` keeps a memory of the observable fluents and
+merges each look into it by what perception can tell:
+
+* a place in view is re-read: objects seen there are ``on`` it; an object remembered there but
+  not seen is gone, if the spot where it was is in the picture and nothing nearer hides it;
+* the oven's door is re-read when the oven is in view from near enough, its display whenever it
+  is in view (``heating`` while it glows; the heating over, shown "done" or gone dark with the
+  door shut, is the domain's ``wait`` having happened: its effects come from the domain's rules);
+* the cavity in view: what is not seen in it is not in it;
+* the gripper's state from its fingers, the robot's place from the localised pose (proprioception);
+* what contradicts what was just seen gives way by the **domain's own state constraints**
+  (:meth:`kejia_bt.planning.planner.Planner.nearest_consistent`): a cup seen on the counter is
+  no longer on the table, the display heating with the door shut means the food's container is
+  inside; nothing of the kitchen's rules is written here;
+* an object seen nowhere is believed where the robot looked longest ago (a search the plan
+  carries out).
+
+Everything out of view keeps its last perceived value (initially the prior: the instance's
+state, what the user said). No ground truth is used.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from kejia_bt.planning.state import WorldState
+from sim.perception import Frame, OvenPercept, Percept, PlaceRegion, perceive
+
+if TYPE_CHECKING:
+    from kejia_bt.planning.planner import Planner
+    from sim.robot.robot import Robot
+
+
+class Belief:
+    """The robot's memory of the scene, updated by looks of the head camera.
+
+    Args:
+        robot: whose camera, gripper and joints are read.
+        planner: the domain (its objects, ovens, state constraints and effects).
+        surfaces: the places where objects stand (tables, counters) with their heights.
+        places: the names of the places the robot can be at.
+        where_am_i: the place nearest to the localised pose.
+        oven_model: the oven's geometry (what perception fits to the picture).
+        prior: what the robot believes before it looks.
+
+    Attributes:
+        memory: the believed observable fluents.
+        positions: where each object was last seen (or put down), world x, y, z.
+        oven: the oven's last percept (pose, door, display), None before it was seen.
+        last_percept: the last look's :class:`~sim.perception.Percept`.
+    """
+
+    #: metres from the head camera to the oven within which the door's state is read (from the
+    #: table, 3.4 m away, a door ajar was read now open, now shut: the memory keeps the last
+    #: reading from near instead)
+    door_read_range = 2.0
+    #: world seconds a percept stays fresh: the executive perceives every tick, and one look
+    #: (render + perception) costs ~50-150 ms here, against ~3 ms for a control step
+    perceive_period = 0.5
+    #: the share of the cavity's floor in view above which what is not seen inside is not inside
+    cavity_seen = 0.6
+
+    def __init__(self, robot: Robot, planner: Planner, surfaces: Sequence[PlaceRegion], places: Iterable[str],
+                 where_am_i: Callable[[], str], oven_model, prior: WorldState | None = None) -> None:
+        self.robot = robot
+        self.planner = planner
+        self.surfaces = list(surfaces)
+        self.places = list(places)
+        self.where_am_i = where_am_i
+        self.oven_model = oven_model
+        self.objects = [o for (o,) in planner.static("object", 1)]
+        ovens = [v for (v,) in planner.static("oven", 1)]
+        self.oven_name = ovens[0] if ovens else "oven"
+        self.memory: set[str] = set(prior.fluents) if prior is not None else set()
+        self.positions: dict[str, np.ndarray] = {}
+        self.oven: OvenPercept | None = None
+        self.last_percept: Percept | None = None
+        self.perceive_seconds: list[float] = []
+        self._looked_at: float | None = None
+        self._place_seen_at: dict[str, float] = {}  # world time each place was last in view
+        self._search_seen_at: float | None = None
+
+    # ---- what the executive and the skills read -----------------------------------------------
+    def perceive(self) -> WorldState:
+        """The percept: a new look at most every ``perceive_period`` seconds of world time; in
+        between, the last look with the gripper and the base re-read."""
+        if self._looked_at is not None and self.robot.time - self._looked_at < self.perceive_period:
+            return WorldState.of(self._proprioception(self.memory))
+        return self.look()
+
+    def look(self) -> WorldState:
+        """Render the head camera now and update the memory (skills call this after pointing the head)."""
+        t0 = _time.perf_counter()
+        self._looked_at = self.robot.time
+        frame = self.robot.head_frame()
+        percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name)
+        self.last_percept = percept
+        mem = self.memory
+        seen = {f for f in percept.fluents if f.startswith(("on(", "in("))}
+        seen_objects = {d.category for d in percept.detections if d.category}
+        for place in percept.seen_places:  # in view and not seen there: gone (unless hidden)
+            for obj in self.objects:
+                if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj):
+                    mem.discard(f"on({obj},{place})")
+        oven = percept.oven
+        inside = [d for d in oven.contents if d.category] if oven is not None else []
+        for det in [*percept.detections, *inside]:
+            if det.category:
+                self.positions[det.category] = det.position.copy()
+        mem |= seen
+        finished = False
+        if oven is not None:
+            self.oven = oven
+            v = self.oven_name
+            if oven.inside_seen >= self.cavity_seen:  # the cavity in view: what is not seen there is not in it
+                mem -= {f"in({obj},{v})" for obj in self.objects if obj not in seen_objects | {d.category for d in inside}}
+            if oven.door_angle is not None and self._near(frame, oven):
+                door = {f for f in percept.fluents if f.startswith("door_")}
+                mem -= {f"door_open({v})", f"door_close({v})"}
+                mem |= door
+                seen |= door
+            if oven.display is not None:
+                was_heating = f"heating({v})" in mem
+                mem.discard(f"heating({v})")
+                if oven.display == "heating":
+                    mem.add(f"heating({v})")
+                    seen.add(f"heating({v})")
+                finished = oven.display == "done" or (was_heating and oven.display == "idle"
+                                                      and f"door_close({v})" in mem)
+        self._proprioception(mem)
+        self._settle(mem, (seen & mem) | self._proprioceived(mem))
+        if finished:
+            self._heating_finished(mem)
+        self.perceive_seconds.append(_time.perf_counter() - t0)
+        return WorldState.of(mem)
+
+    def put(self, obj: str, fluent: str, position: np.ndarray | None) -> None:
+        """The hand let go of ``obj`` where the robot meant to put it: ``fluent`` holds (e.g.
+        ``on(cup,counter)``, ``in(cup,oven)``) and the object is at ``position`` (where to look
+        for it next); what that excludes gives way by the domain's constraints."""
+        self.memory.add(fluent)
+        self.memory -= {f"inagent({obj})"}
+        self.memory.add(f"outagent({obj})")
+        self._settle(self.memory, {fluent, f"outagent({obj})"})
+        if position is not None:
+            self.positions[obj] = np.asarray(position, float).copy()
+
+    # ---- merging ------------------------------------------------------------------------------
+    def _settle(self, mem: set[str], seen: set[str]) -> None:
+        """Make the memory consistent with the domain, keeping what was just seen (fluents the
+        domain does not have, such as a place it does not name, pass through untouched)."""
+        known = self.planner.fluents
+        state = WorldState.of(mem & known)
+        if self.planner.consistent(state):
+            return
+        nearest = self.planner.nearest_consistent(state, keep=seen & known)
+        if nearest is not None:
+            mem -= known
+            mem |= nearest.fluents
+
+    def _heating_finished(self, mem: set[str]) -> None:
+        """The display says the heating is over: the domain's ``wait`` happened (its effects:
+        the food in the oven is cooked), applied by the domain's own rules to the state it
+        happened in (heating, so the door shut then); the door stays as it is believed now."""
+        v = self.oven_name
+        known = self.planner.fluents
+        before = WorldState.of((mem & known) | {f"heating({v})"})
+        if not self.planner.consistent(before):
+            before = self.planner.nearest_consistent(before, keep={f"heating({v})"}) or before
+        after = self.planner.apply(before, f"wait({v})")
+        if after is not None:
+            door = {f for f in mem if f.startswith("door_")}
+            mem -= known
+            mem |= {f for f in after.fluents if not f.startswith("door_")} | door
+            self._settle(mem, door | {f for f in mem if f.startswith("cooked(")})
+
+    def _near(self, frame: Frame, oven: OvenPercept) -> bool:
+        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
+        camera_xy = (-R.T @ t)[:2]
+        return float(np.linalg.norm(np.asarray(oven.position[:2]) - camera_xy)) <= self.door_read_range
+
+    def _proprioceived(self, mem: set[str]) -> set[str]:
+        holding = self.robot.holding()
+        out = {f"inagent({o})" if holding == o else f"outagent({o})" for o in self.objects}
+        return out | {f for f in mem if f.startswith("robot_at(")}
+
+    def _proprioception(self, mem: set[str]) -> set[str]:
+        """The gripper's state from its finger joints, the robot's place from the localised pose;
+        objects that vanished from view believed where the robot looked longest ago."""
+        self._search(mem)
+        holding = self.robot.holding()
+        for obj in self.objects:
+            mem -= {f"inagent({obj})", f"outagent({obj})"}
+            mem.add(f"inagent({obj})" if holding == obj else f"outagent({obj})")
+            if holding == obj:
+                mem -= {f"on({obj},{p})" for p in self.places} | {f"in({obj},{self.oven_name})"}
+        mem -= {f"robot_at({p})" for p in self.places}
+        mem.add(f"robot_at({self.where_am_i()})")
+        return mem
+
+    def _search(self, mem: set[str]) -> None:
+        """An object that is not where it was believed and was not seen anywhere is believed on
+        the place in view longest ago (never: first), a search the plan carries out: it goes
+        there, the next look there confirms the object or moves the belief on. Only when every
+        place is in view now does it stay nowhere (and the planner says the goal is out of reach)."""
+        percept = self.last_percept
+        if percept is not None and self._looked_at is not None and self._search_seen_at != self._looked_at:
+            self._search_seen_at = self._looked_at
+            for place in percept.seen_places:
+                self._place_seen_at[place] = self._looked_at
+        in_view = set(percept.seen_places) if percept is not None else set()
+        for obj in self.objects:
+            located = any(f"on({obj},{p})" in mem for p in self.places) or f"in({obj},{self.oven_name})" in mem
+            if located or obj == self.robot.held:
+                continue
+            candidates = [p for p in self.places if p not in in_view and f"on({obj},{p})" in self.planner.fluents]
+            if candidates:
+                mem.add(f"on({obj},{min(candidates, key=lambda p: self._place_seen_at.get(p, -math.inf))})")
+
+    def _should_see(self, frame: Frame, obj: str) -> bool:
+        pos = self.positions.get(obj)
+        if pos is None:  # never seen where it is believed to be: the place is in view and empty of it
+            return True
+        u, v, depth = frame.project(pos)
+        h, w = frame.depth.shape
+        if depth <= 0 or not (2 <= u < w - 2 and 2 <= v < h - 2):
+            return False
+        measured = float(frame.depth[int(v), int(u)])
+        return measured <= 0 or measured > depth - 0.05  # nothing nearer hides the spot

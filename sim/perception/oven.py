@@ -1,0 +1,260 @@
+"""The oven in a head-camera frame: its pose from its flat top and front face, the door's angle, the
+display's state, and what stands in its cavity (seen through the open door).
+
+``geom`` everywhere is the oven's model (:class:`sim.env.oven.OvenGeometry`, duck-typed: this
+module needs numpy and OpenCV only).
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from sim.perception.frame import TEMPLATES, Detection, Frame, OvenPercept, Plane
+from sim.perception.surfaces import circular_median, horizontal_planes, hue_distance, surface_normals
+
+# ---- the oven -----------------------------------------------------------------------------------
+DISPLAY_HUES = {"heating": 14.0, "done": 65.0}  # OpenCV hue of the glowing display
+
+
+def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=None,
+              planes: list[Plane] | None = None, normals: np.ndarray | None = None) -> OvenPercept | None:
+    """The oven standing on a plane below it: its pose from its flat top, its door angle from
+    the points in front of its body, its display state from the display's pixels.
+
+    ``geom`` is the oven's model (:class:`sim.env.oven.OvenGeometry`); ``camera_xy`` the camera's
+    position (the oven's front is the side facing it)."""
+    pts = frame.points() if points is None else points
+    s = geom.s
+    tall = s.feet + s.height
+    normals = surface_normals(pts) if normals is None else normals
+    planes = horizontal_planes(frame, pts, normals=normals) if planes is None else planes
+    for support in planes:
+        tops = [p for p in planes if abs(p.height - (support.height + tall)) < 0.02]
+        if not tops:
+            continue
+        top = tops[0]
+        # an open door's top edge lies in the same plane and touches the body's: a thin strip
+        # that an opening with a wide kernel removes (the body's top is tens of pixels wide)
+        body_top = cv2.morphologyEx(top.mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((1, 11), np.uint8)) > 0
+        count, labels, stats, _ = cv2.connectedComponentsWithStats(body_top.astype(np.uint8), connectivity=8)
+        if count <= 1:
+            continue
+        body_top = labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+        if body_top.sum() < 50:
+            continue
+        # the top's back edge (the farthest mask pixel of each image column) belongs to the
+        # body whatever the door does (the door swings in front of the front face): fit a line
+        cols = np.flatnonzero(body_top.any(axis=0))
+        lo, hi = np.percentile(cols, [12, 88])
+        cols = cols[(cols >= lo) & (cols <= hi)]
+        rows = body_top[:, cols].argmax(axis=0)
+        edge = pts[rows, cols][:, :2]
+        edge = edge[np.isfinite(edge).all(axis=1)]
+        if len(edge) < 8:
+            continue
+        vx, vy, x0, y0 = cv2.fitLine(edge.astype(np.float32), cv2.DIST_HUBER, 0, 0.01, 0.01).reshape(-1)
+        d = np.array([vx, vy], float)
+        cam = np.asarray(camera_xy if camera_xy is not None else camera_floor_xy(frame))
+        n = np.array([-d[1], d[0]])
+        if np.dot(cam - np.array([x0, y0]), n) < 0:
+            n = -n  # the front faces the camera
+        # lateral centre: the middle of the top's extent along the edge
+        xy_all = pts[body_top][:, :2]
+        along = (xy_all - np.array([x0, y0])) @ d
+        a_lo, a_hi = np.percentile(along, [1, 99])
+        mid = 0.5 * (a_lo + a_hi)
+        if a_hi - a_lo < 0.8 * s.width:  # partly out of view: trust the better-seen end
+            mid = a_lo + s.width / 2 if abs(a_lo) < abs(a_hi) else a_hi - s.width / 2
+        centre = np.array([x0, y0]) + d * mid + n * (s.depth / 2)
+        yaw = math.atan2(n[1], n[0])
+        centre, yaw = _refine_with_front(pts, centre, yaw, geom, support.height, normals=normals)
+        oven = OvenPercept(position=centre, yaw=yaw, top=top.height, door_angle=None, display=None)
+        oven.door_angle = _door_angle(pts, oven, geom, support.height)
+        oven.display = _display_state(frame, pts, oven, geom, support.height)
+        return oven
+    return None
+
+
+def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, base: float, rounds: int = 2,
+                       normals: np.ndarray | None = None):
+    """Refine the oven's yaw and depth from its front face (panel and closed door: a vertical
+    plane that faces the camera, far larger in the picture than the top's back edge)."""
+    s = geom.s
+    z = pts[..., 2]
+    n = surface_normals(pts) if normals is None else normals
+    band = (np.isfinite(z) & (z > base + s.feet + 0.03) & (z < base + s.feet + s.height - 0.03)
+            & (np.abs(n[..., 2]) < 0.3))
+    p = pts[band][:, :2]
+    if len(p) < 30:
+        return centre, yaw
+    for i in range(rounds):
+        oven = OvenPercept(position=centre, yaw=yaw, top=0.0, door_angle=None, display=None)
+        local = _to_local(p, oven)
+        near = np.abs(local[:, 0] - geom.face_x) < (0.04 if i == 0 else 0.015)  # first round: a wide band
+        # the control panel's face: fixed to the body (the door beside it may stand ajar, and a
+        # door a few degrees open would otherwise tilt the fit by its angle)
+        face = near & (local[:, 1] > geom.y1 - s.panel + 0.01) & (local[:, 1] < geom.y1 - 0.005)
+        if face.sum() < 30:  # the panel hidden: the whole front (door and panel)
+            face = near & (local[:, 1] > geom.y0 - 0.01) & (local[:, 1] < geom.y1 + 0.01)
+        if face.sum() < 30:
+            break
+        vx, vy, fx, fy = cv2.fitLine(p[face].astype(np.float32), cv2.DIST_HUBER, 0, 0.005, 0.01).reshape(-1)
+        d = np.array([vx, vy], float)
+        normal = np.array([-d[1], d[0]])
+        if np.dot(normal, [math.cos(yaw), math.sin(yaw)]) < 0:
+            normal = -normal
+        new_yaw = math.atan2(normal[1], normal[0])
+        if abs(wrap_angle(new_yaw - yaw)) > 0.3:
+            break
+        # keep the lateral position, move the centre so the face lies on the fitted line
+        foot = np.array([fx, fy])
+        lateral = float(np.dot(centre - foot, d))
+        centre = foot + d * lateral - normal * geom.face_x
+        yaw = new_yaw
+    return centre, yaw
+
+
+def wrap_angle(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def camera_floor_xy(frame: Frame) -> np.ndarray:
+    return _camera_position(frame)[:2]
+
+
+def _camera_position(frame: Frame) -> np.ndarray:
+    R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
+    return -R.T @ t
+
+
+def _to_local(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:
+    c, s = math.cos(oven.yaw), math.sin(oven.yaw)
+    d = points_xy - oven.position
+    return np.stack((d[:, 0] * c + d[:, 1] * s, -d[:, 0] * s + d[:, 1] * c), axis=-1)
+
+
+def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float | None:
+    s = geom.s
+    z = pts[..., 2]
+    band = np.isfinite(z) & (z > base + s.feet + 0.06) & (z < base + s.feet + s.height - 0.06)
+    p = pts[band]
+    if len(p) == 0:
+        return None
+    local = _to_local(p[:, :2], oven)
+    hinge = np.array([geom.x1, geom.y0])
+    rel = local - hinge
+    dist = np.linalg.norm(rel, axis=1)
+    L = geom.door_len
+    # points on the door: near the hinge's circle of radius up to L, in front of the body's face
+    # or swung out to the left of it, and not the body or panel themselves
+    on_door = (dist > 0.10) & (dist < L + 0.01) & (rel[:, 0] > -0.003) & (rel[:, 1] < L + 0.005)
+    on_door &= ~((rel[:, 0] < s.door_thickness + 0.003) & (rel[:, 1] > L))  # the panel's face
+    cand = rel[on_door]
+    if len(cand) < 20:
+        return None
+    theta = np.arctan2(cand[:, 0], cand[:, 1])
+    # the handle stands proud of the door: use the lower quantile (the door's own surface),
+    # minus the angle the door's thickness makes at that distance
+    th = float(np.percentile(theta, 30))
+    r = float(np.median(np.linalg.norm(cand, axis=1)))
+    return max(0.0, th - math.atan2(s.door_thickness, r))
+
+
+def _display_state(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, base: float) -> str | None:
+    local = geom.display_point()
+    c, s_ = math.cos(oven.yaw), math.sin(oven.yaw)
+    world = np.array([oven.position[0] + local[0] * c - local[1] * s_,
+                      oven.position[1] + local[0] * s_ + local[1] * c, base + local[2]])
+    u, v, depth = frame.project(world)
+    h, w = frame.depth.shape
+    if depth <= 0 or not (3 <= u < w - 3 and 3 <= v < h - 3):
+        return None
+    ui, vi = int(round(u)), int(round(v))
+    seen = frame.depth[vi - 1 : vi + 2, ui - 1 : ui + 2]
+    if not np.all(np.abs(seen - depth) < 0.05):  # occluded (the arm in front of it)
+        return None
+    dw, dh = geom.s.display_size
+    fx = frame.intrinsic[0, 0]
+    r = max(1, int(0.3 * min(dw, dh) * fx / depth))
+    patch = frame.rgb[max(0, vi - r) : vi + r + 1, max(0, ui - r) : ui + r + 1]
+    hsv = cv2.cvtColor(patch, cv2.COLOR_RGB2HSV).reshape(-1, 3).astype(float)
+    value, sat = np.median(hsv[:, 2]), np.median(hsv[:, 1])
+    if value < 110 or sat < 90:
+        return "idle"
+    hue = circular_median(hsv[:, 0])
+    return min(DISPLAY_HUES, key=lambda k: hue_distance(hue, DISPLAY_HUES[k]))
+
+
+def in_footprint(xy, oven: OvenPercept, geom, margin: float = 0.02) -> bool:
+    local = _to_local(np.asarray(xy, float)[None], oven)[0]
+    return bool(geom.x0 - margin <= local[0] <= geom.face_x + margin and geom.y0 - margin <= local[1] <= geom.y1 + margin)
+
+
+def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15,
+            normals: np.ndarray | None = None):
+    """What stands in the oven's cavity, seen through the open door: (detections, whether the
+    cavity's floor is in view at all)."""
+    s = geom.s
+    base = oven.top - (s.feet + s.height)
+    floor = base + geom.cavity_lo[2]
+    z = pts[..., 2]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(z) & (z > floor - 0.005) & (z < base + geom.cavity_hi[2])
+    local = np.full(pts.shape[:2] + (2,), np.nan, np.float32)
+    local[ok] = _to_local(pts[ok][:, :2], oven)
+    lx, ly = local[..., 0], local[..., 1]
+    x_lo, x_hi = geom.cavity_lo[0] + 0.01, geom.cavity_hi[0] - 0.004
+    y_lo, y_hi = geom.cavity_lo[1] + 0.01, geom.cavity_hi[1] - 0.01
+    with np.errstate(invalid="ignore"):
+        box = ok & (lx > x_lo) & (lx < x_hi) & (ly > y_lo) & (ly < y_hi)
+        floor_px = box & (np.abs(z - floor) < 0.004)
+        above = box & (z > floor + 0.006) & (z < base + geom.cavity_hi[2] - 0.01)
+    if floor_px.sum() < 30:
+        return [], 0.0
+    # how much of the floor is in view: each floor pixel's footprint on the floor, summed
+    cam = _camera_position(frame)
+    fp = pts[floor_px]
+    ray = fp - cam
+    dist = np.linalg.norm(ray, axis=1)
+    fx = frame.intrinsic[0, 0]
+    area = float(np.sum((dist / fx) ** 2 / np.maximum(0.15, np.abs(ray[:, 2]) / dist)))
+    seen = min(1.0, area / ((x_hi - x_lo) * (y_hi - y_lo)))
+    above &= cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)) > 0
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(above.astype(np.uint8), connectivity=8)
+    hsv = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2HSV)
+    out = []
+    for k in range(1, count):
+        if stats[k, cv2.CC_STAT_AREA] < min_pixels:
+            continue
+        sel = labels == k
+        p = pts[sel]
+        colour = hsv[sel]
+        if normals is not None:  # colour from the sides (the cup's top is its corn)
+            sides = np.abs(normals[..., 2][sel]) < 0.5
+            if sides.sum() >= 10:
+                colour = colour[sides]
+        sat = colour[:, 1].astype(float)
+        vivid = colour[sat >= np.percentile(sat, 50)]
+        hue = circular_median(vivid[:, 0].astype(float))
+        saturation = float(np.median(vivid[:, 1]))
+        height = float(np.percentile(p[:, 2], 97)) - floor
+        # seen through the door, partly hidden by the oven's walls: judge by colour and height
+        best, best_d = None, math.inf
+        for name, t in TEMPLATES.items():
+            if saturation < t.min_saturation * 0.6:
+                continue
+            d = (hue_distance(hue, t.hue) / 12.0) ** 2 + (max(0.0, abs(height - t.height) - 0.3 * t.height) / 0.02) ** 2
+            if d < best_d:
+                best, best_d = name, d
+        category = best if best_d <= 4.0 else None
+        centre = p[:, :2].mean(axis=0)
+        out.append(Detection(category=category, position=np.array([*centre, floor + height / 2]), height=height,
+                             length=0.0, width=0.0, hue=hue, saturation=saturation, pixels=int(sel.sum()),
+                             distance=best_d, bottom=float(p[:, 2].min())))
+    # (what stands inside hides floor too: the floor in view plus the objects' footprints)
+    seen = min(1.0, seen + sum(math.pi * (TEMPLATES[d.category].length / 2) ** 2 for d in out if d.category)
+               / ((x_hi - x_lo) * (y_hi - y_lo)))
+    return out, seen

@@ -1,0 +1,276 @@
+"""The simulated KejiaFetch as its software sees it: what it can command and what it can sense.
+
+:class:`Robot` is the one interface between the robot's software (skills, navigation, belief)
+and the simulated body. It owns the low-level controllers (:class:`~sim.robot.controllers.Controllers`),
+the hardware faults between software and body (:class:`~sim.robot.faults.Faults`), and the
+sensors: joint readings through the encoders, the head RGB-D camera, the gripper camera, the
+laser, wheel odometry. Kinematics and the collision checker for motion planning hang off it too.
+
+It implements :class:`kejia_bt.navigation.interfaces.BaseController` (``laser_scan``,
+``odometry``, ``set_velocity``, ``stop``), so the navigation stack drives it directly.
+
+Ground truth (``true_qpos``, ``true_base_pose``) is for scoring, the scripted people and
+the tests only; everything a skill decides on comes from the readings.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from kejia_bt.navigation.geometry import Pose2D
+from kejia_bt.navigation.interfaces import LaserScan, Odometry
+from sim.env.agent import (
+    HAND_CAMERA,
+    HAND_CAMERA_SMALL,
+    HAND_SMALL_SIZE,
+    HEAD_CAMERA,
+    Q_ARM,
+    Q_BASE,
+    Q_FINGERS,
+    Q_HEAD,
+    Q_TORSO,
+)
+from sim.perception.frame import Frame
+from sim.robot.cameras import capture
+from sim.robot.collision import ArmCollisionChecker
+from sim.robot.controllers import Controllers, wrap
+from sim.robot.faults import Faults
+from sim.robot.kinematics import ArmKinematics
+from sim.robot.laser import PhysxLaser
+from sim.robot.odometry import NoisyOdometry
+
+
+class Robot:
+    """The robot's body, sensors and controllers in one kitchen env.
+
+    Args:
+        gym_env: the (wrapped) env the robot lives in; it is stepped by :meth:`actuate`.
+        seed: the episode's seed (the odometry's drift is seeded from it).
+        odometry_seed: the odometry's seed, when it should not follow ``seed``.
+
+    Attributes:
+        ctl: the controllers' targets (what skills command).
+        faults: hardware faults (joint offsets, backlash, camera turns, noise, a jammed gripper).
+        held: the object the gripper was last closed on (see :meth:`holding` for whether it
+            still holds it).
+        tick: control steps taken; ``time`` is ``tick * dt``.
+    """
+
+    def __init__(self, gym_env, seed: int = 0, odometry_seed: int | None = None) -> None:
+        self.gym_env = gym_env
+        self._env = gym_env.unwrapped
+        self.dt = float(self._env.control_timestep)
+        self.tick = 0
+        self.faults = Faults(seed=seed)
+        self.ctl = Controllers()
+        q = self.qpos()
+        self.ctl.arm = q[Q_ARM].copy()
+        self.ctl.arm_goal = q[Q_ARM].copy()
+        self.ctl.head = q[Q_HEAD].copy()
+        self.ctl.torso = float(q[Q_TORSO])
+        self.faults.reset_arm(self.true_qpos()[Q_ARM])
+        self.held: str | None = None
+        self.odometry_model = NoisyOdometry(seed=1000 + seed if odometry_seed is None else odometry_seed)
+        self._odometry_reading: tuple[int, Odometry] | None = None
+        self._laser: PhysxLaser | None = None
+        self._kinematics: ArmKinematics | None = None
+
+    # ---- time and actuation ---------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.tick * self.dt
+
+    def actuate(self) -> None:
+        """One control step: the controllers' targets, through the faults, to the drives; physics."""
+        self.ctl.advance(self.dt)
+        action = self.ctl.action()
+        arm = self.faults.command(action[:7])  # joint offsets and backlash between target and drive
+        # PhysX reports a continuous joint's position wrapped, and a drive target a turn away
+        # from it spins the joint round (measured: a forearm-roll target of -2 pi did): send
+        # each continuous joint the target's equivalent nearest to where the joint is
+        q = self.true_qpos()[Q_ARM]
+        for j in Controllers.CONTINUOUS:
+            arm[j] = q[j] + wrap(float(arm[j]) - q[j])
+        action[:7] = arm
+        if self.faults.gripper_jammed:
+            action[7] = 1.0  # fully open
+        self.gym_env.step(action)
+
+    def settle(self, steps: int = 3) -> None:
+        """Physics steps holding the current targets, outside the robot's time (set-up only)."""
+        for _ in range(steps):
+            self.gym_env.step(self.ctl.action())
+
+    # ---- proprioception -------------------------------------------------------------------------
+    def qpos(self) -> np.ndarray:
+        """The joint readings (15-D, SAPIEN's order; the arm's through its encoders: :mod:`sim.robot.faults`)."""
+        q = self.true_qpos()
+        if self.faults.arm_faulty:
+            q[Q_ARM] = self.faults.sense(q[Q_ARM])
+        return q
+
+    def true_qpos(self) -> np.ndarray:
+        """The joints' true positions (ground truth: faults, people and scoring only)."""
+        return self._env.agent.robot.get_qpos()[0].cpu().numpy().astype(np.float64)
+
+    def base_pose(self) -> tuple[float, float, float]:
+        """The base's x, y, yaw from its joints (the arm skills' controllers work in this frame)."""
+        q = self.qpos()
+        return float(q[Q_BASE[0]]), float(q[Q_BASE[1]]), float(q[Q_BASE[2]])
+
+    def finger_gap(self) -> float:
+        return float(self.qpos()[Q_FINGERS].sum())
+
+    def holding(self) -> str | None:
+        """The object in the gripper: the gripper was closed on ``held`` and the fingers stopped
+        apart (an empty gripper closes fully)."""
+        if self.held is None or self.ctl.finger > 0.01:
+            return None
+        return self.held if self.finger_gap() > 0.008 else None
+
+    def grasped(self, obj: str) -> None:
+        """The gripper closed on ``obj`` (a grasp ended with the fingers apart)."""
+        self.held = obj
+
+    def let_go(self) -> None:
+        """The hand opened: nothing is held from now on."""
+        self.held = None
+
+    def taken(self, obj: str) -> None:
+        """A person took ``obj`` (out of the hand, if it was there)."""
+        if self.held == obj:
+            self.held = None
+
+    def arm_effort_error(self) -> float:
+        """Largest gap between the arm's joint targets and positions (rad): a contact shows as
+        a jump, the simulated counterpart of the paper's motor-current spike."""
+        err = self.ctl.arm - self.qpos()[Q_ARM]
+        for j in Controllers.CONTINUOUS:  # PhysX may report these wrapped to [-pi, pi)
+            err[j] = wrap(err[j])
+        return float(np.abs(err).max())
+
+    # ---- the head and the cameras ---------------------------------------------------------------
+    def look_at(self, point) -> None:
+        """Point the head camera at a world point (pan and tilt from the head's joints' poses)."""
+        links = {link.name: link for link in self._env.agent.robot.get_links()}
+        pan_link = _link_pose(links, "head_pan_link")
+        tilt_link = _link_pose(links, "head_tilt_link")
+        _, _, yaw = self.base_pose()
+        d = np.asarray(point, float) - pan_link[:3]
+        pan = wrap(math.atan2(d[1], d[0]) - yaw)
+        dt = np.asarray(point, float) - tilt_link[:3]
+        tilt = math.atan2(-dt[2], math.hypot(dt[0], dt[1]))
+        self.ctl.head = np.array([np.clip(pan, -1.5, 1.5), np.clip(tilt, -0.7, 1.4)])
+
+    def head_frame(self) -> Frame:
+        """The head camera's RGB-D picture now, as the robot gets it: computed with its calibrated
+        extrinsic (a knocked camera does not know) and noisy (:meth:`~sim.robot.faults.Faults.frame`)."""
+        return self.faults.frame(HEAD_CAMERA, self.true_head_frame())
+
+    def true_head_frame(self) -> Frame:
+        """The head camera's picture with its true extrinsic and no noise (tests, evaluation),
+        rendered alone, the robot's links outside its view hidden meanwhile (:func:`~sim.robot.cameras.capture`)."""
+        obs, params = capture(self._env, HEAD_CAMERA, depth=True)
+        return Frame(rgb=obs["rgb"][0].cpu().numpy(),
+                     depth=obs["depth"][0, ..., 0].cpu().numpy().astype(np.float32) / 1000.0,
+                     intrinsic=params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
+                     extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64), time=self.time)
+
+    def hand_image(self, size: int | None = None) -> np.ndarray:
+        """The gripper camera's RGB picture (optionally resized to ``size`` x ``size``). At the
+        small camera's size (64) the small camera renders it, mounted where the main one is now."""
+        uid = HAND_CAMERA
+        sensors = self._env._sensors
+        if size == HAND_SMALL_SIZE and HAND_CAMERA_SMALL in sensors and sensors[HAND_CAMERA].config.width != size:
+            uid = HAND_CAMERA_SMALL
+            sensors[uid].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
+        rgb = capture(self._env, uid)[0]["rgb"][0].cpu().numpy()
+        if size is not None and rgb.shape[0] != size:
+            import cv2
+
+            rgb = cv2.resize(rgb, (size, size), interpolation=cv2.INTER_AREA)
+        return rgb
+
+    # ---- the base (kejia_bt.navigation.interfaces.BaseController) --------------------------------
+    def laser_scan(self) -> LaserScan:
+        """A sweep of the simulated laser (PhysX raycasts at Fetch's laser_link)."""
+        if self._laser is None:
+            self._laser = PhysxLaser(self._env)
+        return self.faults.scan(self._laser.scan(time=self.time))
+
+    def odometry(self) -> Odometry:
+        """Wheel odometry: the base joints' motion with a seeded drift (0.5 % long, turns 1 %
+        short, random walks; :class:`~sim.robot.odometry.NoisyOdometry`), read once per tick."""
+        if self._odometry_reading is None or self._odometry_reading[0] != self.tick:
+            reading = Odometry(self.odometry_model.read(self.true_base_pose()), time=self.time)
+            self._odometry_reading = (self.tick, reading)
+        return self._odometry_reading[1]
+
+    def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
+        self.ctl.base_v, self.ctl.base_w = float(linear), float(angular)  # a differential drive: no lateral
+
+    def stop(self) -> None:
+        self.set_velocity(0.0, 0.0)
+
+    def true_base_pose(self) -> Pose2D:
+        """The base's true pose from its joints (ground truth: scoring, odometry's input)."""
+        q = self.true_qpos()
+        return Pose2D(float(q[Q_BASE[0]]), float(q[Q_BASE[1]]), float(q[Q_BASE[2]]))
+
+    def teleport(self, pose: Pose2D) -> None:
+        """Put the base at ``pose`` (a random start, a kidnapping): the odometry does not see it."""
+        import torch
+
+        self.odometry()  # the last reading before the carry
+        robot = self._env.agent.robot
+        q = robot.get_qpos().clone()
+        q[0, Q_BASE[0]], q[0, Q_BASE[1]], q[0, Q_BASE[2]] = pose.x, pose.y, pose.theta
+        robot.set_qpos(q)
+        robot.set_qvel(torch.zeros_like(q))
+        self.stop()
+
+    def carried(self) -> None:
+        """The base was moved without its wheels turning: the odometry starts from here."""
+        self.odometry_model.carried(self.true_base_pose())
+
+    def reset_odometry(self, seed: int) -> None:
+        """A fresh odometry with its own drift seed (a benchmark's replayable pair)."""
+        self.odometry_model = NoisyOdometry(seed=seed)
+        self._odometry_reading = None
+
+    # ---- kinematics and collision checking ------------------------------------------------------
+    @property
+    def kinematics(self) -> ArmKinematics:
+        if self._kinematics is None:
+            self._kinematics = ArmKinematics(self._env.agent.robot)
+        return self._kinematics
+
+    def ik(self, target, q_init=None, use_torso: bool = False, max_jump: float | None = None):
+        """Full qpos putting the gripper at ``target`` (from ``q_init``, default the readings;
+        the torso at its commanded height), or None (:meth:`ArmKinematics.solve`)."""
+        q = (self.qpos() if q_init is None else q_init).copy()
+        q[Q_TORSO] = self.ctl.torso
+        return self.kinematics.solve(target, q, use_torso=use_torso, max_jump=max_jump)
+
+    def fk(self, q):
+        """The gripper link's world pose for a full qpos."""
+        return self.kinematics.fk(q)
+
+    def commanded_qpos(self) -> np.ndarray:
+        """The readings with the arm where its controllers are taking it."""
+        q = self.qpos()
+        q[Q_ARM] = self.ctl.arm_goal
+        return q
+
+    def collision_checker(self, margin: float = 0.005) -> ArmCollisionChecker:
+        """Arm configurations against the scene (what the gripper holds moves with it), for
+        motion planning: ``is_free(q_arm)``, ``path_free(a, b)``."""
+        held = self.holding()
+        return ArmCollisionChecker(self._env, margin=margin, attached={held} if held else ())
+
+
+def _link_pose(links: dict, suffix: str) -> np.ndarray:
+    link = next(v for k, v in links.items() if k.endswith(suffix))
+    return link.pose.raw_pose[0].cpu().numpy()

@@ -1,0 +1,167 @@
+"""The oven's door: ``open(V)`` and ``close(V)``, planned round the hinge of the perceived oven's model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sapien
+
+from kejia_bt.skills.base import SkillStatus
+from sim.env.agent import Q_ARM
+from sim.scene import oven_front, oven_to_world
+from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, lerp_pose, look_pose, moved, rotation_of
+from sim.skills.primitives import Arc, Drive, Joints, Line, Reach
+from sim.skills.sequence import ArmSkill, chain_start, home
+
+
+class DoorSkill(ArmSkill):
+    """Shared by open and close: the head looks at the oven; the door's hinge in the oven's frame."""
+
+    timeout = 150.0  # world seconds: the motion planning round the door is counted in
+    step_back = 0.15  # m the base backs off (the arm cannot point ahead close in)
+
+    def look_target(self):
+        return self.kitchen.oven_look_point(self.belief.oven)
+
+    def hinge(self) -> np.ndarray:
+        g = self.kitchen.oven
+        return np.array([g.x1, g.y0, g.z0 + g.s.height / 2])
+
+    def door_looks(self, fluent: str, words: str) -> SkillStatus:
+        """Open the fingers, look at the oven: success if the door is seen ``fluent``."""
+        self.robot.ctl.finger = OPEN
+        self.robot.look_at(self.look_target())
+        if self.belief.look().holds(f"{fluent}({self.args[0]})"):
+            return SkillStatus.SUCCESS
+        return self.fail(f"{self.name}({self.args[0]}): the door does not look {words}")
+
+
+class Open(DoorSkill):
+    """``open(V)``: grasp the handle and pull it round the hinge as far as the arm can follow
+    (``pull_angle``), let go, then reach behind the door's free edge and push it open from the
+    inside to ``angle``; back off round the door and tuck."""
+
+    name = "open"
+    pull_angle = 0.6
+    angle = 1.45
+    duration = 2.5
+    push_duration = 3.0
+
+    def script(self):
+        oven, g = self.belief.oven, self.kitchen.oven
+        if oven is None:
+            return "the oven is not in view"
+        if oven.door_angle is None:
+            return "the door is not in view"
+        front = oven_front(oven)
+        hinge_local = self.hinge()
+        rel = g.handle_point() - hinge_local
+        start_angle = oven.door_angle
+        to_world = lambda v: oven_to_world(oven, g, hinge_local + v) - oven_to_world(oven, g, hinge_local)  # noqa: E731
+
+        def handle_pose(theta: float, out: float) -> sapien.Pose:
+            c, s = math.cos(theta), math.sin(theta)
+            r = np.array([rel[0] * c + rel[1] * s, -rel[0] * s + rel[1] * c, rel[2]])
+            normal = np.array([c, -s, 0.0])  # the door's outward normal, local frame
+            return look_pose(oven_to_world(oven, g, hinge_local + r + normal * out), -to_world(normal))
+
+        def pull(s: float) -> sapien.Pose:
+            return handle_pose(start_angle + s * (self.pull_angle - start_angle), GRASP_OFFSET)
+
+        pre = handle_pose(start_angle, GRASP_OFFSET + 0.10)
+        grip = handle_pose(start_angle, GRASP_OFFSET)
+        self.robot.ctl.finger = OPEN
+        samples = [lerp_pose(pre, grip, k / 8) for k in range(9)] + [pull(k / 20) for k in range(21)]
+        start = chain_start(self.robot, samples)
+        if start is None:
+            return "no arm motion reaches the handle and follows it round the hinge"
+        end = pull(1.0)
+        away = moved(end, -(rotation_of(end) @ np.array([1.0, 0, 0])) * 0.08)
+
+        # the sweep: round the door's free edge to its inner side, then the hand (pointing into
+        # the oven, fingers closed) swings the door open with its side, round the hinge
+        into = -front
+        z = hinge_local[2]
+
+        def at_rel(x: float, y: float) -> np.ndarray:  # a point given relative to the hinge (local)
+            return oven_to_world(oven, g, np.array([hinge_local[0] + x, hinge_local[1] + y, z]))
+
+        r_sweep, half_hand = g.door_len - 0.07, 0.045
+
+        def sweep(s: float) -> sapien.Pose:
+            th = self.pull_angle + s * (self.angle - self.pull_angle)
+            c, sn = math.cos(th), math.sin(th)
+            return look_pose(at_rel(sn * r_sweep - c * half_hand, c * r_sweep + sn * half_hand), into)
+
+        c0, s0 = math.cos(self.pull_angle), math.sin(self.pull_angle)
+        reach = g.door_len + 0.13
+        round_edge = look_pose(at_rel(s0 * reach - 0.12 * c0, c0 * reach + 0.12 * s0), into)
+        return [
+            Joints(start[Q_ARM], "in front of the handle"),
+            Line(grip, "to the handle", speed=0.05, gripper=CLOSED, settle=12),
+            Arc(pull, self.duration, "pull the door", gripper=OPEN, settle=8),
+            Line(away, "let go", speed=0.08, gripper=CLOSED, settle=6, optional=True),
+            Drive(-self.step_back, "step back"),
+            Reach(round_edge, "round the door's edge", avoid=True),
+            Line(sweep(0.0), "behind the door", speed=0.06),
+            Arc(sweep, self.push_duration, "sweep the door open"),
+            Line(moved(sweep(1.0), front * 0.10), "away from the door", speed=0.10, optional=True),
+            *home(self.robot),
+            Drive(self.step_back, "step in again"),
+        ]
+
+    def finish(self):
+        return self.door_looks("door_open", "open")
+
+
+class Close(DoorSkill):
+    """``close(V)``: step back, put the hand (pointing into the oven, fingers closed) against the
+    open door's outer face near its free edge, sweep it round the hinge until it shuts, lift the
+    hand over the door's top, back off, tuck, step in again."""
+
+    name = "close"
+    duration = 3.5
+
+    def script(self):
+        oven, g = self.belief.oven, self.kitchen.oven
+        if oven is None or oven.door_angle is None:
+            return "the oven's door is not in view"
+        front = oven_front(oven)
+        into = -front
+        hinge_local = self.hinge()
+        start = oven.door_angle
+        # known issue: at this radius the hand can slip behind the handle bar as the door shuts,
+        # and backing off then pulls the door ajar again (smaller radii were out of reach here)
+        r = g.door_len - 0.07
+
+        def at(theta: float) -> np.ndarray:
+            # the hand's side touches the door while it stands open (half the hand's width off
+            # the face); near shut the finger tips do (they lie ~4 cm ahead of gripper_link)
+            c, sn = math.cos(theta), math.sin(theta)
+            off = g.s.door_thickness + 0.045 * sn * sn + 0.025 * c * c
+            rel = np.array([sn * r + c * off, c * r - sn * off, 0.0])
+            return oven_to_world(oven, g, hinge_local + rel)
+
+        def sweep(s: float) -> sapien.Pose:
+            return look_pose(at(start + s * (-0.06 - start)), into)
+
+        first = sweep(0.0)
+        end = sweep(1.0)
+        # lift the hand straight up along the shut door, over its top edge: off the handle bar if
+        # the sweep slid the hand behind it (backing off straight away then pulled the door ajar)
+        aside = moved(end, front * 0.005 + np.array([0, 0, g.s.height / 2 + 0.06]))
+        self.robot.ctl.finger = CLOSED
+        return [
+            Drive(-self.step_back, "step back"),
+            Reach(moved(first, front * 0.12), "beside the door", chain=False, avoid=True),
+            Line(first, "to the door", speed=0.06),
+            Arc(sweep, self.duration, "sweep the door shut", optional=True),
+            Line(aside, "up the door, over its top", speed=0.05, optional=True),
+            Line(moved(aside, front * 0.20), "back off", speed=0.08, optional=True),
+            *home(self.robot),
+            Drive(self.step_back, "step in again"),
+        ]
+
+    def finish(self):
+        return self.door_looks("door_close", "closed")

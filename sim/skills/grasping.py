@@ -1,0 +1,198 @@
+"""Picking things up and putting them down: ``grasp(O)``, ``place(O,P)``, ``put_in(O,V)``, ``take_out(O,V)``.
+
+Each looks, then plans its gripper poses from what it saw (where the object was last seen, the
+perceived oven and its model) and runs them as motion primitives. Letting go tells the belief
+where the object was put (``Belief.put``), so a hidden cup is not searched for.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kejia_bt.skills.base import SkillStatus
+from sim.perception import ROUND, TEMPLATES
+from sim.scene import oven_front, oven_to_world, positions_of
+from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, carry_pose, heading, look_pose, moved, pitched
+from sim.skills.primitives import Line, Reach
+from sim.skills.sequence import ArmSkill, home
+
+
+def _height(obj: str, default: float = 0.09) -> float:
+    t = TEMPLATES.get(obj)
+    return t.height if t else default
+
+
+class Grasp(ArmSkill):
+    """``grasp(O)``: a side grasp of an upright object (cup, bottle) at two thirds of its height
+    or a top grasp of a flat one (pen, box), from where it was last seen; then carry it."""
+
+    name = "grasp"
+
+    def look_target(self):
+        return self.belief.positions.get(self.args[0])
+
+    def script(self):
+        (obj,) = self.args
+        pos = self.belief.positions.get(obj)
+        if pos is None:
+            return f"{obj} not seen"
+        x, y, _ = self.robot.base_pose()
+        a = np.array([pos[0] - x, pos[1] - y, 0.0])
+        a /= np.linalg.norm(a)
+        t = TEMPLATES.get(obj)
+        bottom = pos[2] - (t.height / 2 if t else 0.0)
+        if obj in ROUND:
+            fwd = pitched(a, SIDE_PITCH)
+            grasp_p = np.array([pos[0], pos[1], bottom + min(0.6 * _height(obj), 0.07)]) - fwd * GRASP_OFFSET
+            at = look_pose(grasp_p, fwd)
+            pre = look_pose(grasp_p - fwd * 0.15, fwd)
+        else:  # from above, the hand's top towards the robot's heading (fingers across it)
+            centre_z = bottom + _height(obj, 0.03) / 2
+            down = np.array([0.0, 0.0, -1.0])
+            at = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET]), down, up=a)
+            pre = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET + 0.12]), down, up=a)
+        lift = moved(at, [0, 0, 0.10])
+        back = moved(lift, -a * 0.12)
+        self.robot.ctl.finger = OPEN
+        return [
+            Reach(pre, "pre-grasp"),
+            Line(at, "approach", speed=0.06, gripper=CLOSED, settle=15),
+            Line(lift, "lift", speed=0.08),
+            Line(back, "back off", speed=0.10),
+            Reach(carry_pose(self.robot.base_pose()), "carry"),
+        ]
+
+    def finish(self):
+        if self.robot.finger_gap() < 0.008:
+            self.robot.ctl.finger = OPEN
+            return self.fail(f"grasp({self.args[0]}): the gripper closed on nothing")
+        self.robot.grasped(self.args[0])
+        return SkillStatus.SUCCESS
+
+
+class Place(ArmSkill):
+    """``place(O,P)``: put the held object down on place P on a free spot (by what the robot
+    perceived, clear of the oven's door) in front of the robot, and let go."""
+
+    name = "place"
+
+    def script(self):
+        obj, place = self.args
+        if self.robot.holding() != obj:
+            return f"not holding {obj}"
+        region = self.kitchen.surface(place)
+        if region is None:
+            return f"no place {place} where objects can stand"
+        x, y, yaw = self.robot.base_pose()
+        f = heading(yaw)
+        oven = self.belief.oven
+        oven_xy = oven.position[:2] if oven is not None else self.kitchen.oven_home
+        try:  # a free spot, clear of the oven's door (straight ahead at the counter is its front)
+            spot = self.kitchen.free_spot(place, self.kitchen.places[place], positions_of(self.belief.positions, obj), oven_xy)
+            target = np.array([*spot, 0.0])
+        except LookupError:
+            target = np.array([x, y, 0.0]) + f * 0.70
+            target[0] = float(np.clip(target[0], region.x[0] + 0.1, region.x[1] - 0.1))
+            target[1] = float(np.clip(target[1], region.y[0] + 0.1, region.y[1] - 0.1))
+        height = _height(obj)
+        z = region.height + min(0.6 * height, 0.07) + 0.01
+        self.put_at = np.array([target[0], target[1], region.height + height / 2])
+        fwd = pitched(f, SIDE_PITCH)
+        at = look_pose(np.array([target[0], target[1], z]) - fwd * GRASP_OFFSET, fwd)
+        return [
+            Reach(moved(at, [0, 0, 0.08]), "above the spot"),
+            Line(at, "lower", speed=0.05, gripper=OPEN, settle=10),
+            Line(moved(at, -f * 0.15), "back off", speed=0.08),
+            *home(self.robot),
+        ]
+
+    def released(self) -> None:
+        obj, place = self.args
+        self.belief.put(obj, f"on({obj},{place})", self.put_at)
+
+    def finish(self):
+        self.robot.let_go()
+        self.released()
+        return SkillStatus.SUCCESS
+
+
+class _IntoOven(ArmSkill):
+    """Shared by put_in and take_out: the oven is where the head looks, the cavity's centre."""
+
+    def look_target(self):
+        return self.kitchen.oven_look_point(self.belief.oven)
+
+    def cavity_point(self, obj: str, lift: float) -> np.ndarray:
+        g = self.kitchen.oven
+        centre = (g.cavity_lo + g.cavity_hi) / 2
+        centre[0] = g.cavity_lo[0] + 0.55 * (g.cavity_hi[0] - g.cavity_lo[0])
+        centre[2] = g.cavity_lo[2] + min(0.6 * _height(obj), 0.07) + lift
+        return centre
+
+
+class PutIn(_IntoOven):
+    """``put_in(O,V)``: carry the held object straight into the oven's cavity, let go, withdraw."""
+
+    name = "put_in"
+
+    def script(self):
+        obj = self.args[0]
+        oven = self.belief.oven
+        if oven is None:
+            return "the oven is not in view"
+        if self.robot.holding() != obj:
+            return f"not holding {obj}"
+        front = oven_front(oven)
+        centre = self.cavity_point(obj, lift=0.012)
+        fwd = pitched(-front, SIDE_PITCH)
+        target = oven_to_world(oven, self.kitchen.oven, centre) - fwd * GRASP_OFFSET
+        self.put_at = oven_to_world(oven, self.kitchen.oven, centre)
+        at = look_pose(target, fwd)
+        pre = look_pose(target + front * 0.32, fwd)
+        return [
+            Reach(pre, "in front of the oven"),
+            Line(at, "into the oven", speed=0.06, gripper=OPEN, settle=10),
+            Line(pre, "withdraw", speed=0.08, optional=True),
+            *home(self.robot),
+        ]
+
+    def released(self) -> None:
+        obj, oven = self.args
+        self.belief.put(obj, f"in({obj},{oven})", self.put_at)
+
+    def finish(self):
+        self.robot.let_go()
+        self.released()
+        return SkillStatus.SUCCESS
+
+
+class TakeOut(_IntoOven):
+    """``take_out(O,V)``: reach into the cavity, grasp the object, withdraw and carry it."""
+
+    name = "take_out"
+
+    def script(self):
+        obj = self.args[0]
+        oven = self.belief.oven
+        if oven is None:
+            return "the oven is not in view"
+        front = oven_front(oven)
+        fwd = pitched(-front, SIDE_PITCH)
+        target = oven_to_world(oven, self.kitchen.oven, self.cavity_point(obj, lift=0.0)) - fwd * GRASP_OFFSET
+        at = look_pose(target, fwd)
+        pre = look_pose(target + front * 0.32, fwd)
+        self.robot.ctl.finger = OPEN
+        return [
+            Reach(pre, "in front of the oven"),
+            Line(at, "into the oven", speed=0.05, gripper=CLOSED, settle=15),
+            Line(moved(at, [0, 0, 0.01]), "lift", speed=0.03),
+            Line(pre, "withdraw", speed=0.06),
+            Reach(carry_pose(self.robot.base_pose()), "carry"),
+        ]
+
+    def finish(self):
+        if self.robot.finger_gap() < 0.008:
+            self.robot.ctl.finger = OPEN
+            return self.fail(f"take_out({self.args[0]}): the gripper closed on nothing")
+        self.robot.grasped(self.args[0])
+        return SkillStatus.SUCCESS

@@ -1,0 +1,57 @@
+"""Gripper poses the arm skills are made of: looking along a direction, tilted side grasps, the carry pose."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sapien
+
+from sim.robot.kinematics import look_pose
+
+GRASP_OFFSET = 0.02  # m from gripper_link's origin forward to the middle of the finger pads
+SIDE_PITCH = 0.35  # rad: side grasps tilt the hand down so the wrist clears the surface
+CARRY = (0.70, 0.0, 0.95)  # gripper position in the base frame while carrying (x ahead, z up; torso 0.3)
+OPEN, CLOSED = 0.05, -0.01  # finger targets: wide open, squeezing
+
+__all__ = ["CARRY", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "carry_pose", "heading", "lerp_pose", "look_pose",
+           "moved", "pitched", "rotation_of"]
+
+
+def heading(yaw: float) -> np.ndarray:
+    """The horizontal unit vector at ``yaw``."""
+    return np.array([math.cos(yaw), math.sin(yaw), 0.0])
+
+
+def pitched(a: np.ndarray, pitch: float) -> np.ndarray:
+    """The horizontal direction ``a`` tilted down by ``pitch``."""
+    return np.array([a[0] * math.cos(pitch), a[1] * math.cos(pitch), -math.sin(pitch)])
+
+
+def moved(pose: sapien.Pose, by) -> sapien.Pose:
+    """``pose`` translated by ``by`` (world frame), same orientation."""
+    return sapien.Pose(p=(np.asarray(pose.p) + np.asarray(by, float)).tolist(), q=pose.q)
+
+
+def rotation_of(pose: sapien.Pose) -> np.ndarray:
+    return pose.to_transformation_matrix()[:3, :3]
+
+
+def lerp_pose(a: sapien.Pose, b: sapien.Pose, s: float) -> sapien.Pose:
+    """The pose a fraction ``s`` of the way from ``a`` to ``b`` (normalised quaternion blend)."""
+    qa, qb = np.asarray(a.q, float), np.asarray(b.q, float)
+    if np.dot(qa, qb) < 0:
+        qb = -qb
+    q = (1 - s) * qa + s * qb
+    q /= np.linalg.norm(q)
+    return sapien.Pose(p=((1 - s) * np.asarray(a.p) + s * np.asarray(b.p)).tolist(), q=q.tolist())
+
+
+def carry_pose(base_pose: tuple[float, float, float]) -> sapien.Pose:
+    """Where the hand holds an object while carrying it, for the base at ``base_pose`` (x, y, yaw):
+    ahead of the robot, tilted as grasped (the object upright)."""
+    x, y, yaw = base_pose
+    f = heading(yaw)
+    left = np.array([-f[1], f[0], 0.0])
+    p = np.array([x, y, 0.0]) + f * CARRY[0] + left * CARRY[1] + np.array([0, 0, CARRY[2]])
+    return look_pose(p, pitched(f, SIDE_PITCH))

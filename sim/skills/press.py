@@ -1,0 +1,67 @@
+"""``press(B)``: the oven's heat button, open loop from the head camera's view of the oven.
+
+Look at the oven, put the closed gripper 10 cm in front of the perceived button by IK, advance
+along the button's axis until the arm meets resistance (or the travel is used up), back off,
+tuck the arm, and check the display (heating, or already done, is success). The end-to-end layer
+(Algorithm 3) will take over the last centimetres from :class:`~sim.skills.primitives.Approach`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from kejia_bt.skills.base import SkillStatus
+from sim.env.agent import Q_ARM, TUCK_ARM
+from sim.scene import oven_front, oven_to_world
+from sim.skills.poses import CLOSED
+from sim.skills.primitives import Approach, Joints, Pause, Reach
+from sim.skills.sequence import ArmSkill
+
+
+class Press(ArmSkill):
+    """``press(B)`` (see the module's docstring)."""
+
+    name = "press"
+    standoff = 0.10  # m in front of the button before the approach
+    finger_reach = 0.035  # m from gripper_link's origin to the closed finger tips
+    approach_speed = 0.03  # m/s
+    contact_error = 0.01  # rad of arm joint tracking error that means contact
+    timeout = 40.0
+    redock = False
+
+    def on_start(self) -> None:
+        super().on_start()
+        self.robot.ctl.finger = CLOSED
+
+    def look_target(self):
+        return self.kitchen.oven_look_point(self.belief.oven)
+
+    def script(self):
+        oven = self.belief.oven
+        if oven is None:
+            return "the oven is not in view"
+        button = oven_to_world(oven, self.kitchen.oven, self.kitchen.oven.button_point())
+        approach = Approach(button, oven_front(oven), "approach", start=self.standoff, reach=self.finger_reach,
+                            speed=self.approach_speed, contact_error=self.contact_error)
+        standoff = approach.pose_at(self.standoff)
+        q = self.robot.ik(standoff)
+        if q is None:
+            return "the button is out of the arm's reach from here"
+        return [
+            Joints(q[Q_ARM], "reach", speed=0.8, done_effort=0.02),
+            approach,
+            Reach(standoff, "back", speed=0.5, from_readings=True, optional=True, done_effort=math.inf),
+            Joints(TUCK_ARM, "tuck", speed=0.8, done_effort=math.inf),
+            Pause(4, "check", look_at=self.look_target()),
+        ]
+
+    def finish(self) -> SkillStatus:
+        self.belief.look()
+        oven = self.belief.last_percept.oven if self.belief.last_percept else None
+        display = oven.display if oven is not None else None
+        if display in ("heating", "done"):  # "done": a short heating already finished
+            return SkillStatus.SUCCESS
+        return self.fail(f"press: the display shows {display or 'nothing'}, not heating")
+
+    def abort(self) -> None:
+        self.robot.ctl.arm_to(TUCK_ARM, speed=0.5)
