@@ -230,3 +230,32 @@ def test_hiding_links_outside_the_view_leaves_the_picture_unchanged(kitchen, Dri
         culled, _ = capture(kitchen, uid, depth=True, cull=True)
         assert torch.equal(plain["rgb"], culled["rgb"]) and torch.equal(plain["depth"], culled["depth"])
     assert all(body.visibility == 1.0 for _, body, _, _ in robot_culler(kitchen).links)  # all restored
+
+
+def test_the_display_tells_the_belief_where_the_cup_is_and_when_the_corn_is_done(world):
+    """The cup is hidden in the shut oven while it heats; the robot believes it on the table. Its
+    look at the glowing display moves the cup into the oven (the domain says the oven heats only
+    with the food inside); once the display shows done, the corn is cooked (the domain's wait)."""
+    import sapien
+
+    import sim.navigation as N
+
+    N.teleport(world, world.places["counter"])
+    world.renavigate(initial_guess=world.places["counter"])
+    env = world.env
+    g = env.oven_geom
+    c = (g.cavity_lo + g.cavity_hi) / 2
+    c[2] = g.cavity_lo[2] + 0.048
+    env.cup.set_pose(sapien.Pose(p=env.oven_world_point(c)))
+    env.mechanics.heating[:] = True
+    world.robot.look_at(world.kitchen.oven_look_point(None))
+    for _ in range(10):
+        world.step()
+    assert world.belief.memory >= {"on(cup,table)", "door_close(oven)"}
+    state = world.look()
+    assert state.holds("heating(oven)") and state.holds("in(cup,oven)") and not state.holds("on(cup,table)")
+    assert state.holds("robot_at(counter)") and not state.holds("cooked(corn)")
+    for _ in range(int(2.0 / world.dt)):  # the test oven heats for 1 s
+        world.step()
+    state = world.look()
+    assert state.holds("cooked(corn)") and not state.holds("heating(oven)") and state.holds("in(cup,oven)")
