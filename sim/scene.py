@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kejia_bt.navigation.geometry import Pose2D
+from sim.env.oven import OvenGeometry
 from sim.perception import OvenPercept, PlaceRegion
 
 
@@ -32,12 +33,12 @@ class KitchenModel:
 
     places: dict[str, Pose2D]
     surfaces: list[PlaceRegion]
-    oven: object
+    oven: OvenGeometry
     oven_home: tuple[float, float]
     counter_height: float
 
     @classmethod
-    def of(cls, layout, oven_geom, place_names: Iterable[str] | None = None) -> KitchenModel:
+    def of(cls, layout, oven_geom: OvenGeometry, place_names: Iterable[str] | None = None) -> KitchenModel:
         """The model of a :class:`sim.env.params.Layout` (its places, or those named)."""
         names = set(place_names) if place_names is not None else None
         places = {n: Pose2D(*map(float, p)) for n, p in layout.places.items() if names is None or n in names}

@@ -114,12 +114,14 @@ class Joints(Primitive):
                     return f"no collision-free path {self.label or ''} in {skill.rrt_timeout:.0f} s of planning"
                 skill.feedback = f"{skill.action}: planning a path {self.label} ({planner.planning_s:.1f} s)"
                 return False
+            assert planner.path is not None  # (step() returned True)
             self._path, self._k = planner.path, 0
             skill.rrt_log.append((self.label, planner.planning_s, len(planner.path)))
+        path = self._path
         if ctl.arm_settled(1e-3):
-            if self._k >= len(self._path):
+            if self._k >= len(path):
                 return robot.arm_effort_error() < 0.05
-            ctl.arm_to(self._path[self._k], speed=0.8)
+            ctl.arm_to(path[self._k], speed=0.8)
             self._k += 1
         return False
 

@@ -52,7 +52,7 @@ class ArmSkill(SimSkill):
             goal = self.kitchen.places[place]
             x, y, yaw = robot.base_pose()
             if np.hypot(goal.x - x, goal.y - y) > 0.03 or abs(np.remainder(goal.theta - yaw + np.pi, 2 * np.pi) - np.pi) > 0.05:
-                self.realign = NavigateSkill(self.navigation)
+                self.realign = NavigateSkill(self.navigation)  # type: ignore[arg-type]  # (the world: a World too)
                 self.realign.start(f"navigate({place})")
         robot.ctl.torso = self.torso
         self._point_head()
