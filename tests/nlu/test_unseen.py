@@ -27,6 +27,15 @@ Two understood commands the domain then cannot do: "Grab the box and the pen." (
 and "Heat the popcorn without opening the oven." (the door is shut): the planner answers with
 an explanation naming the goals/constraint, which is the right reply, so they count as correct.
 
+Second batch (issue 17): 50 more commands (25 per domain), appended to the file and committed
+("nlu: a second batch of held-out commands") before the grammar and lexicons were changed for
+issue 17. Their author had read the grammar, so they are less blind than the first batch; they
+include the kinds of sentence issue 17 names and others it does not. Judged by hand, before:
+
+    understood correctly          15 / 50  (30%)   kitchen 6 / 25, household 9 / 25
+    refused, naming the word      35 / 50
+    understood wrongly             0 / 50
+
 Run ``.venv/bin/python tests/nlu/test_unseen.py`` to print the table.
 """
 
@@ -37,7 +46,15 @@ from pathlib import Path
 
 import pytest
 
-from kejia_bt.nlu import AmbiguousReferenceError, NLUError, NotUnderstoodError, UnknownWordError, parse_command
+from kejia_bt.nlu import (
+    AmbiguousReferenceError,
+    MeaningError,
+    NLUError,
+    NoReferentError,
+    NotUnderstoodError,
+    UnknownWordError,
+    parse_command,
+)
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -107,6 +124,63 @@ JUDGED = {
 }
 
 
+#: The second batch (issue 17): the judgments as measured before the grammar changes.
+JUDGED_2 = {
+    'Make me some popcorn, please.': (REFUSED, NotUnderstoodError, 'me some popcorn, please.'),
+    'Could you make me a bowl of popcorn?': (REFUSED, UnknownWordError, 'bowl'),
+    'The cup is already on the counter.': (REFUSED, UnknownWordError, 'already'),
+    'Heat the popcorn right away.': (REFUSED, UnknownWordError, 'right'),
+    'First open the microwave, then put the cup inside.': (REFUSED, NotUnderstoodError, 'First open the microwave, then put the cup inside.'),
+    'Take the cup out of the microwave and put it on the table.': (OK, ['nlu_reached(inagent(cup),t) :- h(inagent(cup),t-1). nlu_reached(inagent(cup),t) :- nlu_reached(inagent(cup),t-1). :- query(t), not nlu_reached(inagent(cup),t).', 'goal(on(cup,table)).']),
+    'Make popcorn and then put it on the table.': (REFUSED, NoReferentError, 'it'),
+    'Never open the oven while you are holding the cup.': (REFUSED, UnknownWordError, 'while'),
+    'Switch the microwave on.': (REFUSED, NotUnderstoodError, 'the microwave on.'),
+    'Put the blue cup in the microwave.': (REFUSED, UnknownWordError, 'blue'),
+    'Go to the counter and put the cup there.': (REFUSED, NotUnderstoodError, 'there.'),
+    'Please warm up the popcorn now.': (OK, ['goal(cooked(corn)).']),
+    'Is the popcorn ready?': (REFUSED, NotUnderstoodError, 'Is the popcorn ready?'),
+    "Don't leave the oven door open.": (OK, [':- h(door_open(oven),t).']),
+    'The microwave is running.': (OK, ['h(heating(oven),0).']),
+    'Put the pen and the box on the counter.': (OK, ['goal(on(pen,counter)).', 'goal(on(box,counter)).']),
+    'Leave the bottle where it is.': (REFUSED, UnknownWordError, 'where'),
+    'Open the oven, put the popcorn in and close it.': (REFUSED, NotUnderstoodError, 'and close it.'),
+    'Heat the corn but keep the door shut.': (OK, ['goal(cooked(corn)).', ':- not h(door_close(oven),t).']),
+    'You are holding the pen.': (REFUSED, NotUnderstoodError, 'holding the pen.'),
+    'Can you pick the cup up and bring it to the counter?': (REFUSED, NotUnderstoodError, 'the cup up and bring it to the counter?'),
+    'Make sure the oven door is closed when you are done.': (REFUSED, UnknownWordError, 'when'),
+    "Don't put anything in the oven except the cup.": (REFUSED, UnknownWordError, 'except'),
+    'Quickly heat the popcorn for me.': (REFUSED, UnknownWordError, 'Quickly'),
+    'Pick up the pen, then put it back.': (REFUSED, UnknownWordError, 'back'),
+    'Bring me some coffee.': (OK, ['goal(delivered(coffee)).']),
+    'Get me a drink.': (REFUSED, AmbiguousReferenceError, 'a drink'),
+    'The fridge is already open.': (REFUSED, UnknownWordError, 'already'),
+    'Fetch the milk right away.': (REFUSED, UnknownWordError, 'right'),
+    'Go to the kitchen, open the fridge and take the milk out.': (REFUSED, NotUnderstoodError, 'Go to the kitchen, open the fridge and take the milk out.'),
+    "Don't enter the kitchen when the door is closed.": (REFUSED, UnknownWordError, 'when'),
+    'Never open the fridge while you are holding the book.': (REFUSED, UnknownWordError, 'while'),
+    'Put the book back on the shelf.': (REFUSED, UnknownWordError, 'back'),
+    'Take the book to the living room.': (REFUSED, NoReferentError, 'book to the living room'),
+    'Please bring the milk to me.': (OK, ['goal(delivered(milk)).']),
+    'Could you bring me the book from the bedroom?': (REFUSED, NoReferentError, 'book from the bedroom'),
+    'The book is on the shelf now.': (REFUSED, NotUnderstoodError, 'now.'),
+    'First go to the hallway, then come back.': (REFUSED, UnknownWordError, 'back'),
+    'Stay in the living room.': (OK, [':- not h(robot_in(living),t).']),
+    'Bring the coffee to the sofa and then go to the bedroom.': (OK, ['goal(on(coffee,sofa)).', 'goal(robot_in(bedroom)).']),
+    'Avoid the bedroom.': (REFUSED, NotUnderstoodError, 'the bedroom.'),
+    "Don't go into the bedroom while carrying the coffee.": (REFUSED, UnknownWordError, 'while'),
+    "I'm thirsty, bring me the milk.": (REFUSED, UnknownWordError, "I'm"),
+    'Give me the book and the coffee.': (OK, ['goal(delivered(book)).', 'goal(delivered(coffee)).']),
+    'Put the milk on the counter, please.': (OK, ['goal(on(milk,counter)).']),
+    'Go to the dining room through the kitchen.': (REFUSED, MeaningError, 'through'),
+    'Leave the fridge open.': (OK, [':- not h(opened(fridge),t).']),
+    'Close the fridge when you are done.': (REFUSED, UnknownWordError, 'when'),
+    'Could you grab the book for me?': (OK, ['goal(delivered(book)).']),
+    'You are in the kitchen.': (OK, ['h(robot_in(kitchen),0).']),
+}
+
+FIRST_BATCH = 50  # lines of the file before the second batch
+
+
 def unseen() -> list[tuple[str, str]]:
     out = []
     for line in (HERE / "unseen_sentences.txt").read_text().splitlines():
@@ -125,14 +199,15 @@ def outcome(domain: str, sentence: str):
 
 def test_the_held_out_set_is_complete():
     sentences = unseen()
-    assert len(sentences) >= 30 and len(sentences) == len(JUDGED)
-    assert {s for _, s in sentences} == set(JUDGED)
+    assert len(sentences) == len(JUDGED) + len(JUDGED_2)
+    assert [s for _, s in sentences[:FIRST_BATCH]] == list(JUDGED)
+    assert [s for _, s in sentences[FIRST_BATCH:]] == list(JUDGED_2)
 
 
 @pytest.mark.parametrize(("domain", "sentence"), unseen(), ids=[s for _, s in unseen()])
 def test_held_out_sentence(domain, sentence):
     kind, result = outcome(domain, sentence)
-    judged = JUDGED[sentence]
+    judged = JUDGED.get(sentence) or JUDGED_2[sentence]
     assert kind == judged[0], result
     if kind == OK:
         assert result == judged[1]
@@ -141,10 +216,12 @@ def test_held_out_sentence(domain, sentence):
 
 
 def test_coverage_figures():
-    counts = {OK: 0, REFUSED: 0}
-    for domain, sentence in unseen():
-        counts[outcome(domain, sentence)[0]] += 1
-    assert counts == {OK: 42, REFUSED: 8}  # and 0 wrong: every understood one matches its judgment
+    first, second = {OK: 0, REFUSED: 0}, {OK: 0, REFUSED: 0}
+    for n, (domain, sentence) in enumerate(unseen()):
+        (first if n < FIRST_BATCH else second)[outcome(domain, sentence)[0]] += 1
+    # and 0 wrong: every understood one matches its judgment
+    assert first == {OK: 42, REFUSED: 8}
+    assert second == {OK: 15, REFUSED: 35}
 
 
 if __name__ == "__main__":
