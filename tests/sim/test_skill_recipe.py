@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.sim
@@ -34,13 +35,20 @@ def test_the_recipe_s_skill_runs_at_the_table(kitchen):
     world.skills.register("wipe", wipe)
     skill = world.skill("wipe(table)")
     skill.start("wipe(table)")
-    for _ in range(2000):
+    hand = []
+    for _ in range(2000):  # until the wipe is done (the tuck after it is the shared home(), tested elsewhere)
         status = skill.step()
-        if status is not SkillStatus.RUNNING:
+        if status is not SkillStatus.RUNNING or skill.phase == "retract":
             break
+        if skill.phase == "wipe":
+            hand.append(world.robot.fk(world.robot.qpos()).p)
         world.step()
-    assert status is SkillStatus.SUCCESS, skill.failure
+    assert status is SkillStatus.RUNNING and skill.phase == "retract", skill.failure
     assert [p.label for p in skill.steps][:2] == ["over the surface", "wipe"]
+    table = world.kitchen.surface("table")
+    swept = np.linalg.norm(np.asarray(hand[-1][:2]) - np.asarray(hand[0][:2]))
+    assert 0.15 < swept < 0.25 and all(table.height < p[2] < table.height + 0.12 for p in hand)
+    skill.stop()
     bad = world.skill("wipe(floor)")
     bad.start("wipe(floor)")
     for _ in range(200):
