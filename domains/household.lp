@@ -136,6 +136,13 @@ h(delivered(O), t) :- h(delivered(O), t-1).
 :- h(robot_in(R), t), h(robot_in(Q), t), R < Q.
 :- h(robot_at(P), t), place(P,R), not h(robot_in(R), t).
 :- h(robot_at(P), t), h(robot_at(Q), t), P < Q.
+:- h(on(O,P), t), h(in(O,C), t).
+:- h(in(O,C), t), h(in(O,D), t), C < D.
+:- h(inagent(O), t), h(in(O,C), t).
+:- h(delivered(O), t), h(on(O,P), t).
+:- h(delivered(O), t), h(in(O,C), t).
+:- h(delivered(O), t), h(inagent(O), t).
+:- container(C), not h(opened(C), t), not h(shut(C), t).
 
 % ---- goal ---------------------------------------------------------------------------------------
 #external query(t).

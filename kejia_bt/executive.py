@@ -22,6 +22,7 @@ from kejia_bt.bt.host import GuardHost, PlanHost
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.bt.requests import ReplanKind, ReplanRequest
 from kejia_bt.compiler import compile_plan
+from kejia_bt.errors import KejiaError
 from kejia_bt.events import (
     BeliefUpdated,
     ConflictDetected,
@@ -38,6 +39,10 @@ from kejia_bt.planning.plan import Constraint, Plan
 from kejia_bt.planning.planner import Planner
 from kejia_bt.planning.state import WorldState
 from kejia_bt.world import World
+
+
+class InconsistentFacts(KejiaError):
+    """The facts the user told cannot hold together under the domain's state constraints."""
 
 
 @dataclass
@@ -69,7 +74,9 @@ class Executive(GuardHost, PlanHost):
         max_ticks: a hard cap on ticks.
         extra_constraints: user constraints added to every plan node (from ``--say``).
         extra_goals: goals that replace the plan nodes' goals (from ``--say``).
-        facts: fluents the user said hold (added to the prior state).
+        facts: fluents the user said hold: each plan node's prior state is the consistent state
+            nearest to its instance's in which they hold (by the domain's state constraints,
+            :meth:`Planner.nearest_consistent`: "the cup is on the counter" takes it off the table).
     """
 
     def __init__(self, world: World, *, max_replans: int = 10, time_limit: float | None = None,
@@ -90,6 +97,7 @@ class Executive(GuardHost, PlanHost):
         self.ticks = 0
         # (domain, instance) -> planner; tests inject ScriptedPlanners here.
         self._planners: dict[tuple[str, str | None], Planner] = dict(planners or {})
+        self._priors: dict[tuple[str, str | None], WorldState | None] = {}  # with the told facts
         self._gave_up = ""
         self._no_plan = ""
         self.last_conflict: ConflictDetected | None = None
@@ -145,9 +153,27 @@ class Executive(GuardHost, PlanHost):
         key = (str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)
         planner = self._planners.get(key)
         if planner is None:
-            extra = " ".join(f"h({f},0)." for f in self.facts)
-            planner = self._planners[key] = Planner(node.domain, node.instance, strict=self.strict, extra=extra)
+            planner = self._planners[key] = Planner(node.domain, node.instance, strict=self.strict)
         return planner
+
+    def prior(self, node: PlanNode) -> WorldState:
+        """The state a plan node starts from: its instance's, with the told facts applied by the
+        domain's own state constraints (what a fact excludes is removed)."""
+        planner = self.planner(node)
+        if not self.facts:
+            return planner.initial
+        key = (str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)
+        if key not in self._priors:
+            told = [f for f in self.facts if f in planner.fluents]
+            if not isinstance(planner, Planner):  # a scripted planner in a test
+                self._priors[key] = planner.initial.with_changes(told)
+            else:
+                self._priors[key] = planner.nearest_consistent(planner.initial, keep=told)
+        found = self._priors[key]
+        if found is None:
+            raise InconsistentFacts(
+                f"the facts told ({', '.join(self.facts)}) cannot hold together under the state constraints of {node.domain}")
+        return found
 
     def _goals(self, node: PlanNode, planner: Planner) -> tuple[str, ...]:
         return self.extra_goals or node.goals or planner.goals
@@ -172,7 +198,14 @@ class Executive(GuardHost, PlanHost):
     def expand(self, node: PlanNode) -> bool:
         """First plan of a plan node, from the domain's prior state (plus told facts)."""
         planner = self.planner(node)
-        prior = node.belief or planner.initial
+        try:
+            prior = node.belief or self.prior(node)
+        except InconsistentFacts as exc:
+            self._no_plan = str(exc)
+            self.emit(NoPlanFound(**self._stamp(), node=node.name, status="inconsistent", explanation=str(exc),
+                                  state=planner.initial.fluents))
+            node.failed_for_good = True
+            return False
         start = time.perf_counter()
         plan = self._plan(node, prior)
         if plan is None:
@@ -198,7 +231,7 @@ class Executive(GuardHost, PlanHost):
             return False
         self.replans += 1
         planner = self.planner(node)
-        belief = merge(node.belief or planner.initial, self.world.perceive(), planner.observable)
+        belief = merge(node.belief or self.prior(node), self.world.perceive(), planner.observable)
         start = time.perf_counter()
         plan = self._plan(node, belief)
         if plan is None:

@@ -2,7 +2,9 @@
 
 Prints goals as ``goal(F).``, constraints as rules over step ``t`` and facts as ``h(F,0).``, each
 with the span of the clause it came from (as an ASP comment, so the output is a program), then
-the paraphrase. A command that is not understood prints one line and exits 2.
+the paraphrase. Facts replace what they exclude by the domain's own state constraints: a comment
+line says what they change in the instance's prior state ("-on(cup,table) +on(cup,counter)").
+A command that is not understood, or facts that cannot hold together, print one line and exit 2.
 """
 
 from __future__ import annotations
@@ -21,12 +23,24 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from kejia_bt.nlu import parse_command
+    from kejia_bt.nlu import load_world, parse_command
+    from kejia_bt.planning.state import WorldState
 
     command = parse_command(args.sentence, args.domain, args.instance, lexicon=args.lexicon)
+    removed: list[str] = []
+    added: list[str] = []
+    if command.facts:  # what they exclude goes, by the domain's own state constraints
+        world = load_world(args.domain, args.instance, args.lexicon)
+        removed, added = command.changes(WorldState(world.initial))
     if args.json:
-        print(json.dumps(command.to_json(), indent=2))
+        data = command.to_json()
+        if command.facts:
+            data["state_change"] = {"removed": removed, "added": added}
+        print(json.dumps(data, indent=2))
         return 0
     print(command.to_asp())
+    if command.facts:
+        change = " ".join([*(f"-{f}" for f in removed), *(f"+{f}" for f in added)])
+        print(f"% the facts change the prior state: {change or 'nothing (it holds already)'}")
     print(f"% {command.paraphrase}")
     return 0

@@ -5,15 +5,21 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
 from kejia_bt.errors import KejiaError
 from kejia_bt.executive import Executive
 from kejia_bt.planning.plan import Constraint
+from kejia_bt.planning.planner import Planner
 from kejia_bt.trees import load_tree
 from kejia_bt.world import World
 from kejia_bt.worlds.registry import WorldKind, world_kind, world_kinds
+from kejia_bt.worlds.symbolic import SymbolicWorld
+
+if TYPE_CHECKING:
+    from kejia_bt.nlu import Command
 
 
 def add_parser(sub) -> None:
@@ -57,40 +63,60 @@ def make_world(kind: str | WorldKind, root, scenario_path: str | None, ticks_per
     return kind.make(nodes[0].domain, nodes[0].instance, scenario=scenario_path, ticks_per_action=ticks_per_action)
 
 
+def _understand(args, root) -> Command:
+    """The command of ``--say`` or ``--listen``, understood against the tree's first plan node."""
+    nodes = _plan_nodes(root)
+    if not nodes:
+        raise KejiaError(f"{args.tree}: --say/--listen need a <Plan> node whose domain the command is about")
+    from kejia_bt.nlu import parse_command
+
+    domain, instance = nodes[0].domain, nodes[0].instance
+    sentence = args.say
+    if args.listen:
+        from kejia_bt.nlu.speech import recognise
+
+        sentence = recognise(args.listen, domain, instance)
+        print(f"heard: {sentence}", file=sys.stderr)
+    command = parse_command(sentence, domain, instance)
+    if not args.yes:
+        print(f"understood: {command.paraphrase}", file=sys.stderr)
+    return command
+
+
 def run(args) -> int:
     kind = _kind(args.world)
     root = load_tree(args.tree)
     goals: tuple[str, ...] = ()
     constraints: tuple[Constraint, ...] = ()
     facts: tuple[str, ...] = ()
+    command = None
     if args.say or args.listen:
         if args.say and args.listen:
             raise KejiaError("give --say or --listen, not both")
-        nodes = _plan_nodes(root)
-        if not nodes:
-            raise KejiaError(f"{args.tree}: --say/--listen need a <Plan> node whose domain the command is about")
-        from kejia_bt.nlu import parse_command
-
-        domain, instance = nodes[0].domain, nodes[0].instance
-        sentence = args.say
-        if args.listen:
-            from kejia_bt.nlu.speech import recognise
-
-            sentence = recognise(args.listen, domain, instance)
-            print(f"heard: {sentence}", file=sys.stderr)
-        command = parse_command(sentence, domain, instance)
+        command = _understand(args, root)
         goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
-        if not args.yes:
-            print(f"understood: {command.paraphrase}", file=sys.stderr)
     if args.record and kind.recorder is None:
         others = [name for name in world_kinds() if name != kind.name]
         suggestion = f"--world {' or '.join(others)}" if others else "a world kind with a recorder"
         raise KejiaError(f"--record needs {suggestion} (the {kind.name} world has no recorder)")
     if args.record and Path(args.record).suffix.lower() != ".mp4":
         raise KejiaError(f"--record {args.record}: give a .mp4 file")
+    planners = {}
+    if facts and command is not None:
+        # what a fact excludes is removed by the domain's own state constraints; a contradiction is bad input
+        node = _plan_nodes(root)[0]
+        planner = Planner(node.domain, node.instance, strict=args.strict)
+        removed, added = command.changes(planner.initial, planner)
+        if not args.yes:
+            print(f"noted: {' '.join([*(f'-{f}' for f in removed), *(f'+{f}' for f in added)])}", file=sys.stderr)
+        planners[(str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)] = planner
     world = make_world(kind, root, args.scenario, args.ticks_per_action)
+    if facts and command is not None and isinstance(world, SymbolicWorld):
+        # the symbolic world is what it is said to be: a told fact holds in it
+        world.state = command.apply(world.state, world.planner)
     executive = Executive(world, max_replans=args.max_replans, time_limit=args.time_limit,
-                          extra_goals=goals, extra_constraints=constraints, facts=facts, strict=args.strict)
+                          extra_goals=goals, extra_constraints=constraints, facts=facts, strict=args.strict,
+                          planners=planners)
     live = is_terminal(sys.stdout)
     rate = args.rate if args.rate is not None else (20.0 if live else None)
     screen = LiveScreen(sys.stdout, args.tree) if live else None

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from kejia_bt.nlu.lexicon import match_text
+from kejia_bt.nlu.errors import MeaningError
 from kejia_bt.planning.plan import Constraint
 from kejia_bt.planning.state import WorldState
+
+if TYPE_CHECKING:
+    from kejia_bt.planning.planner import Planner
 
 GOAL = "goal"
 CONSTRAINT = "constraint"
@@ -40,8 +44,10 @@ class Item:
         subgoal: a goal that a later goal of the same command undoes ("open the fridge, take
             out the milk and close it"): it must hold at some step, not at the end, so it is
             a constraint (kind ``"constraint"``) and ``fluent`` names it.
-        excludes, implies: for a fact, the fluents (patterns with ``_``) it replaces and the
-            fluents it brings along (``on(cup,table)`` implies ``outagent(cup)``).
+        excludes, implies: for a fact, what its clause changed in the state it was said in (the
+            instance's, updated by earlier facts): the fluents it removed (``on(cup,table)`` for
+            "the cup is on the counter") and those it added besides itself, by the domain's
+            state constraints.
     """
 
     kind: str
@@ -71,7 +77,7 @@ class Item:
 class Command:
     """A sentence understood against a domain (and instance).
 
-    Use it with the planner as ``planner.plan(command.apply(state), goals=command.goals,
+    Use it with the planner as ``planner.plan(command.apply(state, planner), goals=command.goals,
     constraints=command.constraints)``.
     """
 
@@ -98,15 +104,36 @@ class Command:
         """The command in the robot's words: "I will heat the popcorn, and I will never ..."."""
         return paraphrase_clauses([p for _, p in self.clauses])
 
-    def apply(self, state: WorldState) -> WorldState:
-        """``state`` with the command's facts: each fact replaces what it excludes."""
-        fluents = set(state.fluents)
-        for item in self.items:
-            if item.kind != FACT:
-                continue
-            fluents = {f for f in fluents if not any(match_text(p, f) is not None for p in item.excludes)}
-            fluents |= {item.fluent, *item.implies}
-        return WorldState(frozenset(fluents))
+    def apply(self, state: WorldState, planner: Planner | None = None) -> WorldState:
+        """``state`` with the command's facts: the consistent state nearest to it in which every
+        fact holds, by the domain's own state constraints (``planner.nearest_consistent``, or the
+        command's world when no planner is given). What a fact excludes is removed, what it needs
+        is added ("the oven is heating": the cup is in the oven, so it is not on the table).
+
+        Raises:
+            MeaningError: the facts cannot hold in ``state``'s domain (or name no fluent of it).
+        """
+        facts = self.facts
+        if not facts:
+            return state
+        if planner is not None:
+            found = planner.nearest_consistent(state, keep=facts)
+            domain = planner.domain_path
+        else:
+            from kejia_bt.nlu.lexicon import load_world
+
+            nearest = load_world(self.domain, self.instance).nearest(state.fluents, facts)
+            found = None if nearest is None else WorldState(nearest)
+            domain = self.domain
+        if found is None:
+            said = "; ".join(dict.fromkeys(i.span.text for i in self.items if i.kind == FACT))
+            raise MeaningError(f'"{said}" cannot hold in this state under the state constraints of {domain}', said)
+        return found
+
+    def changes(self, state: WorldState, planner: Planner | None = None) -> tuple[list[str], list[str]]:
+        """What the facts change in ``state``: the fluents removed and those added (sorted)."""
+        after = self.apply(state, planner)
+        return sorted(state.fluents - after.fluents), sorted(after.fluents - state.fluents)
 
     def to_asp(self, spans: bool = True) -> str:
         """The command as an ASP program; each item carries its span as a comment."""

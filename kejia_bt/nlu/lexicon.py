@@ -3,7 +3,8 @@
 A domain ``domains/kitchen.lp`` has its words in ``domains/kitchen.lexicon.toml``: the things
 (nouns and adjectives for the constants of its instances), the verbs (each one meaning: its
 words, the shape of its arguments, the goal fluents it achieves and the action it names), the
-states that adjectives and prepositions describe, and what each fluent excludes. The grammar
+states that adjectives and prepositions describe. What a fact replaces is not in the lexicon:
+the domain's own state constraints decide it (:meth:`World.nearest`). The grammar
 (:mod:`kejia_bt.nlu.grammar`) holds only the domain-independent part of English (determiners,
 prepositions, "don't", "could you", conjunctions); a new domain gets a command language by
 writing a lexicon, without Python. ``kejia_bt/nlu/LEXICON.md`` documents the format.
@@ -38,6 +39,8 @@ import clingo
 
 from kejia_bt.errors import DomainError
 from kejia_bt.planning.program import MessageLog
+from kejia_bt.planning.repair import StateRepair
+from kejia_bt.planning.state import WorldState
 
 #: Preposition classes of the core grammar (kejia_bt/nlu/grammar.py) that verb forms and
 #: relations may name, with the words a paraphrase uses for each.
@@ -172,16 +175,6 @@ class State:
 
 
 @dataclass
-class FluentInfo:
-    """What a fluent pattern excludes and implies (for facts and for sequenced goals)."""
-
-    pattern: str
-    excludes: list[str] = field(default_factory=list)
-    implies: list[str] = field(default_factory=list)
-    where: str = ""
-
-
-@dataclass
 class Lexicon:
     path: Path
     instance: Path | None
@@ -190,13 +183,26 @@ class Lexicon:
     verbs: dict[str, Verb]
     states: dict[str, State]  # adjectives
     relations: dict[str, State]  # by preposition class
-    fluents: list[FluentInfo]
     desire: dict[str, str]  # type -> verb key ("I want the coffee")
     lines: dict[str, int] = field(default_factory=dict)
 
-    def where(self, key: str) -> str:
-        """``file:line`` of a table or key of the lexicon (for messages)."""
-        return f"{self.path}:{self.lines.get(key, 1)}"
+    def where(self, key: str, text: str = "") -> str:
+        """``file:line`` of a table or key of the lexicon (for messages): the line of ``key``
+        (``verbs.open.goal``, else its table's), or the first line of that table holding ``text``."""
+        parts = key.split(".")
+        found = next((self.lines[k] for k in (".".join(parts[:n]) for n in range(len(parts), 0, -1)) if k in self.lines), 1)
+        if text:
+            table = self.lines.get(".".join(parts[:2]), found)
+            try:
+                lines = self.path.read_text(encoding="utf-8").splitlines()
+            except (OSError, UnicodeDecodeError):
+                lines = []
+            for n in range(table, len(lines) + 1):
+                if n > table and lines[n - 1].lstrip().startswith("["):
+                    break
+                if text in lines[n - 1]:
+                    return f"{self.path}:{n}"
+        return f"{self.path}:{found}"
 
 
 def lexicon_path(domain: str | Path) -> Path:
@@ -218,8 +224,38 @@ def _header_lines(text: str) -> dict[str, int]:
     return lines
 
 
+#: The keys each table of a lexicon may have (anything else is a located error, with close matches).
+_TOP = ("domain", "types", "things", "verbs", "states", "relations", "attributes", "stands_for", "desire")
+_KEYS = {
+    "domain": ("instance",),
+    "things": ("nouns", "plurals", "adjectives", "name"),
+    "verbs": ("words", "forms", "args", "goal", "for_me", "where", "action", "forbid", "say", "gerunds"),
+    "states": ("words", "senses", "say"),
+    "attributes": ("words", "senses", "say"),
+    "relations": ("senses", "say"),
+    "senses": ("args", "fluent", "static", "say"),
+}
+_RETIRED = {
+    "fluents": "is not read any more: what a fact replaces follows from the domain's own state constraints "
+               "(its #program check(t) part); delete the table",
+}
+
+
 class _Reader:
     """Typed access to the TOML data with located one-line errors."""
+
+    def only(self, table: dict, allowed: tuple[str, ...], where: str) -> None:
+        """Fail on a key of ``table`` that is not ``allowed`` (a typo would otherwise be ignored)."""
+        from kejia_bt.errors import close_matches
+
+        for key in table:
+            if key in allowed:
+                continue
+            name = f"{where}.{key}" if where else key
+            if not where and key in _RETIRED:
+                raise self.fail(name, f"[{key}] {_RETIRED[key]}")
+            hint = close_matches(key, list(allowed)) or f"; the keys here: {', '.join(allowed)}"
+            raise self.fail(name, f"unknown key {key!r}{hint}")
 
     def __init__(self, path: Path, lines: dict[str, int]) -> None:
         self.path = path
@@ -268,15 +304,29 @@ def load_lexicon(path: str | Path) -> Lexicon:
     path = Path(path)
     if not path.is_file():
         raise DomainError(f"{path}: no such lexicon (a domain's words live beside it, see kejia_bt/nlu/LEXICON.md)")
-    text = path.read_text(encoding="utf-8")
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise DomainError(f"{path}:{line}:{column}: not UTF-8 (byte 0x{raw[exc.start]:02x}); a lexicon is UTF-8 text "
+                          "(save it so, e.g. iconv -f latin1 -t utf-8)") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise DomainError(f"{path}: {exc}") from None
+        message = str(exc)
+        if m := re.search(r"\s*\(at line (\d+), column (\d+)\)$", message):
+            raise DomainError(f"{path}:{m.group(1)}:{m.group(2)}: {message[:m.start()]} (TOML)") from None
+        if m := re.search(r"\s*\(at end of document\)$", message):
+            raise DomainError(f"{path}:{text.count(chr(10)) + 1}: {message[:m.start()]} at the end (TOML)") from None
+        raise DomainError(f"{path}: {message} (TOML)") from None
     lines = _header_lines(text)
     r = _Reader(path, lines)
+    r.only(data, _TOP, "")
 
     domain = r.table(data, "domain")
+    r.only(domain, _KEYS["domain"], "domain")
     instance = r.string(domain, "instance", "domain")
     types = {}
     for name, atom in r.table(data, "types").items():
@@ -303,6 +353,7 @@ def load_lexicon(path: str | Path) -> Lexicon:
         where = f"things.{const}"
         if not _NAME.match(const) or not isinstance(entry, dict):
             raise r.fail(where, "a thing is a table under the ASP constant it names")
+        r.only(entry, _KEYS["things"], where)
         nouns = r.strings(entry, "nouns", where, required=True, words=True)
         plurals = r.strings(entry, "plurals", where, words=True) or [plural(n) for n in nouns]
         things[const] = Thing(
@@ -314,6 +365,7 @@ def load_lexicon(path: str | Path) -> Lexicon:
         where = f"verbs.{key}"
         if not _NAME.match(key) or not isinstance(entry, dict):
             raise r.fail(where, "a verb is a table under a lower-case name")
+        r.only(entry, _KEYS["verbs"], where)
         args = r.strings(entry, "args", where)
         check_types(args, f"{where}.args")
         forms = r.strings(entry, "forms", where) or ["{0}"]
@@ -354,6 +406,7 @@ def load_lexicon(path: str | Path) -> Lexicon:
         senses = []
         for i, s in enumerate(raw):
             w = f"{where}.senses[{i}]"
+            r.only(s, _KEYS["senses"], w)
             args = r.strings(s, "args", w)
             if len(args) != arity:
                 raise r.fail(w, f"needs {arity} argument type(s), has {len(args)}")
@@ -371,6 +424,7 @@ def load_lexicon(path: str | Path) -> Lexicon:
         where = f"states.{key}"
         if not _NAME.match(key) or not isinstance(entry, dict):
             raise r.fail(where, "a state is a table under a lower-case name")
+        r.only(entry, _KEYS["states"], where)
         states[key] = State(key, r.strings(entry, "words", where, required=True, words=True), read_senses(entry, where, 1),
                             r.string(entry, "say", where))
     relations = {}
@@ -378,17 +432,8 @@ def load_lexicon(path: str | Path) -> Lexicon:
         where = f"relations.{key}"
         if key not in PREPOSITIONS or not isinstance(entry, dict):
             raise r.fail(where, f"a relation is named by a preposition class: {', '.join(PREPOSITIONS)}")
+        r.only(entry, _KEYS["relations"], where)
         relations[key] = State(key, [], read_senses(entry, where, 2), r.string(entry, "say", where))
-
-    fluents = []
-    for pattern, entry in r.table(data, "fluents").items():
-        where = f"fluents.{pattern}"
-        if not isinstance(entry, dict):
-            raise r.fail(where, "must be a table {excludes = [...], implies = [...]}")
-        if not _NAME.match(_pattern(pattern)[0]):
-            raise r.fail(where, f"{pattern!r} is not an atom")
-        fluents.append(FluentInfo(pattern, r.strings(entry, "excludes", where), r.strings(entry, "implies", where),
-                                  r.string(entry, "where", where)))
 
     desire = {}
     for t, key in r.table(data, "desire").items():
@@ -398,7 +443,7 @@ def load_lexicon(path: str | Path) -> Lexicon:
         desire[t] = key
 
     inst = (path.parent / instance) if instance else None
-    return Lexicon(path, inst, types, things, verbs, states, relations, fluents, desire, lines)
+    return Lexicon(path, inst, types, things, verbs, states, relations, desire, lines)
 
 
 # --- the world: domain + instance, grounded -----------------------------------------------------
@@ -459,6 +504,34 @@ class World:
     fluents: frozenset[str]
     actions: frozenset[str]
     initial: frozenset[str]
+
+    _repair: StateRepair | None = field(default=None, repr=False, compare=False)
+    _together: dict[frozenset[str], bool] = field(default_factory=dict, repr=False, compare=False)
+
+    def nearest(self, state: Iterable[str], keep: Iterable[str]) -> frozenset[str] | None:
+        """The state nearest to ``state`` in which every fluent of ``keep`` holds, by the domain's
+        own state constraints (what a told fact excludes is removed, what it needs is added);
+        None when the domain allows no such state."""
+        if self._repair is None:
+            self._repair = StateRepair(self.static_statements())
+        found = self._repair.nearest(WorldState(frozenset(state)), keep=keep)
+        return None if found is None else found.fluents
+
+    def together(self, fluents: Iterable[str]) -> bool:
+        """Whether some state of the domain has all of ``fluents`` at once."""
+        key = frozenset(fluents)
+        if key not in self._together:
+            self._together[key] = self.nearest((), key) is not None
+        return self._together[key]
+
+    def static_statements(self) -> list:
+        """The domain's statements and the instance's static part (no initial state, no goals)."""
+        from kejia_bt.planning.program import parse_file, split_instance
+
+        statements = parse_file(self.domain)
+        if self.instance is not None:
+            statements += split_instance(parse_file(self.instance)).static
+        return statements
 
     def of_type(self, t: str) -> list[Entity]:
         return [e for e in self.entities.values() if t in e.types]
@@ -547,11 +620,16 @@ def substitute(text: str, binding: dict[str, str]) -> str:
 def check_lexicon(world: World) -> list[str]:
     """Problems of a lexicon against its domain and instance, one located line each.
 
-    Every verb is tried on every combination of things of its argument types: its goals must
-    be fluents of the domain and its action an action; every state's fluent must be a fluent.
+    Every type must match something; every verb is tried on every combination of things of its
+    argument types: its goals must be fluents of the domain, its action an action, and the
+    ``h(F,t)``/``occurs(A,t)`` atoms of its ``forbid`` fluents and actions; every state's fluent
+    must be a fluent; static templates and ``where`` must name static atoms of the domain; a
+    ``[desire]`` verb must take one argument of its type. (The file's own form: unknown keys,
+    bad templates, unknown types, is checked when it is read, by :func:`load_lexicon`.)
     """
     lex = world.lexicon
     problems: list[str] = []
+    static_names = {(s.name, len(s.arguments)) for s in world.statics if s.type == clingo.SymbolType.Function}
 
     def combos(types: list[str]) -> list[list[str]]:
         pools = [[e.const for e in world.of_type(t)] for t in types]
@@ -567,22 +645,63 @@ def check_lexicon(world: World) -> list[str]:
         bindings = world.lookup(fill(where, args))
         return [substitute(text, b) for b in bindings]
 
+    def check_static(template: str, key: str) -> None:
+        name, targs = _pattern(template)
+        if (name, len(targs)) not in static_names:
+            table = ".".join(key.split(".")[:2])
+            problems.append(f"{lex.where(key, template)}: {table}: {name}/{len(targs)} ({template}) is no static atom of "
+                            f"{world.domain} and its instance")
+
+    for tname, atom in lex.types.items():
+        if tname not in {t for e in world.entities.values() for t in e.types}:
+            problems.append(f"{lex.where(f'types.{tname}')}: types.{tname}: {atom} matches nothing in {world.domain}"
+                            + (f" and {world.instance}" if world.instance else ""))
     for verb in lex.verbs.values():
         key = f"verbs.{verb.key}"
+        if verb.where:
+            check_static(verb.where, f"{key}.where")
         for args in combos(verb.args):
             for template in [*verb.goal, *verb.for_me]:
                 for fluent in ground(template, verb.where, args):
                     if fluent not in world.fluents:
-                        problems.append(f"{lex.where(key)}: {key}: goal {fluent} is not a fluent of {world.domain}")
+                        problems.append(f"{lex.where(key, template)}: {key}: goal {fluent} is not a fluent of {world.domain}")
             if verb.action and fill(verb.action, args) not in world.actions:
-                problems.append(f"{lex.where(key)}: {key}: action {fill(verb.action, args)} is not an action of {world.domain}")
+                problems.append(f"{lex.where(key + '.action')}: {key}: action {fill(verb.action, args)} is not an action of {world.domain}")
+            for kind, term in body_atoms(fill(verb.forbid, args)):
+                if re.search(r"\b[A-Z]", term):
+                    continue
+                known = world.actions if kind == "occurs" else world.fluents
+                if term not in known:
+                    what = "an action" if kind == "occurs" else "a fluent"
+                    problems.append(f"{lex.where(key + '.forbid')}: {key}: forbid names {term}, which is not {what} of {world.domain}")
     for kind, table in (("states", lex.states), ("relations", lex.relations)):
         for state in table.values():
             key = f"{kind}.{state.key}"
             for sense in state.senses:
+                for template in sense.static:
+                    check_static(template, key)
                 if not sense.fluent:
                     continue
                 for args in combos(sense.args):
                     if fill(sense.fluent, args) not in world.fluents:
-                        problems.append(f"{lex.where(key)}: {key}: {fill(sense.fluent, args)} is not a fluent of {world.domain}")
+                        problems.append(f"{lex.where(key, sense.fluent)}: {key}: {fill(sense.fluent, args)} is not a fluent of {world.domain}")
+    for t, key in lex.desire.items():
+        verb = lex.verbs[key]
+        if verb.args != [t]:
+            problems.append(f"{lex.where(f'desire.{t}')}: desire.{t}: verb {key!r} takes {verb.args}, not one {t}")
     return list(dict.fromkeys(problems))
+
+
+def body_atoms(body: str) -> list[tuple[str, str]]:
+    """``occurs(A,t)`` and ``h(F,t)`` atoms of a rule body: ``[("occurs", "A"), ("h", "F")]``."""
+    out = []
+    for m in re.finditer(r"\b(occurs|h)\(", body):
+        depth, i = 1, m.end()
+        while i < len(body) and depth:
+            depth += {"(": 1, ")": -1}.get(body[i], 0)
+            i += 1
+        inner = body[m.end(): i - 1]
+        term, _, step = inner.rpartition(",")
+        if step.strip() in ("t", "T", "t-1"):
+            out.append((m.group(1), term))
+    return out

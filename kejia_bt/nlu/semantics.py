@@ -13,8 +13,10 @@ the domain and instance, clause by clause, left to right:
   beneficiary) and, under negation, a constraint (``:- occurs(ACTION,t).`` or its ``forbid``);
 * states give facts (``h(F,0).``), goals (``make sure ...``) and constraints over every step
   (``always``: ``:- not h(F,t).``; ``never``: ``:- h(F,t).``);
-* a goal that a later goal of the same command undoes ("open the fridge, take out the milk and
-  close the fridge") becomes a sub-goal: it must hold at some step, not at the end.
+* a fact replaces what it excludes by the domain's own state constraints (``World.nearest``);
+* a goal that cannot hold together with a later goal of the same command (by the domain's state
+  constraints: "open the fridge, take out the milk and close the fridge") becomes a sub-goal: it
+  must hold at some step, not at the end.
 """
 
 from __future__ import annotations
@@ -49,8 +51,8 @@ from kejia_bt.nlu.lexicon import (
     StateSense,
     Verb,
     World,
+    body_atoms,
     fill,
-    match_text,
     substitute,
 )
 from kejia_bt.planning.plan import Constraint
@@ -122,6 +124,8 @@ class Reading:
     clauses: list[tuple[Span, str]] = field(default_factory=list)
     _inner_errors: list[NLUError] = field(default_factory=list)
     _last_subject: Ref = field(default_factory=lambda: Ref([]))
+    _told: list[str] = field(default_factory=list)  # the facts said so far
+    _told_phrases: list[tuple[str, str]] = field(default_factory=list)  # (fact, its clause's words)
 
     def __post_init__(self) -> None:
         self.state = set(self.world.initial)
@@ -318,7 +322,7 @@ class Reading:
             self.items.append(Item(CONSTRAINT, rule, span, constraint=Constraint(rule, span.text), paraphrase=phrase))
 
     def _check_body(self, body: str, span: Span) -> None:
-        for kind, term in _atoms(body):
+        for kind, term in body_atoms(body):
             if _VAR.search(term):
                 continue
             known = self.world.actions if kind == "occurs" else self.world.fluents
@@ -332,30 +336,32 @@ class Reading:
     # --- facts -----------------------------------------------------------------------------------
 
     def _fact(self, sem: Expression, span: Span) -> None:
+        """A state the user reports: it holds now, and what it excludes by the domain's state
+        constraints does not (the nearest state of the domain that has it and the facts said
+        before it in the command)."""
         fluents, phrase = self._state(sem, span, negative=False, use="fact")
+        told = [*self._told, *fluents]
+        after = self.world.nearest(self.state, keep=told)
+        if after is None:
+            raise self._contradiction(fluents, span, phrase)
+        removed, added = sorted(self.state - after), sorted(after - self.state - set(fluents))
         self.clauses.append((span, f"I note that {phrase}"))
         for f in fluents:
-            excludes, implies = self._effects(f)
             self.items.append(Item(FACT, f"h({f},0).", span, fluent=f, paraphrase=f"I note that {phrase}",
-                                   excludes=tuple(excludes), implies=tuple(implies)))
-            self.state = {g for g in self.state if not any(match_text(p, g) is not None for p in excludes)}
-            self.state |= {f, *implies}
+                                   excludes=tuple(removed), implies=tuple(added)))
+        self._told = told
+        self._told_phrases += [(f, span.text) for f in fluents]
+        self.state = set(after)
 
-    def _effects(self, fluent: str) -> tuple[list[str], list[str]]:
-        for info in self._lex.fluents:
-            b = match_text(info.pattern, fluent)
-            if b is None:
-                continue
-            excludes = [substitute(p, b) for p in info.excludes]
-            implies = []
-            bindings = [b]
-            if info.where:
-                bindings = [{**b, **extra} for extra in self.world.lookup(substitute(info.where, b))] or [b]
-            for bb in bindings:
-                implies += [substitute(t, bb) for t in info.implies]
-            implies = [i for i in implies if not _VAR.search(i) and i in self.world.fluents]
-            return excludes, implies
-        return [], []
+    def _contradiction(self, fluents: list[str], span: Span, phrase: str) -> MeaningError:
+        rules = f"the state constraints of {self.world.domain}"
+        if not self.world.together(fluents):
+            return MeaningError(f'"{span.text}" cannot be: {", ".join(fluents)} cannot hold under {rules}', span.text)
+        for f, said in self._told_phrases:
+            if not self.world.together([f, *fluents]):
+                return MeaningError(f'"{span.text}" contradicts "{said}": {", ".join(fluents)} and {f} cannot hold '
+                                    f"together under {rules}", span.text, (said,))
+        return MeaningError(f'"{span.text}" contradicts what you said before it, under {rules}', span.text)
 
     # --- states ----------------------------------------------------------------------------------
 
@@ -610,7 +616,7 @@ class Reading:
                 continue
             seen.add(item.fluent)
             later = [g for _, g in goals[n + 1:] if g.fluent != item.fluent]
-            if any(match_text(p, item.fluent) is not None for g in later for p in self._effects(g.fluent)[0]):
+            if any(not self.world.together([item.fluent, g.fluent]) for g in later):
                 f = item.fluent
                 rule = (f"nlu_reached({f},t) :- h({f},t-1). nlu_reached({f},t) :- nlu_reached({f},t-1). "
                         f":- query(t), not nlu_reached({f},t).")
@@ -670,18 +676,3 @@ def _said(words: list[str], text: str) -> str:
 
 def _drop_copula(phrase: str) -> str:
     return re.sub(r" (is|are) ", " ", phrase, count=1)
-
-
-def _atoms(body: str) -> list[tuple[str, str]]:
-    """``occurs(A,t)`` and ``h(F,t)`` atoms of a rule body: ``[("occurs", "A"), ("h", "F")]``."""
-    out = []
-    for m in re.finditer(r"\b(occurs|h)\(", body):
-        depth, i = 1, m.end()
-        while i < len(body) and depth:
-            depth += {"(": 1, ")": -1}.get(body[i], 0)
-            i += 1
-        inner = body[m.end(): i - 1]
-        term, _, step = inner.rpartition(",")
-        if step.strip() in ("t", "T", "t-1"):
-            out.append((m.group(1), term))
-    return out

@@ -70,3 +70,52 @@ def test_parse_failures_are_one_line_and_exit_2(capsys):
 def test_parse_missing_domain(capsys):
     assert main(["parse", "heat the popcorn", "--domain", "nowhere.lp"]) == 2
     assert capsys.readouterr().err == "kejia parse: error: nowhere.lp: no such domain\n"
+
+
+# --- facts: what a fact excludes is removed, by the domain's own state constraints ---------------
+
+TREES = ROOT / "trees"
+
+
+def test_run_say_a_fact_replaces_what_it_excludes(capsys):
+    # the cup is on the table in the instance; told it is on the counter, the robot plans from there
+    code = main(["run", str(TREES / "popcorn.xml"), "--say", "the cup is on the counter", "--yes"])
+    out, err = capsys.readouterr()
+    assert code == 0, out + err
+    plan = next(line for line in out.splitlines() if "plan (initial" in line)
+    assert "occurs(navigate(counter),1) occurs(open(oven),2) occurs(grasp(cup),3)" in plan
+    assert "inconsistent" not in out and "0 replans" in out and err == ""
+
+
+def test_run_say_echoes_what_a_fact_changes(capsys):
+    code = main(["run", str(TREES / "popcorn.xml"), "--say", "the cup is on the counter"])
+    err = capsys.readouterr().err
+    assert code == 0
+    assert err.splitlines() == ["understood: I note that the cup is on the counter.",
+                                "noted: -on(cup,table) +on(cup,counter)"]
+
+
+def test_run_say_a_fact_in_a_domain_written_from_the_docs(capsys):
+    # tests/nlu/fixtures/library.*: a domain and lexicon with no [fluents] table, no Python
+    code = main(["run", str(FIXTURES / "library.xml"), "--yes",
+                 "--say", "the atlas is on the top shelf, put the novel on the bottom shelf"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "occurs(pick(novel,top),1) occurs(put(novel,bottom),2)" in out and "success" in out
+
+
+def test_run_say_facts_that_cannot_hold_together_exit_2(capsys):
+    code = main(["run", str(TREES / "popcorn.xml"), "--yes", "--say", "the cup is in the oven and the cup is on the table"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith('kejia run: error: "the cup is on the table" contradicts "the cup is in the oven"')
+
+
+def test_parse_says_what_facts_change(capsys):
+    code = main(["parse", "the oven is heating", "--domain", KITCHEN])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert out.splitlines()[1] == "% the facts change the prior state: -on(cup,table) +heating(oven) +in(cup,oven)"
+    code = main(["parse", "the atlas is on the top shelf", "--domain", str(FIXTURES / "library.lp"), "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["state_change"] == {"removed": ["on(atlas,bottom)"], "added": ["on(atlas,top)"]}

@@ -176,7 +176,7 @@ def test_a_domain_without_a_lexicon(tmp_path):
         ('[types]\nobject = "object(X)"\n[verbs.heat]\nwords = ["heat"]\nargs = ["object"]\ngoal = "cooked({1})"\n',
          r"verbs.heat.goal: 'cooked\(\{1\}\)' uses \{1\} but there are only 1 argument"),
         ('[types]\nobject = "thing"\n', r"types.object: 'thing' is not an atom with an X"),
-        ('[types\n', r"lex.lexicon.toml: "),
+        ('[types\n', r"lex.lexicon.toml:1:\d+: .* \(TOML\)"),
         ('[things.cup]\nnouns = []\n', r"things.cup.nouns: must not be empty"),
     ],
 )

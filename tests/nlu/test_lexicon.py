@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from kejia_bt.nlu import check_lexicon, language, load_world
@@ -78,3 +80,90 @@ def test_lights_lexicon_is_a_third_language():
     world = load_world(ROOT / "tests" / "fixtures" / "lights.lp", lexicon=FIXTURES / "lights.lexicon.toml")
     assert check_lexicon(world) == []
     assert set(world.entities) == {"a", "b", "c", "hall", "attic", "robot"}
+
+
+# --- kejia check DOMAIN checks the lexicon beside it -------------------------------------------
+
+KITCHEN_LEXICON = (DOMAINS / "kitchen.lexicon.toml").read_text(encoding="utf-8")
+
+
+def _check(capsys, *argv: str) -> tuple[int, str, str]:
+    from kejia_bt.cli import main
+
+    code = main(["check", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("domain", ["kitchen", "household"])
+def test_kejia_check_checks_the_lexicon_beside_the_domain(capsys, domain):
+    code, out, err = _check(capsys, str(DOMAINS / f"{domain}.lp"))  # the instance: the lexicon's
+    assert code == 0, err
+    assert out.splitlines()[1].startswith(f"OK {DOMAINS / f'{domain}.lexicon.toml'}: ")
+
+
+def _broken(tmp_path, text: str | bytes) -> tuple[str, str]:
+    """The kitchen domain copied beside a lexicon with ``text``."""
+    (tmp_path / "instances").mkdir()
+    (tmp_path / "kitchen.lp").write_text((DOMAINS / "kitchen.lp").read_text())
+    (tmp_path / "instances" / "popcorn.lp").write_text((DOMAINS / "instances" / "popcorn.lp").read_text())
+    lexicon = tmp_path / "kitchen.lexicon.toml"
+    lexicon.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return str(tmp_path / "kitchen.lp"), str(lexicon)
+
+
+def _line_of(text: str, needle: str) -> int:
+    return text[: text.index(needle)].count("\n") + 1
+
+
+@pytest.mark.parametrize(("change", "needle", "message"), [
+    (lambda t: t.replace('goal = "door_open({0})"', 'goal = "door_opened({0})"'), 'goal = "door_opened({0})"',
+     "verbs.open: goal door_opened(oven) is not a fluent of"),
+    (lambda t: t.replace('action = "open({0})"', 'action = "opens({0})"'), 'action = "opens({0})"',
+     "verbs.open: action opens(oven) is not an action of"),
+    (lambda t: t.replace('forbid = "h(robot_at({0}),t)"\nsay = "go to {0}"', 'forbid = "h(robot_near({0}),t)"\nsay = "go to {0}"', 1),
+     'forbid = "h(robot_near({0}),t)"', "verbs.navigate: forbid names robot_near(table), which is not a fluent of"),
+    (lambda t: t.replace('senses = [{ args = ["oven"], fluent = "door_open({0})" }]', 'senses = [{ args = ["oven"], fluent = "opened({0})" }]'),
+     'fluent = "opened({0})"', "states.open: opened(oven) is not a fluent of"),
+    (lambda t: t.replace('static = ["located({0},{1})"]', 'static = ["location({0},{1})"]'), 'static = ["location',
+     "relations.at: location/2 (location({0},{1})) is no static atom of"),
+    (lambda t: t.replace('oven = "oven(X)"', 'oven = "microwave(X)"'), 'oven = "microwave(X)"',
+     'types.oven: microwave(X) matches nothing in'),
+    (lambda t: t.replace("[verbs.open]\nwords", "[verbs.open]\nwrods"), "wrods",
+     "verbs.open.wrods: unknown key 'wrods'; close matches: words"),
+    (lambda t: t + '\n[fluents]\n"on(O,P)" = { excludes = ["on(O,_)"] }\n', "[fluents]",
+     "fluents: [fluents] is not read any more: what a fact replaces follows from the domain's own state constraints"),
+    (lambda t: t.replace('args = ["food"]', 'args = ["meal"]', 1), 'args = ["meal"]',
+     "verbs.heat.args: unknown type 'meal'"),
+])
+def test_kejia_check_locates_lexicon_problems(capsys, tmp_path, change, needle, message):
+    text = change(KITCHEN_LEXICON)
+    domain, lexicon = _broken(tmp_path, text)
+    code, out, err = _check(capsys, domain)
+    assert code == 2 and out == "", out
+    first = err.splitlines()[0]
+    assert first.startswith(f"{lexicon}:{_line_of(text, needle)}: ") and message in first, first
+    assert "Traceback" not in err and re.fullmatch(r"\d problem\(s\) in .*", err.splitlines()[-1])
+
+
+def test_a_latin1_lexicon_is_one_located_line(capsys, tmp_path):
+    text = KITCHEN_LEXICON.replace('nouns = ["cup", "mug"]', 'nouns = ["cup", "mug", "tasse à café"]')
+    domain, lexicon = _broken(tmp_path, text.encode("latin-1"))
+    code, out, err = _check(capsys, domain)
+    line = _line_of(text, "tasse")
+    assert code == 2 and "Traceback" not in err
+    assert err.splitlines()[0].startswith(f"{lexicon}:{line}:") and "not UTF-8 (byte 0xe0)" in err
+    # and where a command is understood: kejia parse, exit 2, one line
+    from kejia_bt.cli import main
+
+    assert main(["parse", "heat the popcorn", "--domain", domain]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{lexicon}:{line}:" in err
+
+
+def test_bad_toml_is_located(capsys, tmp_path):
+    text = KITCHEN_LEXICON.replace('nouns = ["cup", "mug"]', 'nouns = ["cup", "mug"')
+    domain, lexicon = _broken(tmp_path, text)
+    code, _, err = _check(capsys, domain)
+    line = _line_of(text, 'nouns = ["cup", "mug"') + 1  # TOML notices the unclosed list on the next line
+    assert code == 2 and err.startswith(f"{lexicon}:{line}:") and "(TOML)" in err

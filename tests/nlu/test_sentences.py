@@ -402,16 +402,29 @@ def test_paraphrases():
     assert paraphrase(command) == "I will open the fridge, I will take the milk out, and I will close the fridge."
 
 
-def test_facts_change_the_state_and_replace_what_they_exclude():
-    from kejia_bt.planning import WorldState
+def test_facts_replace_what_the_domains_state_constraints_exclude():
+    from kejia_bt.nlu import MeaningError, load_world
+    from kejia_bt.planning import Planner, WorldState
 
-    command = parse_command("the coffee is on the counter", *WORLDS["household"])
-    state = WorldState.of(["on(coffee,dining_table)", "outagent(coffee)", "robot_in(living)"])
-    assert command.apply(state).fluents == {"on(coffee,counter)", "outagent(coffee)", "robot_in(living)"}
-    moved = parse_command("you are at the counter", *WORLDS["household"]).apply(state)
-    assert {"robot_at(counter)", "robot_in(kitchen)"} <= moved.fluents and "robot_in(living)" not in moved.fluents
-    oven = parse_command("the oven door is open", *WORLDS["kitchen"]).apply(WorldState.of(["door_close(oven)"]))
-    assert oven.fluents == {"door_open(oven)"}
+    def changes(world: str, sentence: str):
+        command = parse_command(sentence, *WORLDS[world])
+        return command.changes(WorldState(load_world(*WORLDS[world]).initial))
+
+    assert changes("household", "the coffee is on the counter") == (["on(coffee,dining_table)"], ["on(coffee,counter)"])
+    assert changes("household", "the milk is on the counter") == (["in(milk,fridge)"], ["on(milk,counter)"])
+    assert changes("household", "you are at the counter") == (  # the room comes with the place
+        ["robot_at(sofa)", "robot_in(living)"], ["robot_at(counter)", "robot_in(kitchen)"])
+    assert changes("kitchen", "the oven door is open") == (["door_close(oven)"], ["door_open(oven)"])
+    # heating needs the food inside: the cup is then in the oven, so not on the table
+    assert changes("kitchen", "the oven is heating") == (["on(cup,table)"], ["heating(oven)", "in(cup,oven)"])
+    command = parse_command("the oven is heating", *WORLDS["kitchen"])
+    assert command.items[0].excludes == ("on(cup,table)",) and command.items[0].implies == ("in(cup,oven)",)
+    # the same through a planner of the domain (the executive's path)
+    planner = Planner(*WORLDS["popcorn"])
+    told = parse_command("the cup is on the counter", *WORLDS["popcorn"]).apply(planner.initial, planner)
+    assert told == planner.initial.with_changes(["on(cup,counter)"], ["on(cup,table)"]) and planner.consistent(told)
+    with pytest.raises(MeaningError, match='"the cup is on the table" contradicts "the cup is in the oven"'):
+        parse_command("the cup is in the oven and the cup is on the table", *WORLDS["kitchen"])
 
 
 def test_a_fact_said_first_is_used_to_resolve_what_follows():
