@@ -16,6 +16,7 @@ grammar made from the same grammar). What is not understood raises an
 
 from __future__ import annotations
 
+import unicodedata
 from pathlib import Path
 
 from kejia_bt.errors import close_matches
@@ -29,7 +30,7 @@ from kejia_bt.nlu.errors import (
     NotUnderstoodError,
     UnknownWordError,
 )
-from kejia_bt.nlu.grammar import Language, Token, tokenize
+from kejia_bt.nlu.grammar import Language, Token, TooComplex, tokenize
 from kejia_bt.nlu.lexicon import World, check_lexicon, load_world
 from kejia_bt.nlu.semantics import Reading, best_error
 
@@ -40,6 +41,25 @@ __all__ = [
 ]
 
 _LANGUAGES: dict[int, tuple[World, Language]] = {}
+
+#: The longest command understood at once, in characters and in words (a spoken or typed command
+#: is a sentence or two; longer text is refused in one short line, not parsed or echoed whole).
+MAX_CHARS = 600
+MAX_WORDS = 60
+
+
+def printable(text: str) -> str:
+    """``text`` with control and format characters (newlines, escapes, bells, bidi marks) made
+    spaces: the offsets stay, and nothing the user typed reaches a terminal raw in a message."""
+    return "".join(" " if unicodedata.category(c)[0] == "C" else c for c in text)
+
+
+def shown(text: str, limit: int = 80) -> str:
+    """``text`` quoted for a one-line message: printable, at most ``limit`` characters."""
+    text = " ".join(printable(text).split())
+    if len(text) > limit:
+        text = text[: limit - 1].rstrip() + "…"
+    return f'"{text}"'
 
 
 def language(domain: str | Path, instance: str | Path | None = None, lexicon: str | Path | None = None) -> Language:
@@ -70,11 +90,23 @@ def parse_command(
     """
     lang = language(domain_path, instance_path, lexicon)
     world = lang.world
+    if len(sentence) > MAX_CHARS:
+        raise NotUnderstoodError(f"the command is too long ({len(sentence)} characters; I take at most {MAX_CHARS} "
+                                 f"at once): {shown(sentence, 40)}; say it in parts", shown(sentence, 40))
+    sentence = printable(sentence)
     tokens = tokenize(sentence)
     if not tokens:
         raise NotUnderstoodError("the command is empty; tell me what to do, e.g. " + _example(world))
+    if len(tokens) > MAX_WORDS:
+        cut = sentence[tokens[MAX_WORDS].start:]
+        raise NotUnderstoodError(f"the command is too long ({len(tokens)} words; I take at most {MAX_WORDS} at once): "
+                                 f"I stopped at {shown(cut, 40)}; say it in parts", shown(cut, 40))
     _check_vocabulary(sentence, tokens, lang)
-    parses, fits, expected = lang.parse(tokens)
+    try:
+        parses, fits, expected = lang.parse(tokens)
+    except TooComplex as exc:
+        raise NotUnderstoodError(f"{shown(sentence)} is too tangled for me ({exc}); say it in shorter sentences",
+                                 shown(sentence)) from None
     if not parses:
         raise _not_understood(sentence, tokens, fits, expected)
     results: dict[tuple, Reading] = {}
@@ -93,7 +125,7 @@ def parse_command(
         readings = [r.clauses for r in results.values()]
         said = sorted(" / ".join(p for _, p in c) for c in readings)
         raise AmbiguousSentenceError(
-            f'"{sentence.strip()}" can mean two things: {said[0]!r} or {said[1]!r}; please rephrase', sentence, tuple(said)
+            f"{shown(sentence)} can mean two things: {said[0]!r} or {said[1]!r}; please rephrase", sentence, tuple(said)
         )
     reading = next(iter(results.values()))
     return Command(sentence, reading.items, world.domain, world.instance, reading.clauses)
@@ -123,7 +155,7 @@ def _check_vocabulary(sentence: str, tokens: list[Token], lang: Language) -> Non
             things = sorted({e.thing.nouns[0] for e in world.entities.values() if e.const != "robot"})
             hint = f"; the things I know here: {', '.join(things)}"
         raise UnknownWordError(
-            f'I do not know the word "{sentence[token.start:token.end]}" (in "{sentence.strip()}"){hint}',
+            f'I do not know the word {shown(sentence[token.start:token.end], 40)} (in {shown(sentence)}){hint}',
             sentence[token.start:token.end],
             tuple(m.strip() for m in matches.removeprefix("; close matches: ").split(",")) if matches else (),
         )
@@ -134,13 +166,13 @@ def _not_understood(sentence: str, tokens: list[Token], fits: int, expected: set
     if fits >= len(tokens):
         last = sentence[tokens[-1].start:tokens[-1].end]
         return NotUnderstoodError(
-            f'"{sentence.strip()}" is incomplete: after "{last}" I expected {expect or "more"}', sentence.strip()
+            f'{shown(sentence)} is incomplete: after "{last}" I expected {expect or "more"}', sentence.strip()
         )
     good = sentence[tokens[0].start:tokens[fits - 1].end] if fits else ""
     bad = sentence[tokens[fits].start:].strip()
-    where = f'I follow "{good}" but not "{bad}"' if good else f'I cannot start a command with "{bad}"'
+    where = f"I follow {shown(good, 60)} but not {shown(bad, 60)}" if good else f"I cannot start a command with {shown(bad, 60)}"
     return NotUnderstoodError(
-        f'I do not understand "{sentence.strip()}": {where}' + (f"; there I expected {expect}" if expect else ""),
+        f"I do not understand {shown(sentence)}: {where}" + (f"; there I expected {expect}" if expect else ""),
         bad, tuple(sorted(expected)),
     )
 

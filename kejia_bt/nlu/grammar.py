@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import itertools
 import re
+import unicodedata
 from dataclasses import dataclass
 
 from nltk.featstruct import Variable as FVariable
@@ -261,13 +262,27 @@ class Token:
     end: int
 
 
-_TOKEN = re.compile(r"[a-z0-9]+(?:'[a-z]+)?|'[a-z]+|[,;.!?]", re.IGNORECASE)
+# words (letters of any alphabet, digits, an inner apostrophe), clause punctuation, and any other
+# symbol that is no punctuation (an emoji, a currency sign): a word the vocabulary lacks, named whole
+_TOKEN = re.compile(r"[^\W_]+(?:'[^\W_]+)?|'[^\W_]+|[,;.!?]|[^\w\s]")
 
 
 def tokenize(sentence: str) -> list[Token]:
-    """Lower-case word tokens with character offsets; final ``.!?`` dropped, inner ones are ``.``."""
+    """Lower-case word tokens with character offsets; final ``.!?`` dropped, inner ones are ``.``.
+
+    A word of letters outside the lexicon's alphabet ("cüp") is one token, so that it is named
+    whole; punctuation other than ``,;.!?`` (hyphens, quotes, dashes, brackets) separates words;
+    a symbol (an emoji) is a token of its own. Words are compared in Unicode's compatibility form
+    (full-width letters are letters)."""
     text = sentence.replace("\u2019", "'").replace("\u2018", "'")
-    tokens = [Token(m.group().lower(), m.start(), m.end()) for m in _TOKEN.finditer(text)]
+    tokens = []
+    for m in _TOKEN.finditer(text):
+        word = m.group()
+        if len(word) == 1 and not word.isalnum() and word not in ",;.!?'" and unicodedata.category(word)[0] == "P":
+            continue  # punctuation that separates words
+        if word == "'":
+            continue
+        tokens.append(Token(unicodedata.normalize("NFKC", word).lower(), m.start(), m.end()))
     while tokens and tokens[-1].text in ".!?":
         tokens.pop()
     for t in tokens:
@@ -424,13 +439,28 @@ class Language:
         return self.compiled.terminals
 
     def parse(self, tokens: list[Token]) -> tuple[list[Parse], int, set[str]]:
-        """All readings; when there are none, how many tokens fit and what was expected next."""
+        """All readings; when there are none, how many tokens fit and what was expected next.
+
+        Raises:
+            TooComplex: more than :data:`MAX_TREES` parse trees (a long chain of attachments
+                that can each go two ways), or the chart parser's own time limit was hit.
+        """
         words = [t.text for t in tokens]
-        parser = BottomUpLeftCornerChartParser(self.compiled.cfg)
-        chart = parser.chart_parse(words)
+        parser = _bounded(BottomUpLeftCornerChartParser, self.compiled.cfg)
+        try:
+            chart = parser.chart_parse(words)
+        except TimeoutError:
+            raise TooComplex(f"reading it took more than {PARSE_SECONDS:g} s") from None
+        count = _count_trees(chart, self.compiled.cfg.start())
+        if count > MAX_TREES:
+            raise TooComplex(f"it can be read in more than {MAX_TREES} ways")
         parses = []
         seen = set()
-        for tree in chart.parses(self.compiled.cfg.start()):
+        try:
+            trees = list(chart.parses(self.compiled.cfg.start()))
+        except ValueError:  # NLTK's own bound on parse-tree nodes
+            raise TooComplex(f"it can be read in more than {MAX_TREES} ways") from None
+        for tree in trees:
             spans = _clause_spans(tree)
             for sem in self.compiled.meanings_of(tree):
                 reduced = sem.simplify()  # type: ignore[attr-defined]
@@ -444,7 +474,10 @@ class Language:
 
     def diagnose(self, words: list[str]) -> tuple[int, set[str]]:
         """How many leading words some sentence of the grammar starts with, and what may follow."""
-        chart = EarleyChartParser(self.compiled.cfg, trace=0).chart_parse(words)
+        try:
+            chart = _bounded(EarleyChartParser, self.compiled.cfg).chart_parse(words)
+        except TimeoutError:
+            raise TooComplex(f"reading it took more than {PARSE_SECONDS:g} s") from None
         furthest = 0
         for edge in chart.edges():
             if not isinstance(edge, LeafEdge) and edge.length() > 0:
@@ -460,6 +493,51 @@ class Language:
                 expected.add(_EXPECT_NAMES.get(_name_cat(str(nxt)), ""))
         expected.discard("")
         return furthest, expected
+
+
+#: Bounds on one sentence: the readings enumerated, and the seconds the chart parsers may take.
+MAX_TREES = 256
+PARSE_SECONDS = 5.0
+
+
+class TooComplex(Exception):
+    """A sentence with too many readings to enumerate (the caller says so in one line)."""
+
+
+def _bounded(parser_class, cfg):
+    """A chart parser with NLTK's own time limit where this NLTK has one (3.10 and later)."""
+    try:
+        return parser_class(cfg, trace=0, max_time=PARSE_SECONDS)
+    except TypeError:
+        return parser_class(cfg, trace=0)
+
+
+def _count_trees(chart, start) -> int:
+    """The number of parse trees of the chart (without building them; cyclic ones not counted)."""
+    memo: dict = {}
+
+    def count(edge) -> int:
+        if edge in memo:
+            return memo[edge]
+        if isinstance(edge, LeafEdge):
+            return 1
+        if edge.is_incomplete():
+            return 0
+        memo[edge] = 0  # a cycle back to this edge adds nothing
+        total = 0
+        for cpl in chart.child_pointer_lists(edge):
+            n = 1
+            for child in cpl:
+                n *= count(child)
+                if n == 0:
+                    break
+            total += n
+            if total > MAX_TREES:
+                break
+        memo[edge] = total
+        return total
+
+    return sum(count(e) for e in chart.select(start=0, end=chart.num_leaves(), lhs=start))
 
 
 def _cat(symbol) -> str:

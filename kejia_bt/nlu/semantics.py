@@ -618,8 +618,7 @@ class Reading:
             later = [g for _, g in goals[n + 1:] if g.fluent != item.fluent]
             if any(not self.world.together([item.fluent, g.fluent]) for g in later):
                 f = item.fluent
-                rule = (f"nlu_reached({f},t) :- h({f},t-1). nlu_reached({f},t) :- nlu_reached({f},t-1). "
-                        f":- query(t), not nlu_reached({f},t).")
+                rule = f":- query(t), not h({f},S) : S = 0..t-1."  # it held at some step before the end
                 out[i] = Item(CONSTRAINT, rule, item.span, fluent=f, constraint=Constraint(rule, item.span.text),
                               paraphrase=item.paraphrase, subgoal=True)
         self.items = [it for i, it in enumerate(out) if i not in drop]

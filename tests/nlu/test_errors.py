@@ -186,3 +186,70 @@ def test_lexicon_mistakes_are_located(tmp_path, text, message):
     (tmp_path / "lex.lexicon.toml").write_text(text)
     with pytest.raises(DomainError, match=message):
         load_world(domain)
+
+
+# --- hostile input: one short printable line, exit 2, no traceback (issue 18) --------------------
+
+
+def _cli(capsys, sentence: str) -> str:
+    from kejia_bt.cli import main
+
+    code = main(["parse", sentence, "--domain", str(WORLDS["kitchen"][0])])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.isprintable() or err[:-1].isprintable()
+    return err
+
+
+def test_a_word_outside_the_alphabet_is_named_whole():
+    exc = fails("kitchen", "put the cüp in the oven", UnknownWordError)
+    assert exc.phrase == "cüp" and str(exc).startswith('I do not know the word "cüp"') and "cup" in exc.known
+    assert fails("kitchen", "heat the 🍿", UnknownWordError).phrase == "🍿"
+    assert fails("kitchen", "把杯子放进微波炉", UnknownWordError).phrase == "把杯子放进微波炉"
+    # full-width letters are letters; dashes and quotes separate words
+    assert parse_command("ｈｅａｔ the popcorn — please", *WORLDS["kitchen"]).goals == ["cooked(corn)"]
+
+
+def test_control_characters_never_reach_the_terminal(capsys):
+    err = _cli(capsys, "heat the\x1b[2J popcorn\nand\rput\x07 it\u202e on the cupp")
+    assert "\x1b" not in err and "\r" not in err and "\x07" not in err and "\u202e" not in err
+    assert 'I do not know the word "2J"' in err
+    # the sentence still means what its words say
+    assert parse_command("heat the\npopcorn\r\n", *WORLDS["kitchen"]).goals == ["cooked(corn)"]
+
+
+@pytest.mark.parametrize("sentence", ["x" * 100_000, "heat " + "popcorn " * 5000, "heat the popcorn and " * 40])
+def test_a_huge_command_is_refused_in_one_short_line(capsys, sentence):
+    import time
+
+    start = time.perf_counter()
+    err = _cli(capsys, sentence)
+    assert time.perf_counter() - start < 2.0
+    assert len(err) < 200 and "too long" in err and "at most 600" in err
+
+
+def test_too_many_words_names_where_it_stopped(capsys):
+    sentence = " ".join(["heat the popcorn and"] * 16) + " heat it"
+    err = _cli(capsys, sentence)
+    assert 'too long (66 words; I take at most 60 at once): I stopped at "heat the popcorn and heat it"' in err
+
+
+def test_a_sentence_with_too_many_readings_is_refused_quickly(capsys):
+    import time
+
+    start = time.perf_counter()
+    err = _cli(capsys, "put the cup " + " ".join(["on the table next to the box"] * 8))
+    assert time.perf_counter() - start < 3.0
+    assert "is too tangled for me (it can be read in more than 256 ways); say it in shorter sentences" in err
+    assert len(err) < 250
+
+
+def test_the_chart_parsers_time_limit_is_a_refusal(monkeypatch):
+    from kejia_bt.nlu import grammar
+
+    def slow(*args, **kwargs):
+        raise TimeoutError("ChartParser exceeded its 5.0s time limit")
+
+    monkeypatch.setattr(grammar.BottomUpLeftCornerChartParser, "chart_parse", slow)
+    exc = fails("kitchen", "heat the popcorn", NotUnderstoodError)
+    assert str(exc) == '"heat the popcorn" is too tangled for me (reading it took more than 5 s); say it in shorter sentences'

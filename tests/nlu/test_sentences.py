@@ -19,8 +19,7 @@ from .conftest import WORLDS
 def reached(fluent: str) -> str:
     """The constraint of a goal that a later goal undoes: it must hold at some step."""
     f = fluent
-    return (f"nlu_reached({f},t) :- h({f},t-1). nlu_reached({f},t) :- nlu_reached({f},t-1). "
-            f":- query(t), not nlu_reached({f},t).")
+    return f":- query(t), not h({f},S) : S = 0..t-1."
 
 
 SENTENCES = [

@@ -62,8 +62,7 @@ DOMAINS = {"kitchen": ROOT / "domains" / "kitchen.lp", "household": ROOT / "doma
 
 
 def reached(f: str) -> str:
-    return (f"nlu_reached({f},t) :- h({f},t-1). nlu_reached({f},t) :- nlu_reached({f},t-1). "
-            f":- query(t), not nlu_reached({f},t).")
+    return f":- query(t), not h({f},S) : S = 0..t-1."
 
 
 OK, REFUSED = "understood", "refused"
@@ -131,7 +130,7 @@ JUDGED_2 = {
     'The cup is already on the counter.': (REFUSED, UnknownWordError, 'already'),
     'Heat the popcorn right away.': (REFUSED, UnknownWordError, 'right'),
     'First open the microwave, then put the cup inside.': (REFUSED, NotUnderstoodError, 'First open the microwave, then put the cup inside.'),
-    'Take the cup out of the microwave and put it on the table.': (OK, ['nlu_reached(inagent(cup),t) :- h(inagent(cup),t-1). nlu_reached(inagent(cup),t) :- nlu_reached(inagent(cup),t-1). :- query(t), not nlu_reached(inagent(cup),t).', 'goal(on(cup,table)).']),
+    'Take the cup out of the microwave and put it on the table.': (OK, [reached('inagent(cup)'), 'goal(on(cup,table)).']),
     'Make popcorn and then put it on the table.': (REFUSED, NoReferentError, 'it'),
     'Never open the oven while you are holding the cup.': (REFUSED, UnknownWordError, 'while'),
     'Switch the microwave on.': (REFUSED, NotUnderstoodError, 'the microwave on.'),
