@@ -26,6 +26,10 @@ class ArmKinematics:
         limits = np.array([j.limit[0] if j.limit.size else [-np.inf, np.inf] for j in self.physx.active_joints])
         self.lower, self.upper = limits[:, 0], limits[:, 1]
 
+    def link_index(self, suffix: str) -> int:
+        """The pinocchio model's index of the link whose name ends with ``suffix``."""
+        return next(i for i, link in enumerate(self.physx.links) if link.name.endswith(suffix))
+
     def fk(self, qpos) -> sapien.Pose:
         self.model.compute_forward_kinematics(np.asarray(qpos, dtype=np.float64))
         return self.model.get_link_pose(self.ee_index)

@@ -33,8 +33,10 @@ from sim.env.agent import (
     Q_TORSO,
 )
 from sim.perception.frame import Frame
+from sim.robot.arm_model import ArmModel
 from sim.robot.cameras import capture
 from sim.robot.collision import ArmCollisionChecker
+from sim.robot.collision_model import ArmCollisionModel, SceneModel
 from sim.robot.controllers import Controllers, wrap
 from sim.robot.faults import Faults
 from sim.robot.kinematics import ArmKinematics
@@ -76,6 +78,8 @@ class Robot:
         self._odometry_reading: tuple[int, Odometry] | None = None
         self._laser: PhysxLaser | None = None
         self._kinematics: ArmKinematics | None = None
+        self._arm_model: ArmModel | None = None
+        self._self_pairs: dict[float, np.ndarray] = {}  # torso height -> the link pairs checked
 
     # ---- time and actuation ---------------------------------------------------------------------
     @property
@@ -263,6 +267,34 @@ class Robot:
         q = self.qpos()
         q[Q_ARM] = self.ctl.arm_goal
         return q
+
+    @property
+    def arm_model(self) -> ArmModel:
+        """The arm's kinematic chain and sphere covers (:class:`~sim.robot.arm_model.ArmModel`)."""
+        if self._arm_model is None:
+            self._arm_model = ArmModel.of(self._env.agent.robot._objs[0])
+        return self._arm_model
+
+    def collision_model(self, scene: SceneModel, margin: float = 0.01, held_radius: float | None = None) -> ArmCollisionModel:
+        """The arm against ``scene`` (the robot's model of it, in the base frame) with the body
+        where its joints read now (torso, head) and, with ``held_radius``, a held object between
+        the fingers (a sphere of that radius)."""
+        arm = self.arm_model
+        q = self.qpos()
+        q[Q_BASE] = 0.0  # the base frame
+        kin = self.kinematics
+        kin.model.compute_forward_kinematics(q)
+        poses = {name: kin.model.get_link_pose(kin.link_index(name)).to_transformation_matrix() for name in arm.body_local}
+        body = arm.body_at(poses)
+        torso = float(q[Q_TORSO])
+        key = round(torso, 2)
+        if key not in self._self_pairs:
+            self._self_pairs[key] = arm.checked_pairs(body, torso, ArmCollisionModel.DEFAULT_SELF_TOLERANCE)
+        held = None
+        if held_radius is not None:
+            held = np.array([[0.035, 0.0, 0.0, held_radius]])  # between the finger pads (gripper frame)
+        return ArmCollisionModel(arm, scene, body, torso, finger=float(q[Q_FINGERS].mean()), margin=margin, held=held,
+                                 pairs=self._self_pairs[key])
 
     def collision_checker(self, margin: float = 0.005) -> ArmCollisionChecker:
         """Arm configurations against the scene (what the gripper holds moves with it), for
