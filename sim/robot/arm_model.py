@@ -97,7 +97,7 @@ def sample_hull(vertices: np.ndarray, n: int = 4000, seed: int = 0) -> np.ndarra
     return np.concatenate([vertices, pts])
 
 
-def cover(points: np.ndarray, pad: float = 0.003, max_spheres: int = 6) -> np.ndarray:
+def cover(points: np.ndarray, pad: float = 0.003, max_spheres: int = 8) -> np.ndarray:
     """Spheres (K, 4: centre, radius) whose union holds every point: the points' principal frame cut
     into a grid of cells along its two longest axes (as many along each as keep a cell about as
     long as the shape is thick, at most ``max_spheres`` in all), each cell's points in the
@@ -107,7 +107,7 @@ def cover(points: np.ndarray, pad: float = 0.003, max_spheres: int = 6) -> np.nd
     local = (points - centre) @ vt.T  # principal frame: column 0 the longest axis
     lo, hi = local.min(axis=0), local.max(axis=0)
     ext = np.maximum(hi - lo, 1e-6)
-    k0 = int(np.clip(np.ceil(ext[0] / ext[1] * 1.5), 1, max_spheres))
+    k0 = int(np.clip(np.ceil(ext[0] / ext[1] * 3.0), 1, max_spheres))
     k1 = int(np.clip(round(ext[1] / ext[2]), 1, max(1, max_spheres // k0)))
     e0, e1 = np.linspace(lo[0], hi[0], k0 + 1), np.linspace(lo[1], hi[1], k1 + 1)
     out = []
@@ -209,7 +209,7 @@ class ArmModel:
         """The link pairs the self-collision check compares: a (10, 10 + len(BODY_LINKS)) boolean
         matrix, arm/hand link against arm/hand link (upper triangle) and against body link.
 
-        Left out: links next to each other in the chain (and the hand's parts among themselves),
+        Left out: links one or two apart in the chain (and the hand's parts among themselves),
         the shoulder and its parent, the pairs the robot's SRDF disables, and pairs that overlap
         (by more than ``tolerance``) in more than ``always`` of ``samples`` random arm
         configurations (links that sit together: a check that always fires tells nothing)."""
@@ -218,8 +218,8 @@ class ArmModel:
         check = np.ones((n_arm, n_arm + n_body), bool)
         for i in range(n_arm):
             check[i, : i + 1] = False  # itself and the lower triangle
-            if i + 1 < n_arm:
-                check[i, i + 1] = False
+            check[i, i + 1: min(i + 3, n_arm)] = False  # the next two links (the joint between them bends
+            # them apart only; their fat covers overlap where the true hulls cannot meet)
         check[6:10, 6:10] = False  # the wrist roll, the gripper and the fingers move as one
         check[0, n_arm + BODY_LINKS.index("torso_lift_link")] = False  # the shoulder's parent
         disabled = disabled_pairs(Path(fetch_urdf()).with_suffix(".srdf"))

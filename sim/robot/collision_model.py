@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from sim.robot.arm_model import GRIPPER, ArmModel
+from sim.robot.collision import Contact
 
 
 @dataclass
@@ -263,6 +264,8 @@ class ArmCollisionModel:
         self._body_tol = np.ascontiguousarray(body_tol)
         self._boxes = scene.arrays()
         hulls = [p for _, p in body]
+        self._body = body
+        self._hull_tol = [body_tol[:, o] for o, _ in body]  # per arm link (-1: not checked)
         self._planes = np.ascontiguousarray(np.concatenate(hulls) if hulls else np.zeros((0, 4)))
         self._starts = np.cumsum([0, *(len(p) for p in hulls)]).astype(np.int64)
         self._hull_owner = np.array([o for o, _ in body], np.int64)
@@ -296,6 +299,38 @@ class ArmCollisionModel:
                    self.margin, out, stop)
         self.checks += len(qs) if k < 0 else k + 1
         return int(k)
+
+    def contacts(self, q_arm, limit: int = 6) -> list[Contact]:
+        """What the arm at ``q_arm`` runs into, nearest first (the arm's link, the obstacle, the
+        gap in metres: negative when they overlap): for failure messages, not for planning."""
+        from sim.robot.arm_model import ARM_LINKS, BODY_LINKS, HAND_LINKS, sphere_polytope_gap
+
+        names = (*ARM_LINKS, *HAND_LINKS)
+        n_arm = len(self.arm.spheres)
+        c = self.arm.sphere_centres(np.asarray(q_arm, float), self._root[2] - self.arm.root[2], 0.0)
+        if len(self._spheres) > n_arm:  # the held object, in the gripper's frame
+            G = self.arm.link_frames(np.asarray(q_arm, float), self._root[2] - self.arm.root[2])[7]
+            held = self._spheres[n_arm:] @ G[:3, :3].T + G[:3, 3]
+            c = np.concatenate([c, np.column_stack([held, self._radii[n_arm:]])])
+        label = [names[li] if i < n_arm else "the held object" for i, li in enumerate(self._links)]
+        found: dict[tuple[str, str], float] = {}
+        for b in self.scene.boxes:
+            local = (c[:, :3] - b.centre) @ b.rotation
+            gap = np.linalg.norm(np.maximum(np.abs(local) - b.half, 0.0), axis=1) - c[:, 3] - self.margin
+            for i in np.nonzero(gap < 0)[0]:
+                key = (label[i], b.name or "an obstacle")
+                found[key] = min(found.get(key, 0.0), float(gap[i]))
+        for (owner, planes), tol in zip(self._body, self._hull_tol, strict=True):
+            gap = sphere_polytope_gap(c, planes) + tol[self._links]
+            for i in np.nonzero((gap < 0) & (tol[self._links] >= 0))[0]:
+                key = (label[i], BODY_LINKS[owner])
+                found[key] = min(found.get(key, 0.0), float(gap[i]))
+        for i, j, tol in zip(self._pair_a, self._pair_b, self._pair_tol, strict=True):
+            gap = float(np.linalg.norm(c[i, :3] - c[j, :3]) - c[i, 3] - c[j, 3] + tol)
+            if gap < 0:
+                key = (label[i], label[j])
+                found[key] = min(found.get(key, 0.0), gap)
+        return [Contact(a, b, g) for (a, b), g in sorted(found.items(), key=lambda kv: kv[1])[:limit]]
 
     def is_free(self, q_arm) -> bool:
         return bool(self.free(np.asarray(q_arm, float)[None])[0])

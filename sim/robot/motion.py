@@ -14,11 +14,14 @@ the space's extent, ~0.13 rad for this arm) misses thin things like the oven doo
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
+from ompl import base as ob
 
 from sim.robot.collision import ArmCollisionChecker
+from sim.robot.collision_model import ArmCollisionModel
 
 # Fetch's arm joint limits, Q_ARM order; the roll joints have none (one turn around the start)
 LOWER = np.array([-1.6056, -1.221, -np.pi, -2.251, -np.pi, -2.16, -np.pi])
@@ -39,12 +42,15 @@ class ArmMotionPlanner:
             a third of the resolution, twice at most).
     """
 
-    def __init__(self, checker: ArmCollisionChecker, start, goals, resolution: float = 0.03,
-                 max_step: float = 0.05, fine: float = 0.01) -> None:
-        from ompl import util as ou
-
-        ou.setLogLevel(ou.LOG_WARN)
+    def __init__(self, checker: ArmCollisionChecker | ArmCollisionModel, start, goals, resolution: float = 0.03,
+                 max_step: float = 0.05, fine: float = 0.01, planner: str = "RRTConnect") -> None:
+        seed_ompl()
         self.checker = checker
+        self.batched = isinstance(checker, ArmCollisionModel)  # an edge in one call: a motion validator
+        # shortcutting time once a path is found (OMPL's simplifier runs to its limit): a fast
+        # checker shortens a path in milliseconds
+        self.simplify_budget = 0.03 if self.batched else 0.5
+        self.planner_name = planner
         self.resolution, self.fine = resolution, fine
         self.start = np.asarray(start, float)
         self.max_step = max_step
@@ -62,9 +68,10 @@ class ArmMotionPlanner:
         self.straight = False  # the path is the straight joint move (it was free)
         self.repairs = 0  # searches again with a finer resolution
         self.planning_s = 0.0
-        self.simplify_left = 0.5  # s of shortcutting once a path is found
+        self.simplify_left = self.simplify_budget  # s of shortcutting once a path is found
         if not self.goals:
-            hits = {f"{c.a}-{c.b}" for g in goals if self._inside(g) for c in checker.contacts(g)}
+            hits = {f"{c.a}-{c.b}" for g in goals if self._inside(g) for c in checker.contacts(g)} \
+                if hasattr(checker, "contacts") else set()
             self.failure = "every goal configuration collides with the scene" + (f" ({', '.join(sorted(hits))})" if hits
                                                                                else " or is out of the joint limits")
             return
@@ -83,11 +90,10 @@ class ArmMotionPlanner:
         self._setup()
 
     def _setup(self) -> None:
-        from ompl import base as ob
         from ompl import geometric as og
 
         lower, upper = self.lower, self.upper
-        self.simplify_left = 0.5
+        self.simplify_left = self.simplify_budget
         space = ob.RealVectorStateSpace(7)
         bounds = ob.RealVectorBounds(7)
         for j in range(7):
@@ -100,6 +106,9 @@ class ArmMotionPlanner:
         si = ss.getSpaceInformation()
         extent = float(np.linalg.norm(upper - lower))
         si.setStateValidityCheckingResolution(self.resolution / extent)
+        if self.batched:
+            self._validator = _BatchedMotionValidator(si, self)
+            si.setMotionValidator(self._validator)
         s0 = space.allocState()
         for i in range(7):
             s0[i] = float(self.start[i])
@@ -111,7 +120,7 @@ class ArmMotionPlanner:
                 gs[i] = float(g[i])
             goal.addState(gs)
         ss.setGoal(goal)
-        planner = og.RRTConnect(si)
+        planner = og.RRTstar(si) if self.planner_name == "RRTstar" else og.RRTConnect(si)
         if hasattr(planner, "setRange"):
             planner.setRange(0.5)
         ss.setPlanner(planner)
@@ -127,6 +136,9 @@ class ArmMotionPlanner:
         return self.checker.is_free(q)
 
     def _segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        if self.batched and not (self.escaping and min(np.abs(a - self.start).max(), np.abs(b - self.start).max())
+                                 <= self.escape + resolution):
+            return self.checker.path_free(a, b, resolution)  # one batched call
         return self.checker.path_free(a, b, resolution, valid=self._valid)
 
     def _inside(self, q) -> bool:
@@ -147,8 +159,9 @@ class ArmMotionPlanner:
             self.planning_s += time.perf_counter() - t0
             return False
         if self.simplify_left > 0:
+            t_s = time.perf_counter()
             ss.simplifySolution(min(budget, self.simplify_left))
-            self.simplify_left -= budget
+            self.simplify_left -= max(time.perf_counter() - t_s, 1e-3)
             self.planning_s += time.perf_counter() - t0
             return False
         raw = ss.getSolutionPath()
@@ -174,6 +187,35 @@ class ArmMotionPlanner:
         if self.path is None and not self.failure:
             self.failure = f"no collision-free path found in {timeout:.0f} s"
         return self.path
+
+
+_SEEDED = False
+
+
+def seed_ompl(seed: int | None = None) -> None:
+    """Seed OMPL's random numbers once per process, before its first planner (``$KEJIA_SEED``,
+    default 0): then the planners of a run are deterministic, the same run giving the same paths."""
+    global _SEEDED
+    from ompl import util as ou
+
+    if _SEEDED:
+        return
+    ou.setLogLevel(ou.LOG_WARN)
+    ou.RNG.setSeed(int(os.environ.get("KEJIA_SEED", "0")) if seed is None else seed)
+    _SEEDED = True
+
+
+class _BatchedMotionValidator(ob.MotionValidator):
+    """OMPL's motion check as one batched call of the collision model per edge."""
+
+    def __init__(self, si, planner: ArmMotionPlanner) -> None:
+        super().__init__(si)
+        self.planner = planner
+
+    def checkMotion(self, s1, s2) -> bool:  # noqa: N802  (OMPL's name)
+        a = np.array([s1[i] for i in range(7)])
+        b = np.array([s2[i] for i in range(7)])
+        return self.planner._segment_free(a, b, self.planner.resolution)
 
 
 def _densify(states: list[np.ndarray], max_step: float) -> list[np.ndarray]:

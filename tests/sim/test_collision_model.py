@@ -35,7 +35,7 @@ def test_a_cover_holds_every_point_of_the_hull():
         spheres = cover(points, pad=0.0)
         inside = (np.linalg.norm(points[:, None] - spheres[None, :, :3], axis=2) <= spheres[None, :, 3] + 1e-9).any(axis=1)
         assert inside.all()
-        assert len(spheres) <= 6 and spheres[:, 3].max() < 0.75 * np.linalg.norm(extent)  # tighter than one ball
+        assert len(spheres) <= 8 and spheres[:, 3].max() < 0.75 * np.linalg.norm(extent)  # tighter than one ball
 
 
 def test_sphere_and_polytope_gap():
