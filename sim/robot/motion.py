@@ -194,14 +194,14 @@ _SEEDED = False
 
 def seed_ompl(seed: int | None = None) -> None:
     """Seed OMPL's random numbers once per process, before its first planner (``$KEJIA_SEED``,
-    default 0): then the planners of a run are deterministic, the same run giving the same paths."""
+    default 1): then the planners of a run are deterministic, the same run giving the same paths."""
     global _SEEDED
     from ompl import util as ou
 
     if _SEEDED:
         return
     ou.setLogLevel(ou.LOG_WARN)
-    ou.RNG.setSeed(int(os.environ.get("KEJIA_SEED", "0")) if seed is None else seed)
+    ou.RNG.setSeed(max(1, int(os.environ.get("KEJIA_SEED", "1")) if seed is None else seed))  # (OMPL: not 0)
     _SEEDED = True
 
 
