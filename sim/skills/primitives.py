@@ -99,8 +99,7 @@ class Joints(Primitive):
         touching something: it must first move off)."""
         robot, ctl = skill.robot, skill.robot.ctl
         if self._planner is None:
-            self._planner = ArmMotionPlanner(robot.collision_checker(margin=skill.rrt_margin), ctl.arm_goal.copy(),
-                                             [self.q, *self.alternatives])
+            self._planner = ArmMotionPlanner(skill.motion_checker(), ctl.arm_goal.copy(), [self.q, *self.alternatives])
         planner = self._planner
         if planner.failure and self._path is None:
             if not self._straight:

@@ -12,12 +12,16 @@ configuration from which the lines and arcs that follow stay feasible (:func:`pl
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import sapien
 
 from kejia_bt.navigation.skill import NavigateSkill
 from kejia_bt.skills.base import SkillStatus
 from sim.env.agent import Q_ARM, TUCK_ARM
+from sim.perception import TEMPLATES
+from sim.scene import collision_scene
 from sim.skills.base import SimSkill
 from sim.skills.poses import OPEN, carry_pose
 from sim.skills.primitives import Arc, Joints, Line, Primitive, Reach
@@ -30,7 +34,11 @@ class ArmSkill(SimSkill):
     timeout = 60.0
     blocked_error = 0.25  # rad of tracking error: the arm is blocked
     torso = 0.3
-    rrt_margin = 0.005  # m kept from the scene on RRT moves
+    rrt_margin = 0.005  # m kept from the scene on RRT moves (the PhysX checker)
+    model_margin = 0.01  # m kept from the scene on RRT moves over the robot's own collision model
+    #: what RRT moves check against: "model", the robot's own collision model of what it perceived
+    #: (sim.robot.collision_model), or "physx", the simulator's live scene (its ground truth)
+    motion_checking = os.environ.get("KEJIA_ARM_CHECKER", "model")
     rrt_budget = 0.05  # s of planning per tick
     rrt_timeout = 45.0  # s of planning before an RRT move gives up (2-60 s measured here under load)
     look_ticks = 8  # ticks for the head to turn before the look
@@ -59,6 +67,20 @@ class ArmSkill(SimSkill):
 
     def navigation_place(self) -> str:
         return self.belief.where_am_i()
+
+    def motion_checker(self):
+        """The collision checker of this skill's RRT moves (see :attr:`motion_checking`)."""
+        robot = self.robot
+        if self.motion_checking != "model":
+            return robot.collision_checker(margin=self.rrt_margin)
+        held = robot.holding()
+        scene = collision_scene(self.kitchen, self.belief.oven, self.belief.positions, robot.base_pose(),
+                                skip=[held] if held else [])
+        radius = None
+        if held:
+            t = TEMPLATES.get(held)
+            radius = float(np.hypot(t.length / 2, t.height / 2)) if t else 0.06
+        return robot.collision_model(scene, margin=self.model_margin, held_radius=radius)
 
     def _point_head(self) -> None:
         target = self.look_target()
