@@ -274,6 +274,8 @@ class ArmCollisionModel:
         self._fingers = np.ascontiguousarray(arm.fingers)
         self._finger = arm.finger_signs * finger
         self.checks = 0
+        self._one = np.zeros((1, 7))
+        self._one_out = np.zeros(1, np.bool_)
 
     def free(self, qs: np.ndarray) -> np.ndarray:
         """Whether each configuration (N, 7) is free."""
@@ -333,17 +335,45 @@ class ArmCollisionModel:
         return [Contact(a, b, g) for (a, b), g in sorted(found.items(), key=lambda kv: kv[1])[:limit]]
 
     def is_free(self, q_arm) -> bool:
-        return bool(self.free(np.asarray(q_arm, float)[None])[0])
+        one, out = self._one, self._one_out  # (a planner asks one state at a time: no allocations)
+        one[0] = q_arm
+        self._run(one, out, False)
+        return bool(out[0])
 
     def path_free(self, q_from, q_to, resolution: float = 0.01, valid=None) -> bool:
         """Whether the straight joint-space segment is free, checked every ``resolution`` rad in one
-        batched call (``valid`` replaces the batched test with a per-state one)."""
+        batched call, in bisection order (the middle first, then the quarters, ...: a blocked
+        segment is usually found blocked after a few states); ``valid`` replaces the batched test
+        with a per-state one."""
         a, b = np.asarray(q_from, float), np.asarray(q_to, float)
         n = max(1, int(np.ceil(np.abs(b - a).max() / resolution)))
-        qs = a + (b - a) * (np.arange(1, n + 1)[:, None] / n)
         if valid is not None:
-            return all(valid(q) for q in qs)
+            return all(valid(a + (b - a) * (i / n)) for i in range(1, n + 1))
+        qs = a + (b - a) * (_bisection_order(n)[:, None] / n)
         return self.all_free(qs)
+
+
+_ORDERS: dict[int, np.ndarray] = {}
+
+
+def _bisection_order(n: int) -> np.ndarray:
+    """The steps 1..n of a segment, the end first, then in the order of a binary subdivision."""
+    order = _ORDERS.get(n)
+    if order is None:
+        out, seen = [n], {n, 0}
+        step = n
+        while len(out) < n:
+            step /= 2
+            for k in np.arange(step, n, 2 * step if step >= 1 else 1):
+                i = int(round(k))
+                if i not in seen:
+                    seen.add(i)
+                    out.append(i)
+            if step < 1:
+                out += [i for i in range(1, n) if i not in seen]
+                break
+        order = _ORDERS[n] = np.array(out, float)
+    return order
 
 
 def _polytope_bound(planes: np.ndarray) -> np.ndarray:
