@@ -40,6 +40,8 @@ def main(argv=None) -> int:
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--samples", type=int, default=4000)
     ap.add_argument("--physx-trials", type=int, default=3, help="trials per motion with the PhysX checker (slow)")
+    ap.add_argument("--planners", default="RRTConnect,LBKPIECE1,BKPIECE1",
+                    help="OMPL planners to compare over the model (comma-separated; the first also with PhysX)")
     ap.add_argument("--quick", action="store_true", help="a few trials, no PhysX planning")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "manipulation"))
     args = ap.parse_args(argv)
@@ -131,11 +133,13 @@ def main(argv=None) -> int:
     results = {}
     for name, starts, goal in motions:
         start = starts[0]
-        for kind, checker, trials in (("model", model, args.trials), ("physx", truth, args.physx_trials)):
+        names = args.planners.split(",")
+        runs = [(f"model, {n}", model, args.trials, n) for n in names] + [(f"physx, {names[0]}", truth, args.physx_trials, names[0])]
+        for kind, checker, trials, planner_name in runs:
             times, lengths, fails = [], [], 0
             for _ in range(trials):
                 t = time.perf_counter()
-                planner = ArmMotionPlanner(checker, start, goal)
+                planner = ArmMotionPlanner(checker, start, goal, planner=planner_name)
                 path = planner.solve(timeout=60.0)
                 times.append(time.perf_counter() - t)
                 if path is None:

@@ -40,6 +40,7 @@ class ArmMotionPlanner:
         fine: rad between the states the found path is checked at before it is returned (the
             search's coarser checks can step over a corner; such a path is searched again with
             a third of the resolution, twice at most).
+        planner: the OMPL geometric planner's class name (``RRTConnect``, ``RRTstar``, ``LBKPIECE1``, ...).
     """
 
     def __init__(self, checker: ArmCollisionChecker | ArmCollisionModel, start, goals, resolution: float = 0.03,
@@ -120,7 +121,7 @@ class ArmMotionPlanner:
                 gs[i] = float(g[i])
             goal.addState(gs)
         ss.setGoal(goal)
-        planner = og.RRTstar(si) if self.planner_name == "RRTstar" else og.RRTConnect(si)
+        planner = getattr(og, self.planner_name)(si)  # RRTConnect (default), RRTstar, LBKPIECE1, ...
         if hasattr(planner, "setRange"):
             planner.setRange(0.5)
         ss.setPlanner(planner)
