@@ -104,6 +104,14 @@ class NoPlanFound(Event):
 
 
 @dataclass(frozen=True)
+class Dialogue(Event):
+    """A question the robot asked back about the user's command, and the answer it got."""
+
+    question: str
+    answer: str
+
+
+@dataclass(frozen=True)
 class Disturbance(Event):
     say: str
     added: frozenset[str] = field(default_factory=frozenset)

@@ -13,3 +13,6 @@ h(on(box,table),0).   h(outagent(box),0).
 h(door_close(oven),0).
 
 goal(cooked(corn)).
+% what the things look like (the simulated kitchen's colours): only words use them
+colour(cup,blue). colour(bottle,green). colour(pen,pink). colour(box,teal). colour(button,red).
+size(box,big). size(bottle,big). size(cup,small). size(pen,small).

@@ -11,6 +11,7 @@ import py_trees
 from kejia_bt.events import (
     BeliefUpdated,
     ConflictDetected,
+    Dialogue,
     Disturbance,
     Done,
     Event,
@@ -47,6 +48,8 @@ def describe(event: Event) -> str:
     if isinstance(event, Disturbance):
         change = " ".join([*(f"+{f}" for f in sorted(event.added)), *(f"-{f}" for f in sorted(event.removed))])
         return f"{head} person: {event.say} ({change})"
+    if isinstance(event, Dialogue):
+        return f"{head} asked: {event.question} answered: {event.answer or '(nothing)'}"
     if isinstance(event, Done):
         return f"{head} done: {event.outcome.value} ({event.reason}); {event.replans} replans"
     return f"{head} {event.event_type}"

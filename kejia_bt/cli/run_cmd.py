@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
 from kejia_bt.errors import KejiaError
+from kejia_bt.events import Dialogue
 from kejia_bt.executive import Executive
 from kejia_bt.planning.plan import Constraint
 from kejia_bt.planning.planner import Planner
@@ -63,12 +64,14 @@ def make_world(kind: str | WorldKind, root, scenario_path: str | None, ticks_per
     return kind.make(nodes[0].domain, nodes[0].instance, scenario=scenario_path, ticks_per_action=ticks_per_action)
 
 
-def _understand(args, root) -> Command:
-    """The command of ``--say`` or ``--listen``, understood against the tree's first plan node."""
+def _understand(args, root) -> tuple[Command, list[tuple[str, str]]]:
+    """The command of ``--say`` or ``--listen``, understood against the tree's first plan node,
+    and the questions asked back about it with their answers (on a terminal only: "Which cup:
+    the red one on the table or the blue one on the counter?"; elsewhere it is refused as is)."""
     nodes = _plan_nodes(root)
     if not nodes:
         raise KejiaError(f"{args.tree}: --say/--listen need a <Plan> node whose domain the command is about")
-    from kejia_bt.nlu import parse_command
+    from kejia_bt.nlu.dialogue import understand
 
     domain, instance = nodes[0].domain, nodes[0].instance
     sentence = args.say
@@ -77,10 +80,20 @@ def _understand(args, root) -> Command:
 
         sentence = recognise(args.listen, domain, instance)
         print(f"heard: {sentence}", file=sys.stderr)
-    command = parse_command(sentence, domain, instance)
+    command, turns = understand(sentence, domain, instance, ask=_ask if _interactive() else None)
     if not args.yes:
         print(f"understood: {command.paraphrase}", file=sys.stderr)
-    return command
+    return command, turns
+
+
+def _interactive() -> bool:
+    """Someone at a terminal who can answer a question back."""
+    return is_terminal(sys.stdin) and is_terminal(sys.stderr)
+
+
+def _ask(question: str) -> str:
+    print(f"kejia: {question} ", end="", file=sys.stderr, flush=True)
+    return sys.stdin.readline()
 
 
 def run(args) -> int:
@@ -90,10 +103,11 @@ def run(args) -> int:
     constraints: tuple[Constraint, ...] = ()
     facts: tuple[str, ...] = ()
     command = None
+    turns: list[tuple[str, str]] = []
     if args.say or args.listen:
         if args.say and args.listen:
             raise KejiaError("give --say or --listen, not both")
-        command = _understand(args, root)
+        command, turns = _understand(args, root)
         goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
     if args.record and kind.recorder is None:
         others = [name for name in world_kinds() if name != kind.name]
@@ -127,6 +141,8 @@ def run(args) -> int:
         executive.listeners.append(PlainLog(sys.stdout))
     if log:
         executive.listeners.append(log.event)
+    for question, answer in turns:  # the questions asked back, in the run's log
+        executive.emit(Dialogue(tick=0, time=0.0, question=question, answer=answer))
     if hasattr(world, "listeners"):
         world.listeners.extend(executive.listeners)
     recorder = None

@@ -17,6 +17,7 @@ grammar made from the same grammar). What is not understood raises an
 from __future__ import annotations
 
 import unicodedata
+from collections.abc import Iterable
 from pathlib import Path
 
 from kejia_bt.errors import close_matches
@@ -33,6 +34,7 @@ from kejia_bt.nlu.errors import (
 from kejia_bt.nlu.grammar import Language, Token, TooComplex, tokenize
 from kejia_bt.nlu.lexicon import World, check_lexicon, load_world
 from kejia_bt.nlu.semantics import Reading, best_error
+from kejia_bt.planning.state import WorldState
 
 __all__ = [
     "CONSTRAINT", "FACT", "GOAL", "AmbiguousReferenceError", "AmbiguousSentenceError", "Command", "Item",
@@ -74,11 +76,15 @@ def language(domain: str | Path, instance: str | Path | None = None, lexicon: st
 
 
 def parse_command(
-    sentence: str, domain_path: str | Path, instance_path: str | Path | None = None, *, lexicon: str | Path | None = None
+    sentence: str, domain_path: str | Path, instance_path: str | Path | None = None, *, lexicon: str | Path | None = None,
+    state: WorldState | Iterable[str] | None = None, choices: dict[str, str] | None = None,
 ) -> Command:
     """Understand one command against a domain (and an instance; by default the lexicon's).
 
-    ``lexicon`` defaults to ``DOMAIN.lexicon.toml`` beside the domain.
+    ``lexicon`` defaults to ``DOMAIN.lexicon.toml`` beside the domain. ``state``: the state the
+    descriptions are read in ("the cup on the counter", "the cup that is in the oven"): what the
+    robot believes or perceives now (default: the instance's initial state). ``choices``: answers
+    to earlier questions, a description's words to the constant meant (``{"the cup": "red_cup"}``).
 
     Raises:
         UnknownWordError: a word outside the domain's vocabulary (with close matches).
@@ -111,16 +117,24 @@ def parse_command(
         raise _not_understood(sentence, tokens, fits, expected)
     results: dict[tuple, Reading] = {}
     errors: list[NLUError] = []
-    for parse in parses:
-        reading = Reading(world, sentence, tokens, parse)
-        try:
-            items = reading.run()
-        except NLUError as exc:
-            errors.append(exc)
-            continue
-        results.setdefault(tuple((i.kind, i.asp) for i in items), reading)
+    # the literal readings first; a thing standing for another ("the popcorn" for its cup, "the
+    # living room" for its sofa: the lexicon's [stands_for]) only when no literal reading fits
+    for coerce in (False, True):
+        for parse in parses:
+            start = set(state.fluents if isinstance(state, WorldState) else state) if state is not None else set()
+            reading = Reading(world, sentence, tokens, parse, start, coerce=coerce, choices=dict(choices or {}))
+            try:
+                items = reading.run()
+            except NLUError as exc:
+                errors.append(exc)
+                continue
+            results.setdefault(tuple((i.kind, i.asp) for i in items), reading)
+        if results or not world.lexicon.stands_for:
+            break
     if not results:
         raise best_error(errors)
+    if len(results) > 1:
+        results = _strongest(results, world)
     if len(results) > 1:
         readings = [r.clauses for r in results.values()]
         said = sorted(" / ".join(p for _, p in c) for c in readings)
@@ -141,6 +155,22 @@ def paraphrase(
             raise TypeError("paraphrase(sentence, domain_path): a sentence needs its domain")
         command = parse_command(command, domain_path, instance_path)
     return command.paraphrase
+
+
+def _strongest(results: dict[tuple, Reading], world: World) -> dict[tuple, Reading]:
+    """Of readings that differ only in their goals, the one whose goals entail the others' by the
+    domain's state constraints ("come back": to the sofa entails to the living room), if any."""
+    def split(key: tuple) -> tuple[tuple, frozenset[str]]:
+        goals = frozenset(asp[len("goal("):-2] for kind, asp in key if kind == GOAL)
+        return tuple(i for i in key if i[0] != GOAL), goals
+
+    keys = list(results)
+    for key in keys:
+        rest, goals = split(key)
+        others = [split(k) for k in keys if k != key]
+        if all(r == rest and all(world.entails(goals, g) for g in og) for r, og in others):
+            return {key: results[key]}
+    return results
 
 
 def _check_vocabulary(sentence: str, tokens: list[Token], lang: Language) -> None:

@@ -31,7 +31,22 @@ class NotUnderstoodError(NLUError):
 
 
 class AmbiguousReferenceError(NLUError):
-    """A description ("the cup") fits more than one thing ("the red cup", "the blue cup")."""
+    """A description ("the cup") fits more than one thing ("the red cup", "the blue cup").
+
+    Attributes:
+        consts: the constants it could mean, in the order of ``known``.
+        options: each told apart in words ("the red one on the table"), for a question back.
+        words: each candidate's words (adjectives, nouns, where it is), to read an answer by.
+        noun: the description's noun ("cup").
+    """
+
+    def __init__(self, message: str, phrase: str = "", known: tuple[str, ...] = (), consts: tuple[str, ...] = (),
+                 options: tuple[str, ...] = (), words: tuple[frozenset[str], ...] = (), noun: str = "") -> None:
+        super().__init__(message, phrase, known)
+        self.consts = tuple(consts)
+        self.options = tuple(options)
+        self.words = tuple(words)
+        self.noun = noun
 
 
 class NoReferentError(NLUError):

@@ -39,6 +39,9 @@ from nltk.parse.earleychart import EarleyChartParser
 from kejia_bt.nlu.lexicon import PREPOSITIONS, World, gerund
 
 # Optional symbols are written with a trailing "?" (``Pre?``) and expanded into every variant.
+# A rule marked "~ " is for typed commands only, one marked "= " for spoken ones only: the
+# recogniser's finite-state grammar (kejia_bt/nlu/speech.py) grows with every optional part, and
+# these forms made it ten times larger (minutes per utterance) for commands rarely spoken so.
 CORE_GRAMMAR = r"""
 % start S
 S[SEM=?c] -> Cmd[SEM=?c]
@@ -46,6 +49,9 @@ Cmd[SEM=?a] -> Unit[SEM=?a]
 Cmd[SEM=<seq(?a,?b)>] -> Unit[SEM=?a] Conj Cmd[SEM=?b]
 Unit[SEM=?a] -> CL[SEM=?a]
 Unit[SEM=<seq(?a,?b)>] -> CL[SEM=?a] ','? CLT[SEM=?b]
+~ Unit[SEM=<after(?a,?b)>] -> CL[SEM=?a] ','? CLA[SEM=?b]
+~ Unit[SEM=<seq(?b,?a)>] -> CLA[SEM=?b] ',' CL[SEM=?a]
+~ Unit[SEM=<seq(?a,?b)>] -> CL[SEM=?a] ','? CLB[SEM=?b]
 
 Conj -> ','? ConjW
 Conj -> ',' | ';' | '.'
@@ -56,6 +62,16 @@ ConjW -> 'afterwards' | 'and' 'afterwards' | 'next' | 'and' 'next' | 'but' 'also
 CL[SEM=<do(?t)>] -> Pre? Task[SEM=?t] Post?
 CL[SEM=<forbid(?t)>] -> Pre? Neg Task[SEM=?t] Post?
 CL[SEM=<forbid(?t)>] -> Pre? Avoid TaskIng[SEM=?t] Post?
+~ CL[SEM=<always(-loc_in(you,?y))>] -> Pre? Avoid NP[SEM=?y] Post?
+~ CL[SEM=<forbid_if(?t,?c)>] -> Pre? Neg Task[SEM=?t] Cond[SEM=?c] Post?
+~ CL[SEM=<forbid_if(?t,?c)>] -> Cond[SEM=?c] ',' Pre? Neg Task[SEM=?t] Post?
+~ CL[SEM=<always_if(?p(?x),?c)>] -> Pre? 'always'? Keep NP[SEM=?x] Pred[SEM=?p] Cond[SEM=?c] Post?
+~ CL[SEM=<always_if(-?p(?x),?c)>] -> Pre? Neg Keep NP[SEM=?x] Pred[SEM=?p] Cond[SEM=?c] Post?
+~ CLT[SEM=<do(?t)>] -> During 'you' Task[SEM=?t]
+CLA[SEM=<do(?t)>] -> After 'you' Task[SEM=?t]
+CLA[SEM=<do(?t)>] -> After TaskIng[SEM=?t]
+CLB[SEM=<do(?t)>] -> 'before' 'you' Task[SEM=?t]
+CLB[SEM=<do(?t)>] -> 'before' TaskIng[SEM=?t]
 CLT[SEM=<forbid(?t)>] -> 'without' TaskIng[SEM=?t] Post?
 CLT[SEM=<forbid(?t)>] -> 'but' 'without' TaskIng[SEM=?t] Post?
 CL[SEM=<always(?p(?x))>] -> Pre? 'always'? Keep NP[SEM=?x] Pred[SEM=?p] Post?
@@ -66,21 +82,28 @@ CL[SEM=<always(?p(?x))>] -> NP[SEM=?x] Modal 'always' 'be' Pred[SEM=?p] Post?
 CL[SEM=<always(?p(?x))>] -> NP[SEM=?x] Modal 'always'? Stay Pred[SEM=?p] Post?
 CL[SEM=<always(-?p(?x))>] -> NP[SEM=?x] ModalNot 'be' Pred[SEM=?p] Post?
 CL[SEM=<always(-?p(?x))>] -> Pre? 'never' 'let' NP[SEM=?x] 'be'? Pred[SEM=?p] Post?
-CL[SEM=<fact(?p(?x))>] -> NP[SEM=?x, NUM=?n] Cop[NUM=?n] 'now'? Pred[SEM=?p]
-CL[SEM=<fact(?p(?x))>] -> 'there' Cop[NUM=?n] NP[SEM=?x, NUM=?n] Pred[SEM=?p]
-CL[SEM=<fact(?p(you))>] -> You Pred[SEM=?p]
+~ CL[SEM=<fact(?p(?x))>] -> NP[SEM=?x, NUM=?n] Cop[NUM=?n] Still? Pred[SEM=?p] Still?
+~ CL[SEM=<fact(?p(?x))>] -> 'there' Cop[NUM=?n] NP[SEM=?x, NUM=?n] Pred[SEM=?p] Still?
+~ CL[SEM=<fact(?p(you))>] -> You Still? Pred[SEM=?p] Still?
+= CL[SEM=<fact(?p(?x))>] -> NP[SEM=?x, NUM=?n] Cop[NUM=?n] 'now'? Pred[SEM=?p]
+= CL[SEM=<fact(?p(?x))>] -> 'there' Cop[NUM=?n] NP[SEM=?x, NUM=?n] Pred[SEM=?p]
+= CL[SEM=<fact(?p(you))>] -> You Pred[SEM=?p]
+~ CL[SEM=<fact(doing(?v))>] -> You Still? VP[SEM=?v, FORM=ing] Still?
 CL[SEM=<do(achieve(?p(?x)))>] -> Pre? NP[SEM=?x] Modal 'be' Pred[SEM=?p] Post?
 CL[SEM=<do(achieve(?p(?x)))>] -> Pre? IWant NP[SEM=?x] Pred[SEM=?p] Post?
 CL[SEM=<do(want(?x))>] -> Pre? IWant NP[SEM=?x] Post?
 
 Task[SEM=?v] -> VP[SEM=?v, FORM=base]
 Task[SEM=<ben(?v)>] -> VP[SEM=?v, FORM=base] Ben
+~ Task[SEM=<via(?v,?y)>] -> VP[SEM=?v, FORM=base] Via NP[SEM=?y]
+~ Task[SEM=<except(?v,?x)>] -> VP[SEM=?v, FORM=base] But NP[SEM=?x]
 Task[SEM=<achieve(?p(?x))>] -> 'make' 'sure' 'that'? NP[SEM=?x, NUM=?n] Cop[NUM=?n] Pred[SEM=?p]
 TaskIng[SEM=?v] -> VP[SEM=?v, FORM=ing]
 TaskIng[SEM=<ben(?v)>] -> VP[SEM=?v, FORM=ing] Ben
 
 Pre -> Addr
 Pre -> Addr? Polite
+~ Pre -> Addr? Polite? Adv
 Addr -> 'robot' ','? | 'kejia' ','? | 'hey' 'robot' ','? | 'hey' 'kejia' ','?
 Polite -> 'please' | 'kindly' | 'first' | 'now' | 'go' 'and' | 'please' 'go' 'and'
 Polite -> Ask 'please'? | 'please' Ask
@@ -88,6 +111,24 @@ Polite -> 'i' 'want' 'you' 'to' | 'i' 'need' 'you' 'to' | 'i' 'would' 'like' 'yo
 Polite -> 'first' 'please' | 'now' 'please' | 'please' 'first'
 Ask -> 'could' 'you' | 'can' 'you' | 'would' 'you' | 'will' 'you'
 Post -> ','? 'please' | 'now' | ','? 'thanks' | ','? 'thank' 'you' | 'first' | 'again'
+~ Post -> Adv | Adv ','? 'please' | ','? Done | ','? Done ','? 'please'
+Adv -> 'right' 'away' | 'right' 'now' | 'immediately' | 'at' 'once' | 'straight' 'away' | 'quickly'
+Adv -> 'as' 'soon' 'as' 'possible' | 'as' 'soon' 'as' 'you' 'can' | 'asap' | 'soon' | 'carefully' | 'gently'
+Adv -> 'first' 'of' 'all' | 'too' | 'as' 'well'
+Done -> 'when' 'you' 'are' 'done' | "when" "you're" 'done' | 'when' 'you' 'have' 'finished' | "when" "you've" 'finished'
+Done -> 'when' 'you' 'are' 'finished' | "when" "you're" 'finished' | 'once' 'you' 'are' 'done' | "once" "you're" 'done'
+Done -> 'at' 'the' 'end' | 'in' 'the' 'end' | 'afterwards'
+Still -> 'now' | 'already' | 'still' | 'currently' | 'right' 'now' | 'at' 'the' 'moment'
+Cond[SEM=?s] -> CondW CondS[SEM=?s]
+CondW -> 'while' | 'when' | 'whenever' | 'if' | 'as' 'long' 'as'
+CondS[SEM=<?p(?x)>] -> NP[SEM=?x, NUM=?n] Cop[NUM=?n] Still? Pred[SEM=?p]
+CondS[SEM=<-?p(?x)>] -> NP[SEM=?x, NUM=?n] Cop[NUM=?n] 'not' Pred[SEM=?p]
+CondS[SEM=<?p(you)>] -> You Pred[SEM=?p]
+CondS[SEM=<doing(?v)>] -> You Still? VP[SEM=?v, FORM=ing]
+CondS[SEM=<doing(?v)>] -> VP[SEM=?v, FORM=ing]
+During -> 'when' | 'while' | 'as'
+After -> 'after' | 'once' | 'as' 'soon' 'as'
+Via -> 'through' | 'via' | 'by' 'way' 'of' | 'passing' 'through' | 'going' 'through'
 Ben -> 'for' 'me' | 'for' 'us'
 Me -> 'me' | 'us'
 Neg -> "don't" | 'do' 'not' | 'never' | "don't" 'ever' | 'do' 'not' 'ever' | 'never' 'ever'
@@ -112,6 +153,27 @@ VP[SEM=<?v(?x,?y)>, FORM=?f] -> V[SUB=np_pp, PREP=?p, FORM=?f, SEM=?v] NP[SEM=?x
 VP[SEM=<?v(?y)>, FORM=?f] -> V[SUB=pp, PREP=?p, FORM=?f, SEM=?v] P[PREP=?p] NP[SEM=?y]
 VP[SEM=<ben(?v(?x))>, FORM=?f] -> V[SUB=np, DAT=yes, FORM=?f, SEM=?v] Me NP[SEM=?x]
 VP[SEM=<ben(?v(?x))>, FORM=?f] -> V[SUB=np, DAT=yes, FORM=?f, SEM=?v] NP[SEM=?x] 'to' Me
+~ VP[SEM=<ben(?v(?x))>, FORM=?f] -> V[SUB=np, DAT=no, FORM=?f, SEM=?v] Me NP[SEM=?x]
+~ VP[SEM=<?v(?x)>, FORM=?f] -> V[SUB=np_prt, PRT=?r, FORM=?f, SEM=?v] NP[SEM=?x] Prt[PRT=?r]
+~ VP[SEM=<ben(?v(?x))>, FORM=?f] -> V[SUB=np_prt, PRT=?r, DAT=yes, FORM=?f, SEM=?v] Me NP[SEM=?x] Prt[PRT=?r]
+~ VP[SEM=<?v(?x,?y)>, FORM=?f] -> V[SUB=np_pp, PREP=?p, FORM=?f, SEM=?v] NP[SEM=?x] 'back' P[PREP=?p] NP[SEM=?y]
+~ VP[SEM=<?v(?x,?y)>, FORM=?f] -> V[SUB=np_pp, PREP=?p, FORM=?f, SEM=?v] NP[SEM=?x] There[PREP=?p, SEM=?y]
+~ VP[SEM=<?v(?y)>, FORM=?f] -> V[SUB=pp, PREP=?p, FORM=?f, SEM=?v] There[PREP=?p, SEM=?y]
+
+# "put it inside" (in the thing just named), "put it there", "put it back" (where it was)
+There[PREP=in, SEM=<pro_there>] -> 'inside' | 'in' | 'in' 'there' | 'in' 'here'
+There[PREP=on, SEM=<pro_there>] -> 'on' 'top' | 'on' 'there'
+There[PREP=out_of, SEM=<pro_there>] -> 'out' | 'out' 'of' 'there'
+There[PREP=?p, SEM=<pro_there>] -> 'there' | 'over' 'there'
+There[PREP=?p, SEM=<pro_back>] -> 'back' | 'back' 'there' | 'back' 'where' 'it' 'was' | 'back' 'where' 'they' 'were'
+Prt[PRT=on] -> 'on'
+Prt[PRT=off] -> 'off'
+Prt[PRT=up] -> 'up'
+Prt[PRT=down] -> 'down'
+Prt[PRT=out] -> 'out'
+Prt[PRT=in] -> 'in'
+Prt[PRT=away] -> 'away'
+Prt[PRT=over] -> 'over'
 
 # ---- noun phrases ----------------------------------------------------------------------------
 NP[SEM=?x, NUM=?n] -> NP1[SEM=?x, NUM=?n]
@@ -121,6 +183,9 @@ NP1[SEM=<the(?n)>, NUM=sg] -> Det[DEF=yes, NUM=sg] Nom[SEM=?n, NUM=sg]
 NP1[SEM=<every(?n)>, NUM=pl] -> Det[DEF=yes, NUM=pl] Nom[SEM=?n, NUM=pl]
 NP1[SEM=<indef(?n)>, NUM=sg] -> Det[DEF=no, NUM=sg] Nom[SEM=?n, NUM=sg]
 NP1[SEM=<indef(?n)>, NUM=sg] -> Nom[SEM=?n, NUM=sg]
+~ NP1[SEM=<indef(?n)>, NUM=sg] -> Measure 'of'? Nom[SEM=?n, NUM=sg]
+~ NP1[SEM=<the(?n)>, NUM=sg] -> Measure 'of' Det[DEF=yes, NUM=sg] Nom[SEM=?n, NUM=sg]
+~ NP1[SEM=<anything_but(?x)>, NUM=sg] -> Anything But NP[SEM=?x]
 NP1[SEM=<every(?n)>, NUM=pl] -> Nom[SEM=?n, NUM=pl]
 NP1[SEM=<every(?n)>, NUM=pl] -> Quant Nom[SEM=?n, NUM=pl]
 NP1[SEM=<every(?n)>, NUM=sg] -> Each Nom[SEM=?n, NUM=sg]
@@ -128,6 +193,10 @@ NP1[SEM=<pro_it>, NUM=sg] -> 'it' | 'that' | 'this' | 'that' 'one' | 'this' 'one
 NP1[SEM=<pro_them>, NUM=pl] -> 'them' | 'both' | 'both' 'of' 'them' | 'all' 'of' 'them' | 'these' | 'those'
 NP1[SEM=<anything>, NUM=sg] -> 'anything' | 'something' | 'any' 'object' | 'any' 'thing'
 Quant -> 'all' | 'all' 'the' | 'all' 'of' 'the' | 'both' | 'both' 'the' | 'both' 'of' 'the' | 'any'
+Measure -> 'a' 'bit' | 'a' 'little' | 'a' 'portion' | 'a' 'bowl' | 'a' 'bag' | 'a' 'serving' | 'a' 'plate' | 'a' 'glass'
+Measure -> 'a' 'batch' | 'some' 'more' | 'a' 'few' | 'a' 'handful'
+Anything -> 'anything' | 'something' | 'any' 'object' | 'any' 'thing' | 'everything'
+But -> 'except' | 'but' | 'other' 'than' | 'apart' 'from' | 'besides' | 'except' 'for'
 Each -> 'every' | 'each' | 'any'
 Det[DEF=yes, NUM=sg] -> 'the' | 'this' | 'that' | 'my' | 'your' | 'our'
 Det[DEF=yes, NUM=pl] -> 'the' | 'these' | 'those' | 'my' | 'your' | 'our'
@@ -154,7 +223,7 @@ P[PREP=through, PRED=no, SEM=<\y x.loc_through(x,y)>] -> 'through' | 'via' | 'ac
 """
 
 #: Categories whose nodes are clauses: each output item is tagged with the span of one.
-CLAUSES = ("CL", "CLT")
+CLAUSES = ("CL", "CLT", "CLA", "CLB")
 
 #: How a diagnostic names what the grammar expected next.
 _EXPECT_NAMES = {
@@ -163,6 +232,9 @@ _EXPECT_NAMES = {
     "V": "a verb", "VP": "a verb", "Task": "a verb", "TaskIng": "a verb in -ing",
     "Conj": "'and'", "ConjW": "'and'", "Adj": "an adjective", "Modal": "'should'", "ModalNot": "'must not'",
     "Cop": "'is'", "Ben": "'for me'", "Me": "'me'", "Rel": "'that is'", "CLT": "'without'",
+    "Cond": "'while'", "CondS": "a state", "CondW": "'while'", "There": "'there'", "Prt": "a particle",
+    "Adv": "'now'", "Done": "'when you are done'", "Still": "'already'", "CLA": "'after'", "CLB": "'before'",
+    "Via": "'through'", "Measure": "a thing", "Anything": "'anything'", "But": "'except'",
 }
 
 
@@ -198,15 +270,20 @@ def _expand_optional(line: str, expand: bool = True, optionals: dict[str, str] |
     return out
 
 
-def core_rules(expand: bool = True) -> list[str]:
+def core_rules(expand: bool = True, spoken: bool = False) -> list[str]:
     """The core grammar as NLTK rules; ``expand=False`` keeps optional parts as ``OPT_`` rules
-    that derive the empty word ``_null_`` (compact, for the recogniser's JSGF grammar)."""
+    that derive the empty word ``_null_`` (compact, for the recogniser's JSGF grammar);
+    ``spoken``: the rules for spoken commands (without the typed-only "~ " ones)."""
     rules = []
     optionals: dict[str, str] = {}
     for raw in CORE_GRAMMAR.splitlines():
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
+        if line.startswith(("~ ", "= ")):
+            if (line[0] == "~") == spoken:
+                continue
+            line = line[2:]
         if line.startswith("%"):
             rules.append(line)
             continue
@@ -252,7 +329,15 @@ def lexical_rules(world: World) -> list[str]:
                 feats, sem = f"SUB=pp, PREP={parts[0]}", f"\\x.a_{verb.key}(x)"
             for f, word in inflected:
                 rules.add(f"V[{feats}, DAT={dat}, FORM={f}, SEM=<{sem}>] -> {_quote(word)}")
+                head, _, particle = word.rpartition(" ")
+                if len(parts) == 1 and head and particle in PARTICLES:  # "switch the oven on"
+                    rules.add(f"V[SUB=np_prt, PRT={particle}, DAT={dat}, FORM={f}, SEM=<{sem}>] -> {_quote(head)}")
     return sorted(rules)
+
+
+#: Particles a phrasal verb of the lexicon may leave after its object ("turn the oven on"); each
+#: has a ``Prt`` production in the core grammar.
+PARTICLES = ("on", "off", "up", "down", "out", "in", "away", "over")
 
 
 @dataclass

@@ -138,13 +138,14 @@ class Verb:
     for_me: list[str] = field(default_factory=list)
     where: str = ""
     action: str = ""
-    forbid: str = ""
+    forbid: list[str] = field(default_factory=list)  # constraint bodies; empty: occurs(action,t)
     say: str = ""
     gerunds: list[str] = field(default_factory=list)
 
     @property
-    def constraint_body(self) -> str:
-        return self.forbid or (f"occurs({self.action},t)" if self.action else "")
+    def constraint_bodies(self) -> list[str]:
+        """The bodies of "don't ...": the ``forbid`` templates, else ``occurs(ACTION,t)``."""
+        return self.forbid or ([f"occurs({self.action},t)"] if self.action else [])
 
     def paraphrase(self, names: list[str]) -> str:
         if self.say:
@@ -162,6 +163,7 @@ class StateSense:
     fluent: str = ""  # a fluent template: the state can be a fact, a goal, a constraint
     static: list[str] = field(default_factory=list)  # static templates (any of them): only restricts
     say: str = ""
+    where: str = ""  # binds the upper-case variables of ``fluent`` from static atoms ("on({0},P)", "place(P,{1})")
 
 
 @dataclass
@@ -184,6 +186,7 @@ class Lexicon:
     states: dict[str, State]  # adjectives
     relations: dict[str, State]  # by preposition class
     desire: dict[str, str]  # type -> verb key ("I want the coffee")
+    stands_for: dict[str, dict[str, str]] = field(default_factory=dict)  # type -> other type -> "food({0},X)"
     lines: dict[str, int] = field(default_factory=dict)
 
     def where(self, key: str, text: str = "") -> str:
@@ -225,15 +228,14 @@ def _header_lines(text: str) -> dict[str, int]:
 
 
 #: The keys each table of a lexicon may have (anything else is a located error, with close matches).
-_TOP = ("domain", "types", "things", "verbs", "states", "relations", "attributes", "stands_for", "desire")
+_TOP = ("domain", "types", "things", "verbs", "states", "relations", "stands_for", "desire")
 _KEYS = {
     "domain": ("instance",),
     "things": ("nouns", "plurals", "adjectives", "name"),
     "verbs": ("words", "forms", "args", "goal", "for_me", "where", "action", "forbid", "say", "gerunds"),
     "states": ("words", "senses", "say"),
-    "attributes": ("words", "senses", "say"),
     "relations": ("senses", "say"),
-    "senses": ("args", "fluent", "static", "say"),
+    "senses": ("args", "fluent", "static", "say", "where"),
 }
 _RETIRED = {
     "fluents": "is not read any more: what a fact replaces follows from the domain's own state constraints "
@@ -388,14 +390,14 @@ def load_lexicon(path: str | Path) -> Lexicon:
             r.strings(entry, "for_me", where),
             r.string(entry, "where", where),
             r.string(entry, "action", where),
-            r.string(entry, "forbid", where),
+            r.strings(entry, "forbid", where),
             r.string(entry, "say", where),
             r.strings(entry, "gerunds", where, words=True),
         )
         for name in ("goal", "for_me", "action", "forbid", "say"):
             for template in getattr(verb, name) if isinstance(getattr(verb, name), list) else [getattr(verb, name)]:
                 check_template(template, len(args), f"{where}.{name}")
-        if not (verb.goal or verb.constraint_body):
+        if not (verb.goal or verb.constraint_bodies):
             raise r.fail(where, "a verb needs a goal (what it makes true) or an action/forbid (what 'don't' forbids)")
         verbs[key] = verb
 
@@ -411,10 +413,11 @@ def load_lexicon(path: str | Path) -> Lexicon:
             if len(args) != arity:
                 raise r.fail(w, f"needs {arity} argument type(s), has {len(args)}")
             check_types(args, f"{w}.args")
-            sense = StateSense(args, r.string(s, "fluent", w), r.strings(s, "static", w), r.string(s, "say", w))
+            sense = StateSense(args, r.string(s, "fluent", w), r.strings(s, "static", w), r.string(s, "say", w),
+                               r.string(s, "where", w))
             if not (sense.fluent or sense.static):
                 raise r.fail(w, "needs a fluent (or a static atom) template")
-            for template in [sense.fluent, *sense.static]:
+            for template in [sense.fluent, *sense.static, sense.where]:
                 check_template(template, arity, w)
             senses.append(sense)
         return senses
@@ -442,8 +445,20 @@ def load_lexicon(path: str | Path) -> Lexicon:
             raise r.fail(f"desire.{t}", f"unknown verb {key!r}")
         desire[t] = key
 
+    stands_for: dict[str, dict[str, str]] = {}
+    for t, entry in r.table(data, "stands_for").items():
+        where = f"stands_for.{t}"
+        check_types([t], where)
+        if not isinstance(entry, dict):
+            raise r.fail(where, 'a table {OTHER_TYPE = "atom({0},X)"}: a thing of this type stands for the X of the other type')
+        for other, template in entry.items():
+            check_types([other], f"{where}.{other}")
+            if not isinstance(template, str) or "X" not in _pattern(template)[1] or slots(template) != {0}:
+                raise r.fail(f"{where}.{other}", f'{template!r} is not an atom with {{0}} (this thing) and X (the other), such as "food({{0}},X)"')
+            stands_for.setdefault(t, {})[other] = template.strip()
+
     inst = (path.parent / instance) if instance else None
-    return Lexicon(path, inst, types, things, verbs, states, relations, desire, lines)
+    return Lexicon(path, inst, types, things, verbs, states, relations, desire, stands_for=stands_for, lines=lines)
 
 
 # --- the world: domain + instance, grounded -----------------------------------------------------
@@ -508,13 +523,13 @@ class World:
     _repair: StateRepair | None = field(default=None, repr=False, compare=False)
     _together: dict[frozenset[str], bool] = field(default_factory=dict, repr=False, compare=False)
 
-    def nearest(self, state: Iterable[str], keep: Iterable[str]) -> frozenset[str] | None:
-        """The state nearest to ``state`` in which every fluent of ``keep`` holds, by the domain's
-        own state constraints (what a told fact excludes is removed, what it needs is added);
-        None when the domain allows no such state."""
+    def nearest(self, state: Iterable[str], keep: Iterable[str], drop: Iterable[str] = ()) -> frozenset[str] | None:
+        """The state nearest to ``state`` in which every fluent of ``keep`` holds (and none of
+        ``drop``), by the domain's own state constraints (what a told fact excludes is removed,
+        what it needs is added); None when the domain allows no such state."""
         if self._repair is None:
             self._repair = StateRepair(self.static_statements())
-        found = self._repair.nearest(WorldState(frozenset(state)), keep=keep)
+        found = self._repair.nearest(WorldState(frozenset(state)), keep=keep, drop=drop)
         return None if found is None else found.fluents
 
     def together(self, fluents: Iterable[str]) -> bool:
@@ -523,6 +538,12 @@ class World:
         if key not in self._together:
             self._together[key] = self.nearest((), key) is not None
         return self._together[key]
+
+    def entails(self, fluents: Iterable[str], fluent: str) -> bool:
+        """Whether every state of the domain with all of ``fluents`` has ``fluent`` too
+        (``robot_at(sofa)`` entails ``robot_in(living)``)."""
+        fluents = frozenset(fluents)
+        return fluent in fluents or self.nearest((), fluents, [fluent]) is None
 
     def static_statements(self) -> list:
         """The domain's statements and the instance's static part (no initial state, no goals)."""
@@ -667,7 +688,7 @@ def check_lexicon(world: World) -> list[str]:
                         problems.append(f"{lex.where(key, template)}: {key}: goal {fluent} is not a fluent of {world.domain}")
             if verb.action and fill(verb.action, args) not in world.actions:
                 problems.append(f"{lex.where(key + '.action')}: {key}: action {fill(verb.action, args)} is not an action of {world.domain}")
-            for kind, term in body_atoms(fill(verb.forbid, args)):
+            for kind, term in (a for body in verb.forbid for a in body_atoms(fill(body, args))):
                 if re.search(r"\b[A-Z]", term):
                     continue
                 known = world.actions if kind == "occurs" else world.fluents
@@ -683,6 +704,12 @@ def check_lexicon(world: World) -> list[str]:
                 if not sense.fluent:
                     continue
                 for args in combos(sense.args):
+                    if sense.where:
+                        check_static(sense.where, key)
+                        if any(f not in world.fluents for f in ground(sense.fluent, sense.where, args)):
+                            bad = next(f for f in ground(sense.fluent, sense.where, args) if f not in world.fluents)
+                            problems.append(f"{lex.where(key, sense.fluent)}: {key}: {bad} is not a fluent of {world.domain}")
+                        continue
                     if fill(sense.fluent, args) not in world.fluents:
                         problems.append(f"{lex.where(key, sense.fluent)}: {key}: {fill(sense.fluent, args)} is not a fluent of {world.domain}")
     for t, key in lex.desire.items():

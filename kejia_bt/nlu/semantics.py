@@ -84,6 +84,7 @@ class Ref:
     plural: bool = False
     var: bool = False  # "anything": an ASP variable
     text: str = ""
+    but: list[Entity] = field(default_factory=list)  # "anything except the cup": not these
 
     @property
     def name(self) -> str:
@@ -125,10 +126,15 @@ class Reading:
     _inner_errors: list[NLUError] = field(default_factory=list)
     _last_subject: Ref = field(default_factory=lambda: Ref([]))
     _told: list[str] = field(default_factory=list)  # the facts said so far
+    _last_verb: tuple = field(default=(None, []))  # the verb and arguments of the last task read
+    coerce: bool = False  # may a thing stand for another of the type wanted ([stands_for])?
+    choices: dict[str, str] = field(default_factory=dict)  # a description's words -> the constant meant
     _told_phrases: list[tuple[str, str]] = field(default_factory=list)  # (fact, its clause's words)
 
     def __post_init__(self) -> None:
-        self.state = set(self.world.initial)
+        if not self.state:
+            self.state = set(self.world.initial)
+        self._start = set(self.state)  # where things were when the command began ("put it back")
         lex = self.world.lexicon
         self._words = {
             e.const: {f"n_{_slug(n)}" for n in e.thing.nouns} | {f"j_{_slug(a)}" for a in e.thing.adjectives}
@@ -139,11 +145,12 @@ class Reading:
     # --- driver ----------------------------------------------------------------------------------
 
     def run(self) -> list[Item]:
-        clauses = _flatten(self.parse.sem)
+        clauses = _flatten(self.parse.sem)  # (meaning, its place among the clauses as written)
         spans = self.parse.clauses
-        if len(spans) != len(clauses):  # the grammar keeps one CL/CLT node per clause meaning
+        if len(spans) != len(clauses):  # the grammar keeps one clause node per clause meaning
             spans = [(0, len(self.tokens))] * len(clauses)
-        for sem, (a, b) in zip(clauses, spans, strict=True):
+        for sem, n in clauses:
+            a, b = spans[n]
             start, end = self.tokens[a].start, self.tokens[b - 1].end
             span = Span(start, end, self.sentence[start:end])
             self._clause(sem, span)
@@ -162,6 +169,12 @@ class Reading:
                 self._always(arg.term, span, negative=True)
             else:
                 self._always(arg, span, negative=False)
+        elif name == "forbid_if":
+            self._forbid(args[0], span, condition=args[1])
+        elif name == "always_if":
+            arg = args[0]
+            negative = isinstance(arg, NegatedExpression)
+            self._always(arg.term if negative else arg, span, negative=negative, condition=args[1])
         elif name == "fact":
             self._fact(args[0], span)
         else:  # pragma: no cover - the grammar makes no other clause
@@ -179,6 +192,19 @@ class Reading:
             return None
         if name == "want":
             return self._want(args[0], span)
+        if name == "via":
+            return self._via(args[0], args[1], span, ben)
+        if name == "except":
+            raise MeaningError(f'"{span.text}": "except" goes with "don\'t ... anything"', "except")
+        fluents, phrase = self._task_fluents(sem, span, ben)
+        self._goals(fluents, span, f"I will {phrase}")
+        return None
+
+    def _task_fluents(self, sem: Expression, span: Span, ben: bool = False) -> tuple[list[str], str]:
+        """The goal fluents of a verb phrase and its paraphrase ("put the cup in the oven")."""
+        name, args = head(sem)
+        if name == "ben":
+            return self._task_fluents(args[0], span, ben=True)
         verb = self._verb(name, span)
         refs = self._args(verb, args, span, negative=False)
         templates = verb.for_me if (ben and verb.for_me) else verb.goal
@@ -196,8 +222,31 @@ class Reading:
             consts = [e.const for e in combo]
             for template in templates:
                 fluents += self._where(fill(template, consts), verb.where and fill(verb.where, consts), span)
-        self._goals(fluents, span, f"I will {phrase}")
-        return None
+        self._last_verb = (verb, refs)
+        return fluents, phrase
+
+    def _via(self, task: Expression, np: Expression, span: Span, ben: bool) -> None:
+        """A task done by way of a place ("go to the dining room through the kitchen"): its goals,
+        and the robot in that place at some step on the way."""
+        fluents, phrase = self._task_fluents(task, span, ben)
+        senses = [s for key in ("through", "in", "at") for s in getattr(self._lex.relations.get(key), "senses", [])
+                  if s.fluent and s.args[0] == ROBOT]
+        types = {s.args[1] for s in senses}
+        try:
+            ref = self.resolve(np, types)
+        except _TypeClash as clash:
+            raise MeaningError(f'"{span.text}": I can pass through {self._type_words(types) or "no place"}, '
+                               f"not {clash.ref.text}", clash.ref.text) from None
+        passes = []
+        for e in ref.entities:
+            sense = next(s for s in senses if s.args[1] in e.types)
+            passes.append(self._check_fluent(fill(sense.fluent, [ROBOT, e.const]), span))
+        said = f"I will {phrase} through {ref.name}"
+        self.clauses.append((span, said))
+        for f in passes:
+            self.items.append(_reached_item(f, span, said))
+        for f in fluents:
+            self.items.append(Item(GOAL, f"goal({f}).", span, fluent=f, paraphrase=said))
 
     def _want(self, np: Expression, span: Span) -> None:
         desire = self._lex.desire
@@ -228,6 +277,9 @@ class Reading:
         refs: list[Ref] = []
         for i, (np, t) in enumerate(zip(args, verb.args, strict=True)):
             try:
+                if head(np)[0] == "pro_back":
+                    refs.append(self._back(verb, i, refs, t, span))
+                    continue
                 refs.append(self.resolve(np, {t}, negative=negative, exclude=[e for r in refs for e in r.entities]))
             except _TypeClash as clash:
                 things = self._type_words({t})
@@ -240,6 +292,23 @@ class Reading:
                     tuple(e.name for e in self.world.of_type(t)),
                 ) from None
         return refs
+
+    def _back(self, verb: Verb, i: int, refs: list[Ref], t: str, span: Span) -> Ref:
+        """"put it back": the thing of type ``t`` for which the verb's goal held when the command
+        began (where the object was; for "come back", where the robot was)."""
+        subject = refs[0] if i == 1 and refs else None
+        if subject is not None and (subject.var or len(subject.entities) != 1):
+            raise MeaningError(f'"{span.text}": "back" is for one thing at a time; say where each goes', "back")
+        found = []
+        for e in self.world.of_type(t):
+            consts = [subject.entities[0].const, e.const] if subject is not None else [e.const]
+            if any(fill(g, consts) in self._start for g in verb.goal):
+                found.append(e)
+        if len(found) != 1:
+            what = subject.name if subject is not None else "me"
+            raise NoReferentError(f'I do not know where "back" is for {what} with "{_said(verb.words, span.text)}" '
+                                  f'(in "{span.text}"): say where', "back")
+        return Ref(found, text="back")
 
     def _where(self, fluent: str, where: str, span: Span) -> list[str]:
         if not where:
@@ -265,39 +334,91 @@ class Reading:
 
     # --- constraints -----------------------------------------------------------------------------
 
-    def _forbid(self, sem: Expression, span: Span) -> None:
+    def _forbid(self, sem: Expression, span: Span, condition: Expression | None = None) -> None:
         name, args = head(sem)
-        while name == "ben":
+        while name in ("ben", "via"):
             name, args = head(args[0])
         if name == "achieve":
             fluents, phrase = self._state(args[0], span, negative=False, use="constraint")
-            self._constraints([f"h({f},t)" for f in fluents], span, f"I will never make sure {phrase}")
-            return
-        if name == "want":
+            bodies, said = [f"h({f},t)" for f in fluents], f"I will never make sure {phrase}"
+        elif name == "want":
             raise MeaningError(f'"{span.text}": say what I must not do', span.text)
-        verb = self._verb(name, span)
-        body = verb.constraint_body
-        refs = self._args(verb, args, span, negative=True)
-        phrase = verb.paraphrase([r.name for r in refs])
-        if not body:
-            raise MeaningError(f'"{span.text}": I cannot be told not to {verb.words[0]} (the lexicon gives it no action)', span.text)
-        bodies = []
-        unsafe = body.lstrip().startswith("not ")
-        pools = []
-        for ref, t in zip(refs, verb.args, strict=True):
-            if ref.var and unsafe:
-                pools.append([e.const for e in self.world.of_type(t)])
-            elif ref.var:
-                pools.append(["XYZ"[len(pools)]])
-            else:
-                pools.append([e.const for e in ref.entities])
-        for consts in itertools.product(*pools):
-            bodies.append(fill(body, consts))
+        elif name == "except":  # "don't put anything in the oven except the cup"
+            inner, but = head(args[0]), args[1]
+            while inner[0] in ("ben", "via"):
+                inner = head(inner[1][0])
+            bodies, said = self._forbid_bodies(inner[0], inner[1], span, but=but)
+        else:
+            bodies, said = self._forbid_bodies(name, args, span)
+        if condition is not None:
+            bodies, said = self._conditional(bodies, said, condition, span)
         for b in bodies:
             self._check_body(b, span)
-        self._constraints(bodies, span, f"I will never {phrase}")
+        self._constraints(bodies, span, said)
 
-    def _always(self, sem: Expression, span: Span, negative: bool) -> None:
+    def _forbid_bodies(self, name: str, args: list[Expression], span: Span,
+                       but: Expression | None = None) -> tuple[list[str], str]:
+        """The constraint bodies of a verb under "don't" and their paraphrase (``but``: the
+        exceptions to its "anything")."""
+        verb = self._verb(name, span)
+        templates = verb.constraint_bodies
+        refs = self._args(verb, args, span, negative=True)
+        if but is not None:
+            open_refs = [(i, r) for i, r in enumerate(refs) if r.var]
+            if not open_refs:
+                raise MeaningError(f'"{span.text}": "except" needs "anything" before it', "except")
+            i, ref = open_refs[0]
+            ref.but = list(self.resolve(but, {verb.args[i]}, record=False).entities)
+        phrase = verb.paraphrase([r.name if not r.but else f"anything but {_join(tuple(e.name for e in r.but))}"
+                                  for r in refs])
+        if not templates:
+            raise MeaningError(f'"{span.text}": I cannot be told not to {verb.words[0]} (the lexicon gives it no action)', span.text)
+        bodies = []
+        for body in templates:
+            unsafe = body.lstrip().startswith("not ")
+            pools = []
+            extra = []
+            for ref, t in zip(refs, verb.args, strict=True):
+                if ref.var and unsafe:
+                    pools.append([e.const for e in self.world.of_type(t) if e not in ref.but])
+                elif ref.var:
+                    var = "XYZ"[len(pools)]
+                    pools.append([var])
+                    extra += [f"{var} != {e.const}" for e in ref.but]
+                else:
+                    pools.append([e.const for e in ref.entities])
+            for consts in itertools.product(*pools):
+                bodies.append(", ".join([fill(body, consts), *extra]))
+        return bodies, f"I will never {phrase}"
+
+    def _conditional(self, bodies: list[str], said: str, condition: Expression, span: Span) -> tuple[list[str], str]:
+        """Constraint bodies that apply only while a condition holds ("while you are holding the
+        cup"): the condition is read in the state an action starts from (``t-1``) for a body about
+        an action, in the same state (``t``) for a body about a state."""
+        literals, words = self._condition(condition, span)
+        out = []
+        for body in bodies:
+            at = "t-1" if re.search(r"\boccurs\(", body) else "t"
+            out.append(", ".join([body, *(lit.replace("@T", at) for lit in literals)]))
+        return out, f"{said} while {words}"
+
+    def _condition(self, sem: Expression, span: Span) -> tuple[list[str], str]:
+        """The literals of a condition (with ``@T`` for its time) and its words ("I am holding the cup")."""
+        negative = isinstance(sem, NegatedExpression)
+        inner = sem.term if negative else sem
+        name, args = head(inner)
+        if name == "doing":
+            fluents, phrase = self._task_fluents(args[0], span)
+            verb, refs = self._last_verb
+            words = f"I am {_gerund_said(verb, span.text)} {' and '.join(r.name for r in refs)}"
+        else:
+            fluents, words = self._state(inner, span, negative=False, use="condition")
+            if negative:
+                words = re.sub(r" (is|are|am) ", r" \1 not ", words, count=1)
+        sign = "not " if negative else ""
+        return [f"{sign}h({f},@T)" for f in fluents], words
+
+    def _always(self, sem: Expression, span: Span, negative: bool, condition: Expression | None = None) -> None:
         fluents, phrase = self._state(sem, span, negative=negative, use="constraint")
         subject = self._last_subject
         if negative:
@@ -313,6 +434,8 @@ class Reading:
                 said = f"I will always stay {phrase.split(' ', 2)[2]}"
             else:
                 said = f"I will keep {_drop_copula(phrase)}"
+        if condition is not None:
+            bodies, said = self._conditional(bodies, said, condition, span)
         self._constraints(bodies, span, said)
 
     def _constraints(self, bodies: list[str], span: Span, phrase: str) -> None:
@@ -339,7 +462,12 @@ class Reading:
         """A state the user reports: it holds now, and what it excludes by the domain's state
         constraints does not (the nearest state of the domain that has it and the facts said
         before it in the command)."""
-        fluents, phrase = self._state(sem, span, negative=False, use="fact")
+        if head(sem)[0] == "doing":  # "you are holding the pen": what the verb makes true
+            fluents, _ = self._task_fluents(head(sem)[1][0], span)
+            verb, refs = self._last_verb
+            phrase = f"I am {_gerund_said(verb, span.text)} {' and '.join(r.name for r in refs)}"
+        else:
+            fluents, phrase = self._state(sem, span, negative=False, use="fact")
         told = [*self._told, *fluents]
         after = self.world.nearest(self.state, keep=told)
         if after is None:
@@ -398,7 +526,16 @@ class Reading:
             raise MeaningError(f'"{span.text}": say which thing', span.text)
         fluents = []
         for combo in itertools.product(*(r.entities for r in refs)):
-            fluents.append(self._check_fluent(fill(sense.fluent, [e.const for e in combo]), span))
+            consts = [e.const for e in combo]
+            fluent = fill(sense.fluent, consts)
+            if sense.where:  # "the book is in the bedroom": on it, at one of the bedroom's places
+                options = [substitute(fluent, b) for b in self.world.lookup(fill(sense.where, consts))]
+                held = [f for f in options if f in self.state]
+                if use in ("fact", "goal") and len(options) != 1 and len(held) != 1:
+                    raise MeaningError(f'"{span.text}": say where exactly ({_join(tuple(options), "or")})', span.text,
+                                       tuple(options))
+                fluent = held[0] if len(held) == 1 else options[0] if options else fluent
+            fluents.append(self._check_fluent(fluent, span))
         self._last_subject = refs[0]
         subject = refs[0]
         pred = fill(sense.say or state.say or self._default_say(state), [r.name for r in refs])
@@ -454,12 +591,22 @@ class Reading:
             if not negative:
                 raise MeaningError('"anything": say which thing', "anything")
             return Ref([], var=True, text="anything")
+        elif name == "anything_but":
+            if not negative:
+                raise MeaningError('"anything except ...": say which thing', "anything")
+            inner = self.resolve(args[0], types, record=False)
+            return Ref([], var=True, text=f"anything except {inner.text}", but=list(inner.entities))
+        elif name == "pro_there":
+            ref = self._there(types, exclude or [])
         elif name == "you":
             ref = Ref([self.world.entities[ROBOT]], text="you")
         else:  # pragma: no cover
             raise MeaningError(f"I cannot resolve {np}")
         if types is not None and any(not (e.types & types) for e in ref.entities):
-            raise _TypeClash(ref, types)
+            fitted = self._fit(ref.entities, types)
+            if fitted is None:
+                raise _TypeClash(ref, types)
+            ref = Ref(fitted, ref.plural, text=ref.text)
         if record and ref.entities and ref.entities[0].const != ROBOT:
             self.history.append(ref)
         return ref
@@ -480,14 +627,22 @@ class Reading:
             known = tuple(e.name for e in things)
             raise NoReferentError(f'there is no {text.split(" ", 1)[1]} here; things here: {_join(known)}', text, known)
         typed = [e for e in candidates if types is None or e.types & types]
+        if not typed and types is not None:  # "the popcorn" for the cup that holds it
+            fitted = {c.const: c for e in candidates for c in (self._fit([e], types) or [])}
+            typed = list(fitted.values())
         if not typed:
             raise _TypeClash(Ref(candidates[:1], text=text), types or set())
         if det == "every" or (det == "indef" and negative):
             return Ref(typed, plural=len(typed) > 1 or det == "every", text=text)
+        if len(typed) > 1 and text in self.choices:  # the user said which one, when asked
+            typed = [e for e in typed if e.const == self.choices[text]] or typed
         if len(typed) > 1:
             names = tuple(e.name for e in typed)
+            noun = next(iter(sorted(_nouns(pred))), "n_thing")[2:].replace("_", " ")
+            options, words = self._tell_apart(typed, noun)
             raise AmbiguousReferenceError(
-                f'"{text}" is ambiguous: it could be {_join(names, "or")}; say which one', text, names
+                f'"{text}" is ambiguous: it could be {_join(names, "or")}; say which one', text, names,
+                tuple(e.const for e in typed), options, words, noun,
             )
         return Ref(typed, text=text)
 
@@ -500,6 +655,9 @@ class Reading:
                 continue
             if types is None or all(e.types & types for e in ref.entities):
                 return Ref(list(ref.entities), plural, text=ref.text)
+            fitted = self._fit(ref.entities, types) if types is not None else None
+            if fitted is not None and not any(e in exclude for e in fitted):  # "it": the cup of the popcorn
+                return Ref(fitted, plural, text=ref.text)
         if not plural:  # "it" for one of a group: the most recent single thing that fits
             for ref in reversed(self.history):
                 fits = [e for e in ref.entities if e not in exclude and (types is None or e.types & types)]
@@ -511,6 +669,39 @@ class Reading:
                                                          "; name the thing first"),
             word, tuple(said),
         )
+
+    def _fit(self, entities: list[Entity], types: set[str]) -> list[Entity] | None:
+        """``entities`` as things of ``types``: each one that is of another type stands for the one
+        thing the lexicon's ``[stands_for]`` maps it to (the popcorn for its cup); None if one cannot
+        (or this reading takes words literally)."""
+        if not self.coerce and any(not (e.types & types) for e in entities):
+            return None
+        out = []
+        for e in entities:
+            if e.types & types:
+                out.append(e)
+                continue
+            found = []
+            for source in sorted(e.types):
+                for target, template in sorted(self._lex.stands_for.get(source, {}).items()):
+                    if target not in types:
+                        continue
+                    for b in self.world.lookup(fill(template, [e.const])):
+                        other = self.world.entities.get(b.get("X", ""))
+                        if other is not None and target in other.types and other not in found:
+                            found.append(other)
+            if len(found) != 1:
+                return None
+            out.append(found[0])
+        return out
+
+    def _there(self, types: set[str] | None, exclude: list[Entity]) -> Ref:
+        """"there", "inside": the thing named last (not the one being moved)."""
+        for ref in reversed(self.history):
+            if ref.var or any(e in exclude for e in ref.entities) or not ref.entities:
+                continue
+            return Ref(list(ref.entities), ref.plural, text=ref.text)
+        raise NoReferentError('I do not know where "there" is; name the place', "there")
 
     def _holds(self, expr: Expression, entity: Entity, env: dict | None = None) -> bool:
         if isinstance(expr, LambdaExpression):
@@ -531,7 +722,9 @@ class Reading:
         if name.startswith("s_"):
             state = self._lex.states.get(name[2:])
             return state is not None and any(
-                s.fluent and s.args[0] in subject.types and fill(s.fluent, [subject.const]) in self.state
+                s.args[0] in subject.types and (
+                    (s.fluent and fill(s.fluent, [subject.const]) in self.state)
+                    or any(self.world.static_holds(fill(st, [subject.const])) for st in s.static))
                 for s in state.senses
             )
         if name.startswith("loc_"):
@@ -559,14 +752,49 @@ class Reading:
         return MeaningError(f'I do not know what "{prep}" means for things here', prep)
 
     def _sense_holds(self, sense: StateSense, consts: list[str]) -> bool:
+        if sense.fluent and sense.where:
+            fluent = fill(sense.fluent, consts)
+            return any(substitute(fluent, b) in self.state for b in self.world.lookup(fill(sense.where, consts)))
         if sense.fluent:
             return fill(sense.fluent, consts) in self.state
         return any(self.world.static_holds(fill(s, consts)) for s in sense.static)
 
+    def _tell_apart(self, entities: list[Entity], noun: str) -> tuple[tuple[str, ...], tuple[frozenset[str], ...]]:
+        """Each of ``entities`` in words that tell it from the others ("the red one on the table"),
+        and the words each can be named by (for reading an answer)."""
+        def adjectives(e: Entity) -> list[str]:
+            out = list(e.thing.adjectives)
+            for state in self._lex.states.values():
+                for s in state.senses:
+                    if s.args[0] in e.types and (
+                            (s.fluent and fill(s.fluent, [e.const]) in self.state)
+                            or any(self.world.static_holds(fill(st, [e.const])) for st in s.static)):
+                        out += [w for w in state.words if w not in out]
+            return out
+
+        adjs = [adjectives(e) for e in entities]
+        places = [self._where_is(e) for e in entities]
+        names = [e.name for e in entities]
+        options, words = [], []
+        for e, a, place in zip(entities, adjs, places, strict=True):
+            own = [w for w in a if sum(w in b for b in adjs) == 1]
+            where = [place] if place and places.count(place) == 1 else []
+            if own:  # "the red one on the table"
+                options.append(" ".join(["the", own[0], "one", *where]))
+            elif names.count(e.name) == 1:  # "the coffee on the dining table"
+                options.append(" ".join([e.name, *where]))
+            elif where:
+                options.append(" ".join(["the one", *where]))
+            else:
+                options.append(e.name)
+            said = {w for phrase in [*a, *e.thing.nouns, e.name, place] for w in phrase.split()}
+            words.append(frozenset(said - {"the", "a", "an", "of", noun}))
+        return tuple(options), tuple(words)
+
     def _where_is(self, entity: Entity) -> str:
         for rel in self._lex.relations.values():
             for sense in rel.senses:
-                if not sense.fluent or sense.args[0] not in entity.types:
+                if not sense.fluent or sense.where or sense.args[0] not in entity.types:
                     continue
                 for other in self.world.of_type(sense.args[1]):
                     if fill(sense.fluent, [entity.const, other.const]) in self.state:
@@ -617,18 +845,22 @@ class Reading:
             seen.add(item.fluent)
             later = [g for _, g in goals[n + 1:] if g.fluent != item.fluent]
             if any(not self.world.together([item.fluent, g.fluent]) for g in later):
-                f = item.fluent
-                rule = f":- query(t), not h({f},S) : S = 0..t-1."  # it held at some step before the end
-                out[i] = Item(CONSTRAINT, rule, item.span, fluent=f, constraint=Constraint(rule, item.span.text),
-                              paraphrase=item.paraphrase, subgoal=True)
+                out[i] = _reached_item(item.fluent, item.span, item.paraphrase)
         self.items = [it for i, it in enumerate(out) if i not in drop]
 
 
-def _flatten(sem: Expression) -> list[Expression]:
+def _flatten(sem: Expression, first: int = 0) -> list[tuple[Expression, int]]:
+    """The clauses of a command in the order they are to be done, each with its place among the
+    clauses as written: ``after(A, B)`` ("do A after you do B", "once you did B, do A") is B, then A."""
     name, args = head(sem)
-    if name == "seq":
-        return _flatten(args[0]) + _flatten(args[1])
-    return [sem]
+    if name in ("seq", "after"):
+        a = _flatten(args[0], first)
+        b = _flatten(args[1], first + len(a))
+        if name == "after":
+            # the written order of the two parts: a's clause comes first unless the "after" part leads
+            return b + a
+        return a + b
+    return [(sem, first)]
 
 
 def _slug(word: str) -> str:
@@ -671,6 +903,23 @@ def _said(words: list[str], text: str) -> str:
         if re.search(rf"\b{re.escape(w)}\b", text.lower()):
             return w
     return words[0]
+
+
+def _gerund_said(verb: Verb, text: str) -> str:
+    """The -ing form of ``verb`` the user said in ``text`` ("holding"), else its first."""
+    from kejia_bt.nlu.lexicon import gerund
+
+    forms = verb.gerunds or [gerund(w) for w in verb.words]
+    for g in forms:
+        if re.search(rf"\b{re.escape(g)}\b", text.lower()):
+            return g
+    return forms[0]
+
+
+def _reached_item(f: str, span: Span, phrase: str) -> Item:
+    """A goal that must hold at some step before the end (not necessarily at the end)."""
+    rule = f":- query(t), not h({f},S) : S = 0..t-1."
+    return Item(CONSTRAINT, rule, span, fluent=f, constraint=Constraint(rule, span.text), paraphrase=phrase, subgoal=True)
 
 
 def _drop_copula(phrase: str) -> str:

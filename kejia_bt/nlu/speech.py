@@ -59,7 +59,8 @@ def _speech_grammar(lang: Language) -> CompiledGrammar:
     """The command grammar with its optional parts kept as rules (the parser's has them expanded)."""
     from nltk.grammar import FeatureGrammar
 
-    return CompiledGrammar(FeatureGrammar.fromstring("\n".join(core_rules(expand=False) + lexical_rules(lang.world))))
+    return CompiledGrammar(FeatureGrammar.fromstring("\n".join(core_rules(expand=False, spoken=True)
+                                                                + lexical_rules(lang.world))))
 
 
 def _sccs(graph: dict[str, set[str]]) -> list[set[str]]:

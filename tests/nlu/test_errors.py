@@ -86,7 +86,8 @@ def test_an_indefinite_that_fits_several_things_asks_which():
 
 def test_incomplete_sentence_says_what_was_expected():
     exc = fails("kitchen", "put the cup", NotUnderstoodError)
-    assert str(exc) == '"put the cup" is incomplete: after "cup" I expected a preposition, \',\', \'and\', \'that is\''
+    assert str(exc) == ('"put the cup" is incomplete: after "cup" I expected a preposition, \',\', \'and\', \'back\', '
+                        "'that is', 'there'")
 
 
 def test_sentence_outside_the_grammar_names_where_it_stops_fitting():
@@ -98,7 +99,7 @@ def test_sentence_outside_the_grammar_names_where_it_stops_fitting():
 def test_sentence_that_cannot_start_so():
     exc = fails("kitchen", "is the popcorn hot", NotUnderstoodError)
     assert str(exc) == ('I do not understand "is the popcorn hot": I cannot start a command with "is the popcorn hot"; '
-                        "there I expected a thing, a verb, an adjective")
+                        "there I expected a thing, a verb, an adjective, 'after', 'anything', 'now'")
 
 
 def test_two_things_side_by_side():

@@ -167,3 +167,14 @@ def test_bad_toml_is_located(capsys, tmp_path):
     code, _, err = _check(capsys, domain)
     line = _line_of(text, 'nouns = ["cup", "mug"') + 1  # TOML notices the unclosed list on the next line
     assert code == 2 and err.startswith(f"{lexicon}:{line}:") and "(TOML)" in err
+
+
+def test_the_lexicon_reference_is_where_the_lexicons_point_and_names_every_key():
+    from kejia_bt.nlu.lexicon import _KEYS, _TOP
+
+    reference = DOMAINS.parent / "kejia_bt" / "nlu" / "LEXICON.md"
+    text = reference.read_text(encoding="utf-8")
+    for domain in ("kitchen", "household"):
+        assert "kejia_bt/nlu/LEXICON.md" in (DOMAINS / f"{domain}.lexicon.toml").read_text().splitlines()[1]
+    for key in [*_TOP, *(k for keys in _KEYS.values() for k in keys)]:
+        assert f"{key}" in text and (f"`{key}" in text or f"[{key}" in text or f"{key} =" in text), key

@@ -451,3 +451,106 @@ def test_parsing_is_fast():
     for world, sentence, _ in SENTENCES:
         parse_command(sentence, *WORLDS[world])
     assert time.perf_counter() - start < 5.0
+
+
+# --- the kinds of sentence of issue 17: each with its lambda term and its ASP ---------------------
+# (world, sentence, the logical form of its reading, the ASP)
+KINDS = [
+    # a benefactive with a quantity, for a verb with no delivery of its own
+    ("kitchen", "make me a bit of popcorn", r"do(ben(a_heat(indef(\x.n_popcorn(x)))))", ["goal(cooked(corn))."]),
+    ("household", "get me some milk", r"do(ben(a_grasp(indef(\x.n_milk(x)))))", ["goal(delivered(milk))."]),
+    # adverbs
+    ("kitchen", "quickly close the oven, please", r"do(a_close(the(\x.n_oven(x))))", ["goal(door_close(oven))."]),
+    ("kitchen", "get me the box right away", r"do(ben(a_grasp(the(\x.n_box(x)))))", ["goal(inagent(box))."]),
+    ("kitchen", "the oven is already open", r"fact(s_open(the(\x.n_oven(x))))", ["h(door_open(oven),0)."]),
+    # "first ..., then ..." with a locative adverb: "in there" (the thing named last), "back" (where it was)
+    ("kitchen", "first open the oven, then put the cup in there",
+     r"seq(do(a_open(the(\x.n_oven(x)))),do(a_put_in(the(\x.n_cup(x)),pro_there)))",
+     ["goal(door_open(oven)).", "goal(in(cup,oven))."]),
+    ("kitchen", "pick up the box and put it back",
+     r"seq(do(a_grasp(the(\x.n_box(x)))),do(a_place(pro_it,pro_back)))",
+     [reached("inagent(box)"), "goal(on(box,table))."]),
+    ("household", "go to the kitchen and come back",  # back to the sofa: it entails the living room
+     r"seq(do(a_go_room(the(\x.n_kitchen(x)))),do(a_go_room(pro_back)))",
+     [reached("robot_in(kitchen)"), "goal(robot_at(sofa))."]),
+    # colour and size words, bound to the instance's colour/2 and size/2 (what the simulated kitchen shows)
+    ("kitchen", "put the green bottle on the table", r"do(a_place(the(\x.(s_green(x) & n_bottle(x))),the(\x.n_table(x))))",
+     ["goal(on(bottle,table))."]),
+    ("two_cups", "put the big cup in the oven", r"do(a_put_in(the(\x.(s_big(x) & n_cup(x))),the(\x.n_oven(x))))",
+     ["goal(in(blue_cup,oven))."]),
+    # a food stands for the container it is in ([stands_for.food]), "it" too
+    ("kitchen", "heat the popcorn and then take it out of the oven",
+     r"seq(do(a_heat(the(\x.n_popcorn(x)))),do(a_take_out(pro_it,the(\x.n_oven(x)))))",
+     ["goal(cooked(corn)).", "goal(inagent(cup))."]),
+    ("kitchen", "put the popcorn in the microwave", r"do(a_put_in(the(\x.n_popcorn(x)),the(\x.n_microwave(x))))",
+     ["goal(in(cup,oven))."]),
+    ("household", "take the book to the living room", r"do(a_place(the(\x.n_book(x)),the(\x.n_living_room(x))))",
+     ["goal(on(book,sofa))."]),  # [stands_for.room]: its one place
+    # constraints with a condition: an action's condition is read in the state it starts from (t-1)
+    ("kitchen", "don't open the oven while it is heating", r"forbid_if(a_open(the(\x.n_oven(x))),s_heating(pro_it))",
+     [":- occurs(open(oven),t), h(heating(oven),t-1)."]),
+    ("kitchen", "while you are holding the box, never open the oven",
+     r"forbid_if(a_open(the(\x.n_oven(x))),doing(a_grasp(the(\x.n_box(x)))))",
+     [":- occurs(open(oven),t), h(inagent(box),t-1)."]),
+    ("kitchen", "don't press the button if the oven is not closed",
+     r"forbid_if(a_press(the(\x.n_button(x))),-s_closed(the(\x.n_oven(x))))",
+     [":- occurs(press(button),t), not h(door_close(oven),t-1)."]),
+    ("household", "don't go into the bedroom while carrying the book",  # a state's condition: at t
+     r"forbid_if(a_go_room(the(\x.n_bedroom(x))),doing(a_grasp(the(\x.n_book(x)))))",
+     [":- h(robot_in(bedroom),t), h(inagent(book),t)."]),
+    ("kitchen", "keep the oven closed while it is heating", r"always_if(s_closed(the(\x.n_oven(x))),s_heating(pro_it))",
+     [":- not h(door_close(oven),t), h(heating(oven),t)."]),
+    # split particle verbs
+    ("kitchen", "turn the oven on", r"do(a_start(the(\x.n_oven(x))))", ["goal(heating(oven))."]),
+    ("kitchen", "pick the pen up", r"do(a_grasp(the(\x.n_pen(x))))", ["goal(inagent(pen))."]),
+    ("household", "take the book out", r"do(a_take_out_any(the(\x.n_book(x))))", ["goal(inagent(book))."]),
+    # more: exceptions, progressive facts, "after you ...", "before you ...", "through", "never move"
+    ("kitchen", "don't touch anything except the cup", r"forbid(a_grasp(anything_but(the(\x.n_cup(x)))))",
+     [":- occurs(grasp(X),t), X != cup."]),
+    ("kitchen", "you are holding the box", r"fact(doing(a_grasp(the(\x.n_box(x)))))", ["h(inagent(box),0)."]),
+    ("household", "bring me the coffee after you close the fridge",
+     r"after(do(ben(a_bring(the(\x.n_coffee(x))))),do(a_close(the(\x.n_fridge(x)))))",
+     ["goal(shut(fridge)).", "goal(delivered(coffee))."]),
+    ("household", "close the fridge before you bring me the milk",
+     r"seq(do(a_close(the(\x.n_fridge(x)))),do(ben(a_bring(the(\x.n_milk(x))))))",
+     ["goal(shut(fridge)).", "goal(delivered(milk))."]),
+    ("household", "bring me the coffee through the hallway",
+     r"do(via(ben(a_bring(the(\x.n_coffee(x)))),the(\x.n_hallway(x))))",
+     [reached("robot_in(hallway)"), "goal(delivered(coffee))."]),
+    ("household", "never move the book", r"forbid(a_move_object(the(\x.n_book(x))))",
+     [":- occurs(grasp(book),t).", ":- occurs(take_out(book,C),t)."]),
+    ("household", "wait by the sofa", r"do(a_wait_at(the(\x.n_sofa(x))))", ["goal(robot_at(sofa))."]),
+]
+
+
+@pytest.mark.parametrize(("world", "sentence", "term", "expected"), KINDS, ids=[k[1] for k in KINDS])
+def test_each_kind_has_its_lambda_term_and_its_asp(world, sentence, term, expected):
+    from kejia_bt.nlu import language
+    from kejia_bt.nlu.grammar import tokenize
+
+    parses, _, _ = language(*WORLDS[world]).parse(tokenize(sentence))
+    assert term in [str(p.sem) for p in parses]
+    assert [i.asp for i in parse_command(sentence, *WORLDS[world]).items] == expected
+
+
+def test_a_conditional_constraint_changes_the_plan():
+    from kejia_bt.planning import Planner
+
+    planner = Planner(*WORLDS["household"])
+    free = planner.plan(planner.initial, ["delivered(coffee)"], [])
+    command = parse_command("bring me the coffee but never go into the bedroom while carrying the coffee",
+                            *WORLDS["household"])
+    plan = planner.plan(planner.initial, command.goals, command.constraints)
+    assert "move(bedroom)" in free.actions and plan.actions != free.actions
+    states = [plan.initial, *(s.after for s in plan.steps)]
+    assert not any({"robot_in(bedroom)", "inagent(coffee)"} <= s.fluents for s in states)
+
+
+def test_descriptions_read_what_is_perceived():
+    from kejia_bt.planning import WorldState
+
+    # the two cups swapped places: "the cup on the counter" is the one perception puts there
+    domain, instance = WORLDS["two_cups"]
+    seen = WorldState.of(["robot_at(table)", "on(red_cup,counter)", "outagent(red_cup)", "on(blue_cup,table)",
+                          "outagent(blue_cup)", "on(bottle,counter)", "outagent(bottle)", "door_close(oven)"])
+    assert parse_command("put the cup on the counter in the oven", domain, instance, state=seen).goals == ["in(red_cup,oven)"]

@@ -36,6 +36,23 @@ include the kinds of sentence issue 17 names and others it does not. Judged by h
     refused, naming the word      35 / 50
     understood wrongly             0 / 50
 
+After the grammar and lexicon changes of issue 17 (conditions, "after you ...", locative adverbs,
+particles, adverbs, measures, attributes, [stands_for], "anything except"; judged by hand again,
+the refusals below with the words they name):
+
+    first batch                   48 / 50 understood correctly (was 42), 2 refused, 0 wrong
+        "Open the door to the kitchen."  ambiguous: two doors lead there (on a terminal the robot asks)
+        "Bring the coffee to me in the living room."  stops at "living room" (a place for "me")
+    second batch                  45 / 50 understood correctly (was 15), 5 refused, 0 wrong
+        "Is the popcorn ready?"          a question, not a command: stops at "Is"
+        "Leave the bottle where it is."  stops at "where it is"
+        "Get me a drink."                ambiguous: the coffee or the milk (on a terminal: asked)
+        "Don't enter the kitchen when the door is closed."  ambiguous: "the door" (five doors)
+        "I'm thirsty, bring me the milk."  the word "I'm"
+
+The first batch is no longer held out (issue 17 changed the grammar with its refusals in view);
+the second batch was written before those changes, but with the grammar read.
+
 Run ``.venv/bin/python tests/nlu/test_unseen.py`` to print the table.
 """
 
@@ -48,9 +65,7 @@ import pytest
 
 from kejia_bt.nlu import (
     AmbiguousReferenceError,
-    MeaningError,
     NLUError,
-    NoReferentError,
     NotUnderstoodError,
     UnknownWordError,
     parse_command,
@@ -68,111 +83,109 @@ def reached(f: str) -> str:
 OK, REFUSED = "understood", "refused"
 
 JUDGED = {
-    "Heat the popcorn.": (OK, ["goal(cooked(corn))."]),
-    "Please make some popcorn for me.": (OK, ["goal(cooked(corn))."]),
-    "Could you put the cup in the microwave?": (OK, ["goal(in(cup,oven))."]),
-    "Open the microwave door and put the cup of corn inside.": (REFUSED, NotUnderstoodError, "inside"),
-    "Don't touch the bottle.": (OK, [":- occurs(grasp(bottle),t)."]),
-    "Never put anything on the counter.": (OK, [":- occurs(place(X,counter),t)."]),
-    "The oven door is open.": (OK, ["h(door_open(oven),0)."]),
-    "The bottle is on the table.": (OK, ["h(on(bottle,table),0)."]),
-    "Pick up the pen and put it on the counter.": (OK, [reached("inagent(pen)"), "goal(on(pen,counter))."]),
-    "Take the cup to the counter.": (OK, ["goal(on(cup,counter))."]),
-    "Put the box on the counter, then heat the corn.": (OK, ["goal(on(box,counter)).", "goal(cooked(corn))."]),
-    "Close the oven.": (OK, ["goal(door_close(oven))."]),
-    "Press the button on the microwave.": (OK, ["goal(heating(oven))."]),
-    "Can you warm up the corn in the microwave?": (OK, ["goal(cooked(corn))."]),
-    "Put the cup in the oven and close the door.": (OK, ["goal(in(cup,oven)).", "goal(door_close(oven))."]),
-    "Do not open the oven.": (OK, [":- occurs(open(oven),t)."]),
-    "Keep the oven door closed.": (OK, [":- not h(door_close(oven),t)."]),
-    "Go to the counter.": (OK, ["goal(robot_at(counter))."]),
-    "Grab the box and the pen.": (OK, ["goal(inagent(box)).", "goal(inagent(pen))."]),
-    "The popcorn should be cooked.": (OK, ["goal(cooked(corn))."]),
-    "Cook the corn but don't move the bottle.": (REFUSED, NotUnderstoodError, "bottle"),
-    "I want popcorn.": (OK, ["goal(cooked(corn))."]),
-    "Move the pen from the table to the counter.": (OK, ["goal(on(pen,counter))."]),
-    "Heat the popcorn without opening the oven.": (OK, ["goal(cooked(corn)).", ":- occurs(open(oven),t)."]),
-    "Put the cup into the oven, close it and press the button.": (
-        OK, ["goal(in(cup,oven)).", "goal(door_close(oven)).", "goal(heating(oven))."]),
-    "Grasp the coffee from the dining table for me.": (OK, ["goal(delivered(coffee))."]),
-    "Don't enter the bedroom.": (OK, [":- h(robot_in(bedroom),t)."]),
-    "Bring me the coffee.": (OK, ["goal(delivered(coffee))."]),
-    "Could you get me the milk from the fridge?": (OK, ["goal(delivered(milk))."]),
-    "The coffee is on the dining table.": (OK, ["h(on(coffee,dining_table),0)."]),
-    "Stay out of the bedroom.": (OK, [":- h(robot_in(bedroom),t)."]),
-    "Go to the kitchen.": (OK, ["goal(robot_in(kitchen))."]),
-    "Put the book on the shelf.": (OK, ["goal(on(book,shelf))."]),
-    "Bring the book to the sofa.": (OK, ["goal(on(book,sofa))."]),
-    "Please never open the fridge.": (OK, [":- occurs(open(fridge),t)."]),
-    "The milk is in the fridge.": (OK, ["h(in(milk,fridge),0)."]),
-    "Open the door to the kitchen.": (REFUSED, AmbiguousReferenceError, "the door to the kitchen"),
-    "Fetch the coffee, but avoid the bedroom.": (REFUSED, NotUnderstoodError, "the bedroom"),
-    "Take the book off the bed and put it on the shelf.": (OK, [reached("inagent(book)"), "goal(on(book,shelf))."]),
-    "The fridge is closed.": (OK, ["h(shut(fridge),0)."]),
-    "I would like a coffee.": (OK, ["goal(delivered(coffee))."]),
-    "Don't go through the bedroom when you bring me the coffee.": (REFUSED, UnknownWordError, "when"),
-    "Close the fridge after you take out the milk.": (REFUSED, NotUnderstoodError, "you take out the milk"),
-    "Drinks are on the dining table.": (OK, ["h(on(coffee,dining_table),0).", "h(on(milk,dining_table),0)."]),
-    "Bring me the milk and the coffee.": (OK, ["goal(delivered(milk)).", "goal(delivered(coffee))."]),
-    "Go to the bedroom and pick up the book.": (OK, ["goal(robot_in(bedroom)).", "goal(inagent(book))."]),
-    "Could you please take the milk out of the fridge and give it to me?": (
-        OK, [reached("inagent(milk)"), "goal(delivered(milk))."]),
-    "Wait in the hallway.": (REFUSED, UnknownWordError, "Wait"),
-    "Leave the fridge door closed.": (OK, [":- not h(shut(fridge),t)."]),
-    "Bring the coffee to me in the living room.": (REFUSED, NotUnderstoodError, "in the living room"),
+    'Heat the popcorn.': (OK, ['goal(cooked(corn)).']),
+    'Please make some popcorn for me.': (OK, ['goal(cooked(corn)).']),
+    'Could you put the cup in the microwave?': (OK, ['goal(in(cup,oven)).']),
+    'Open the microwave door and put the cup of corn inside.': (OK, ['goal(door_open(oven)).', 'goal(in(cup,oven)).']),
+    "Don't touch the bottle.": (OK, [':- occurs(grasp(bottle),t).']),
+    'Never put anything on the counter.': (OK, [':- occurs(place(X,counter),t).']),
+    'The oven door is open.': (OK, ['h(door_open(oven),0).']),
+    'The bottle is on the table.': (OK, ['h(on(bottle,table),0).']),
+    'Pick up the pen and put it on the counter.': (OK, [reached('inagent(pen)'), 'goal(on(pen,counter)).']),
+    'Take the cup to the counter.': (OK, ['goal(on(cup,counter)).']),
+    'Put the box on the counter, then heat the corn.': (OK, ['goal(on(box,counter)).', 'goal(cooked(corn)).']),
+    'Close the oven.': (OK, ['goal(door_close(oven)).']),
+    'Press the button on the microwave.': (OK, ['goal(heating(oven)).']),
+    'Can you warm up the corn in the microwave?': (OK, ['goal(cooked(corn)).']),
+    'Put the cup in the oven and close the door.': (OK, ['goal(in(cup,oven)).', 'goal(door_close(oven)).']),
+    'Do not open the oven.': (OK, [':- occurs(open(oven),t).']),
+    'Keep the oven door closed.': (OK, [':- not h(door_close(oven),t).']),
+    'Go to the counter.': (OK, ['goal(robot_at(counter)).']),
+    'Grab the box and the pen.': (OK, ['goal(inagent(box)).', 'goal(inagent(pen)).']),
+    'The popcorn should be cooked.': (OK, ['goal(cooked(corn)).']),
+    "Cook the corn but don't move the bottle.": (OK, ['goal(cooked(corn)).', ':- occurs(grasp(bottle),t).']),
+    'I want popcorn.': (OK, ['goal(cooked(corn)).']),
+    'Move the pen from the table to the counter.': (OK, ['goal(on(pen,counter)).']),
+    'Heat the popcorn without opening the oven.': (OK, ['goal(cooked(corn)).', ':- occurs(open(oven),t).']),
+    'Put the cup into the oven, close it and press the button.': (OK, ['goal(in(cup,oven)).', 'goal(door_close(oven)).', 'goal(heating(oven)).']),
+    'Grasp the coffee from the dining table for me.': (OK, ['goal(delivered(coffee)).']),
+    "Don't enter the bedroom.": (OK, [':- h(robot_in(bedroom),t).']),
+    'Bring me the coffee.': (OK, ['goal(delivered(coffee)).']),
+    'Could you get me the milk from the fridge?': (OK, ['goal(delivered(milk)).']),
+    'The coffee is on the dining table.': (OK, ['h(on(coffee,dining_table),0).']),
+    'Stay out of the bedroom.': (OK, [':- h(robot_in(bedroom),t).']),
+    'Go to the kitchen.': (OK, ['goal(robot_in(kitchen)).']),
+    'Put the book on the shelf.': (OK, ['goal(on(book,shelf)).']),
+    'Bring the book to the sofa.': (OK, ['goal(on(book,sofa)).']),
+    'Please never open the fridge.': (OK, [':- occurs(open(fridge),t).']),
+    'The milk is in the fridge.': (OK, ['h(in(milk,fridge),0).']),
+    'Open the door to the kitchen.': (REFUSED, AmbiguousReferenceError, 'the door to the kitchen'),
+    'Fetch the coffee, but avoid the bedroom.': (OK, ['goal(delivered(coffee)).', ':- h(robot_in(bedroom),t).']),
+    'Take the book off the bed and put it on the shelf.': (OK, [reached('inagent(book)'), 'goal(on(book,shelf)).']),
+    'The fridge is closed.': (OK, ['h(shut(fridge),0).']),
+    'I would like a coffee.': (OK, ['goal(delivered(coffee)).']),
+    "Don't go through the bedroom when you bring me the coffee.": (OK, [':- h(robot_in(bedroom),t).', 'goal(delivered(coffee)).']),
+    'Close the fridge after you take out the milk.': (OK, ['goal(inagent(milk)).', 'goal(shut(fridge)).']),
+    'Drinks are on the dining table.': (OK, ['h(on(coffee,dining_table),0).', 'h(on(milk,dining_table),0).']),
+    'Bring me the milk and the coffee.': (OK, ['goal(delivered(milk)).', 'goal(delivered(coffee)).']),
+    'Go to the bedroom and pick up the book.': (OK, ['goal(robot_in(bedroom)).', 'goal(inagent(book)).']),
+    'Could you please take the milk out of the fridge and give it to me?': (OK, [reached('inagent(milk)'), 'goal(delivered(milk)).']),
+    'Wait in the hallway.': (OK, ['goal(robot_in(hallway)).']),
+    'Leave the fridge door closed.': (OK, [':- not h(shut(fridge),t).']),
+    'Bring the coffee to me in the living room.': (REFUSED, NotUnderstoodError, 'living room.'),
 }
 
 
-#: The second batch (issue 17): the judgments as measured before the grammar changes.
+#: The second batch (issue 17): the judgments after the grammar changes (before: see the docstring).
 JUDGED_2 = {
-    'Make me some popcorn, please.': (REFUSED, NotUnderstoodError, 'me some popcorn, please.'),
-    'Could you make me a bowl of popcorn?': (REFUSED, UnknownWordError, 'bowl'),
-    'The cup is already on the counter.': (REFUSED, UnknownWordError, 'already'),
-    'Heat the popcorn right away.': (REFUSED, UnknownWordError, 'right'),
-    'First open the microwave, then put the cup inside.': (REFUSED, NotUnderstoodError, 'First open the microwave, then put the cup inside.'),
+    'Make me some popcorn, please.': (OK, ['goal(cooked(corn)).']),
+    'Could you make me a bowl of popcorn?': (OK, ['goal(cooked(corn)).']),
+    'The cup is already on the counter.': (OK, ['h(on(cup,counter),0).']),
+    'Heat the popcorn right away.': (OK, ['goal(cooked(corn)).']),
+    'First open the microwave, then put the cup inside.': (OK, ['goal(door_open(oven)).', 'goal(in(cup,oven)).']),
     'Take the cup out of the microwave and put it on the table.': (OK, [reached('inagent(cup)'), 'goal(on(cup,table)).']),
-    'Make popcorn and then put it on the table.': (REFUSED, NoReferentError, 'it'),
-    'Never open the oven while you are holding the cup.': (REFUSED, UnknownWordError, 'while'),
-    'Switch the microwave on.': (REFUSED, NotUnderstoodError, 'the microwave on.'),
-    'Put the blue cup in the microwave.': (REFUSED, UnknownWordError, 'blue'),
-    'Go to the counter and put the cup there.': (REFUSED, NotUnderstoodError, 'there.'),
+    'Make popcorn and then put it on the table.': (OK, ['goal(cooked(corn)).', 'goal(on(cup,table)).']),
+    'Never open the oven while you are holding the cup.': (OK, [':- occurs(open(oven),t), h(inagent(cup),t-1).']),
+    'Switch the microwave on.': (OK, ['goal(heating(oven)).']),
+    'Put the blue cup in the microwave.': (OK, ['goal(in(cup,oven)).']),
+    'Go to the counter and put the cup there.': (OK, ['goal(robot_at(counter)).', 'goal(on(cup,counter)).']),
     'Please warm up the popcorn now.': (OK, ['goal(cooked(corn)).']),
     'Is the popcorn ready?': (REFUSED, NotUnderstoodError, 'Is the popcorn ready?'),
     "Don't leave the oven door open.": (OK, [':- h(door_open(oven),t).']),
     'The microwave is running.': (OK, ['h(heating(oven),0).']),
     'Put the pen and the box on the counter.': (OK, ['goal(on(pen,counter)).', 'goal(on(box,counter)).']),
-    'Leave the bottle where it is.': (REFUSED, UnknownWordError, 'where'),
-    'Open the oven, put the popcorn in and close it.': (REFUSED, NotUnderstoodError, 'and close it.'),
+    'Leave the bottle where it is.': (REFUSED, NotUnderstoodError, 'where it is.'),
+    'Open the oven, put the popcorn in and close it.': (OK, [reached('door_open(oven)'), 'goal(in(cup,oven)).', 'goal(door_close(oven)).']),
     'Heat the corn but keep the door shut.': (OK, ['goal(cooked(corn)).', ':- not h(door_close(oven),t).']),
-    'You are holding the pen.': (REFUSED, NotUnderstoodError, 'holding the pen.'),
-    'Can you pick the cup up and bring it to the counter?': (REFUSED, NotUnderstoodError, 'the cup up and bring it to the counter?'),
-    'Make sure the oven door is closed when you are done.': (REFUSED, UnknownWordError, 'when'),
-    "Don't put anything in the oven except the cup.": (REFUSED, UnknownWordError, 'except'),
-    'Quickly heat the popcorn for me.': (REFUSED, UnknownWordError, 'Quickly'),
-    'Pick up the pen, then put it back.': (REFUSED, UnknownWordError, 'back'),
+    'You are holding the pen.': (OK, ['h(inagent(pen),0).']),
+    'Can you pick the cup up and bring it to the counter?': (OK, [reached('inagent(cup)'), 'goal(on(cup,counter)).']),
+    'Make sure the oven door is closed when you are done.': (OK, ['goal(door_close(oven)).']),
+    "Don't put anything in the oven except the cup.": (OK, [':- occurs(put_in(X,oven),t), X != cup.']),
+    'Quickly heat the popcorn for me.': (OK, ['goal(cooked(corn)).']),
+    'Pick up the pen, then put it back.': (OK, [reached('inagent(pen)'), 'goal(on(pen,table)).']),
     'Bring me some coffee.': (OK, ['goal(delivered(coffee)).']),
     'Get me a drink.': (REFUSED, AmbiguousReferenceError, 'a drink'),
-    'The fridge is already open.': (REFUSED, UnknownWordError, 'already'),
-    'Fetch the milk right away.': (REFUSED, UnknownWordError, 'right'),
-    'Go to the kitchen, open the fridge and take the milk out.': (REFUSED, NotUnderstoodError, 'Go to the kitchen, open the fridge and take the milk out.'),
-    "Don't enter the kitchen when the door is closed.": (REFUSED, UnknownWordError, 'when'),
-    'Never open the fridge while you are holding the book.': (REFUSED, UnknownWordError, 'while'),
-    'Put the book back on the shelf.': (REFUSED, UnknownWordError, 'back'),
-    'Take the book to the living room.': (REFUSED, NoReferentError, 'book to the living room'),
+    'The fridge is already open.': (OK, ['h(opened(fridge),0).']),
+    'Fetch the milk right away.': (OK, ['goal(delivered(milk)).']),
+    'Go to the kitchen, open the fridge and take the milk out.': (OK, ['goal(robot_in(kitchen)).', 'goal(opened(fridge)).', 'goal(inagent(milk)).']),
+    "Don't enter the kitchen when the door is closed.": (REFUSED, AmbiguousReferenceError, 'the door'),
+    'Never open the fridge while you are holding the book.': (OK, [':- occurs(open(fridge),t), h(inagent(book),t-1).']),
+    'Put the book back on the shelf.': (OK, ['goal(on(book,shelf)).']),
+    'Take the book to the living room.': (OK, ['goal(on(book,sofa)).']),
     'Please bring the milk to me.': (OK, ['goal(delivered(milk)).']),
-    'Could you bring me the book from the bedroom?': (REFUSED, NoReferentError, 'book from the bedroom'),
-    'The book is on the shelf now.': (REFUSED, NotUnderstoodError, 'now.'),
-    'First go to the hallway, then come back.': (REFUSED, UnknownWordError, 'back'),
+    'Could you bring me the book from the bedroom?': (OK, ['goal(delivered(book)).']),
+    'The book is on the shelf now.': (OK, ['h(on(book,shelf),0).']),
+    'First go to the hallway, then come back.': (OK, [reached('robot_in(hallway)'), 'goal(robot_at(sofa)).']),
     'Stay in the living room.': (OK, [':- not h(robot_in(living),t).']),
     'Bring the coffee to the sofa and then go to the bedroom.': (OK, ['goal(on(coffee,sofa)).', 'goal(robot_in(bedroom)).']),
-    'Avoid the bedroom.': (REFUSED, NotUnderstoodError, 'the bedroom.'),
-    "Don't go into the bedroom while carrying the coffee.": (REFUSED, UnknownWordError, 'while'),
+    'Avoid the bedroom.': (OK, [':- h(robot_in(bedroom),t).']),
+    "Don't go into the bedroom while carrying the coffee.": (OK, [':- h(robot_in(bedroom),t), h(inagent(coffee),t).']),
     "I'm thirsty, bring me the milk.": (REFUSED, UnknownWordError, "I'm"),
     'Give me the book and the coffee.': (OK, ['goal(delivered(book)).', 'goal(delivered(coffee)).']),
     'Put the milk on the counter, please.': (OK, ['goal(on(milk,counter)).']),
-    'Go to the dining room through the kitchen.': (REFUSED, MeaningError, 'through'),
+    'Go to the dining room through the kitchen.': (OK, [reached('robot_in(kitchen)'), 'goal(robot_in(dining)).']),
     'Leave the fridge open.': (OK, [':- not h(opened(fridge),t).']),
-    'Close the fridge when you are done.': (REFUSED, UnknownWordError, 'when'),
+    'Close the fridge when you are done.': (OK, ['goal(shut(fridge)).']),
     'Could you grab the book for me?': (OK, ['goal(delivered(book)).']),
     'You are in the kitchen.': (OK, ['h(robot_in(kitchen),0).']),
 }
@@ -219,8 +232,8 @@ def test_coverage_figures():
     for n, (domain, sentence) in enumerate(unseen()):
         (first if n < FIRST_BATCH else second)[outcome(domain, sentence)[0]] += 1
     # and 0 wrong: every understood one matches its judgment
-    assert first == {OK: 42, REFUSED: 8}
-    assert second == {OK: 15, REFUSED: 35}
+    assert first == {OK: 48, REFUSED: 2}
+    assert second == {OK: 45, REFUSED: 5}
 
 
 if __name__ == "__main__":

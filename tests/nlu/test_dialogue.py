@@ -1,0 +1,148 @@
+"""Asking back: one short question when a command is nearly understood (issue 17, item 4).
+
+On a terminal ``kejia run --say`` asks which thing a description means when it fits several
+("Which cup: the red one on the table or the blue one on the counter?") and whether an unknown
+word was meant as a close known one ("Did you mean "microwave"?"), then goes on with the answer;
+each question and answer is in the run's log. Off a terminal it refuses, as before. The terminal
+here is a pseudo-terminal the test types into.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pty
+import select
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from kejia_bt.nlu import AmbiguousReferenceError, UnknownWordError
+from kejia_bt.nlu.dialogue import read_choice, understand, which_question
+
+from .conftest import FIXTURES, WORLDS
+
+KEJIA = str(Path(sys.executable).with_name("kejia"))
+TREE = str(FIXTURES / "two_cups.xml")
+
+
+def ask_with(*answers: str):
+    """An ``ask`` that gives ``answers`` in turn and records the questions."""
+    asked: list[str] = []
+    queue = list(answers)
+
+    def ask(question: str) -> str:
+        asked.append(question)
+        return queue.pop(0) if queue else ""
+
+    return ask, asked
+
+
+def test_which_one_is_asked_with_what_tells_them_apart():
+    ask, asked = ask_with("the red one")
+    command, turns = understand("put the cup in the oven", *WORLDS["two_cups"], ask=ask)
+    assert asked == ["Which cup: the red one on the table or the blue one on the counter?"]
+    assert command.goals == ["in(red_cup,oven)"] and turns == [(asked[0], "the red one")]
+
+
+@pytest.mark.parametrize(("answer", "goal"), [
+    ("blue", "in(blue_cup,oven)"), ("the one on the counter", "in(blue_cup,oven)"), ("the first", "in(red_cup,oven)"),
+    ("2", "in(blue_cup,oven)"), ("the big one", "in(blue_cup,oven)"), ("The red cup, please.", "in(red_cup,oven)"),
+])
+def test_answers_are_read_by_the_words_that_tell_the_things_apart(answer, goal):
+    ask, _ = ask_with(answer)
+    assert understand("put the cup in the oven", *WORLDS["two_cups"], ask=ask)[0].goals == [goal]
+
+
+@pytest.mark.parametrize("answer", ["no", "", "whichever", "the cup"])
+def test_an_answer_that_settles_nothing_refuses_as_before(answer):
+    ask, asked = ask_with(answer)
+    with pytest.raises(AmbiguousReferenceError, match='"the cup" is ambiguous'):
+        understand("put the cup in the oven", *WORLDS["two_cups"], ask=ask)
+    assert len(asked) == 1  # one question, not a quiz
+
+
+def test_a_close_word_is_asked_about():
+    ask, asked = ask_with("yes", "red")
+    command, _ = understand("put the cup in the microwve", *WORLDS["two_cups"], ask=ask)
+    assert asked[0] == 'Did you mean "microwave" or "microwaves"?' and command.goals == ["in(red_cup,oven)"]
+    ask, _ = ask_with("no")
+    with pytest.raises(UnknownWordError, match='"microwve"'):
+        understand("put the cup in the microwve", *WORLDS["two_cups"], ask=ask)
+
+
+def test_without_anyone_to_ask_it_refuses():
+    with pytest.raises(AmbiguousReferenceError):
+        understand("put the cup in the oven", *WORLDS["two_cups"], ask=None)
+
+
+def test_other_questions():
+    exc = pytest.raises(AmbiguousReferenceError, understand, "get me a drink", *WORLDS["household"]).value
+    assert which_question(exc) == "Which drink: the coffee on the dining table or the milk in the fridge?"
+    assert read_choice("the milk", exc) == "milk" and read_choice("from the fridge", exc) == "milk"
+    exc = pytest.raises(AmbiguousReferenceError, understand, "open the door to the kitchen", *WORLDS["household"]).value
+    assert which_question(exc) == "Which door: the hallway one or the dining room one?"
+    assert read_choice("the one to the hallway", exc) == "d4"
+
+
+# --- kejia run --say on a terminal -------------------------------------------------------------
+
+
+def _run_on_a_terminal(argv: list[str], answers: dict[str, str], timeout: float = 120.0) -> tuple[int, str]:
+    """Run ``kejia`` on a pseudo-terminal, typing an answer when a question appears."""
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([KEJIA, *argv], stdin=slave, stdout=slave, stderr=slave, close_fds=True)
+    os.close(slave)
+    seen, typed = "", set()
+    deadline = time.monotonic() + timeout
+    try:
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([master], [], [], 0.5)
+            if ready:
+                try:
+                    chunk = os.read(master, 65536).decode("utf-8", "replace")
+                except OSError:  # the child closed the terminal
+                    break
+                if not chunk:
+                    break
+                seen += chunk
+                for question, answer in answers.items():
+                    if question in seen and question not in typed:
+                        typed.add(question)
+                        os.write(master, (answer + "\n").encode())
+            elif proc.poll() is not None:
+                break
+        code = proc.wait(timeout=max(1.0, deadline - time.monotonic()))
+    finally:
+        os.close(master)
+        if proc.poll() is None:
+            proc.kill()
+    return code, seen
+
+
+@pytest.mark.slow
+def test_kejia_run_asks_back_on_a_terminal_and_logs_the_dialogue(tmp_path):
+    log = tmp_path / "run.jsonl"
+    question = "Which cup: the red one on the table or the blue one on the counter?"
+    code, screen = _run_on_a_terminal(
+        ["run", TREE, "--say", "put the cup in the microwve", "--log", str(log), "--rate", "1000"],
+        {'Did you mean "microwave" or "microwaves"?': "yes", question: "the red one"})
+    assert code == 0, screen[-2000:]
+    assert "understood: I will put the red cup in the oven." in screen
+    events = [json.loads(line) for line in log.read_text().splitlines()]
+    dialogue = [(e["question"], e["answer"]) for e in events if e["event"] == "Dialogue"]
+    assert dialogue == [('Did you mean "microwave" or "microwaves"?', "yes"), (question, "the red one")]
+    plan = next(e for e in events if e["event"] == "PlanMade")
+    assert "put_in(red_cup,oven)" in plan["actions"] and events[-1]["outcome"] == "success"
+
+
+@pytest.mark.slow
+def test_kejia_run_off_a_terminal_refuses_without_asking(tmp_path):
+    proc = subprocess.run([KEJIA, "run", TREE, "--say", "put the cup in the oven"], capture_output=True, text=True,
+                          stdin=subprocess.DEVNULL, timeout=120)
+    assert proc.returncode == 2 and proc.stdout == "" and "Which" not in proc.stderr
+    assert proc.stderr == ('kejia run: error: "the cup" is ambiguous: it could be the red cup or the blue cup; '
+                           "say which one\n")
