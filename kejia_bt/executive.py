@@ -22,7 +22,7 @@ from kejia_bt.bt.host import GuardHost, PlanHost
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.bt.requests import ReplanKind, ReplanRequest
 from kejia_bt.compiler import compile_plan
-from kejia_bt.errors import KejiaError
+from kejia_bt.errors import KejiaError, UnknownNameError
 from kejia_bt.events import (
     BeliefUpdated,
     ConflictDetected,
@@ -176,11 +176,21 @@ class Executive(GuardHost, PlanHost):
         return found
 
     def _goals(self, node: PlanNode, planner: Planner) -> tuple[str, ...]:
-        return self.extra_goals or node.goals or planner.goals
+        goals = self.extra_goals or node.goals or planner.goals
+        if not goals and isinstance(planner, Planner):  # nothing to plan for: a fault in the tree or instance
+            raise KejiaError(f"{node.origin or node.name}: the <Plan> node has no goal= and its instance "
+                             f"{node.instance or '(none)'} no goal(F). fact")
+        return goals
 
     def _plan(self, node: PlanNode, state: WorldState) -> Plan | None:
         planner = self.planner(node)
-        result = planner.plan(state, self._goals(node, planner), (*node.constraints, *self.extra_constraints), horizon=node.horizon)
+        try:
+            result = planner.plan(state, self._goals(node, planner), (*node.constraints, *self.extra_constraints),
+                                  horizon=node.horizon)
+        except UnknownNameError as exc:  # a goal of the tree's node: located there
+            if not node.origin:
+                raise
+            raise UnknownNameError(f"{node.origin}: {exc}") from None
         if not isinstance(result, Plan):
             self._no_plan = result.explanation
             self.emit(NoPlanFound(**self._stamp(), node=node.name, status=result.status.value, explanation=result.explanation,

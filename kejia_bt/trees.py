@@ -24,10 +24,15 @@ default, and a type), so any module adds its own without editing this one::
 
 A missing or unknown port, a value of the wrong type, or children where none are taken are
 located errors (``file:line: node/path: message``) from the registered ports.
+
+Limits: elements nest at most :data:`MAX_DEPTH` deep, and a tree, its SubTrees expanded, has at
+most :data:`MAX_NODES` nodes (SubTree references multiply: ten levels of six references each
+would be 60 million); a file declares no DOCTYPE (no entities to expand or fetch).
 """
 
 from __future__ import annotations
 
+import math
 import re
 import xml.parsers.expat
 from collections.abc import Callable, Iterable, Mapping
@@ -42,8 +47,18 @@ from py_trees.common import Status
 from kejia_bt.bt.behaviours import ActionLeaf
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.bt.timers import WorldTimeout
-from kejia_bt.errors import KejiaError, close_matches
+from kejia_bt.errors import KejiaError, clip, close_matches, printable, quoted
+from kejia_bt.inputs import file_problem
 from kejia_bt.planning.plan import Constraint
+
+MAX_DEPTH = 100
+"""The deepest a tree may nest (elements in the file, and with its SubTrees expanded)."""
+
+MAX_NODES = 10_000
+"""The most nodes a tree may have with its SubTrees expanded."""
+
+MAX_ATTEMPTS = 1000
+"""The most attempts of a ``<Retry>``."""
 
 
 class TreeFileError(KejiaError):
@@ -63,18 +78,36 @@ def _read_xml(path: Path) -> _Element:
     stack: list[_Element] = []
     root: list[_Element] = []
 
+    def end(tag):
+        stack.pop()
+
+    count = [0]
+
     def start(tag, attrs):
+        if len(stack) >= MAX_DEPTH:
+            raise TreeFileError(f"{path}:{parser.CurrentLineNumber}: elements nest more than {MAX_DEPTH} deep")
+        count[0] += 1
+        if count[0] > MAX_NODES * 2:
+            raise TreeFileError(f"{path}:{parser.CurrentLineNumber}: more than {MAX_NODES * 2:,} elements")
         element = _Element(tag, dict(attrs), parser.CurrentLineNumber)
         (stack[-1].children if stack else root).append(element)
         stack.append(element)
 
-    def end(tag):
-        stack.pop()
+    def doctype(name, *_):
+        raise TreeFileError(f"{path}:{parser.CurrentLineNumber}: a tree file takes no DOCTYPE (no entities to expand)")
 
     parser.StartElementHandler = start
     parser.EndElementHandler = end
+    parser.StartDoctypeDeclHandler = doctype
+    problem = file_problem(path, "tree file")
+    if problem:
+        raise TreeFileError(problem)
     try:
-        parser.Parse(path.read_bytes(), True)
+        data = path.read_bytes()
+    except OSError as exc:
+        raise TreeFileError(f"{path}: cannot read the tree file: {exc.strerror or exc}") from None
+    try:
+        parser.Parse(data, True)
     except xml.parsers.expat.ExpatError as exc:
         raise TreeFileError(f"{path}:{exc.lineno}:{exc.offset + 1}: {xml.parsers.expat.ErrorString(exc.code)}") from None
     return root[0]
@@ -110,25 +143,39 @@ class Port:
             the text that raises ``ValueError`` for a bad value.
         default: the value when the attribute is absent; :data:`REQUIRED` (the default): it must be given.
         description: what it means (for documentation).
+        low, high: the smallest and largest value of a number (``int`` or ``float``; a ``float``
+            must be finite in any case).
     """
 
     name: str
     type: Callable[[str], Any] = str
     default: Any = REQUIRED
     description: str = ""
+    low: float | None = None
+    high: float | None = None
 
     @property
     def required(self) -> bool:
         return self.default is REQUIRED
 
     def parse(self, text: str) -> Any:
-        """The attribute's value; ``ValueError`` with what was expected when it is not one."""
+        """The attribute's value; ``ValueError`` with what was expected when it is not one
+        (a type may raise :class:`PortValueError` to say what itself)."""
         convert = _boolean if self.type is bool else self.type
+        kind = _TYPE_NAMES.get(self.type) or f"a {getattr(self.type, '__name__', 'value')}"
+        if self.low is not None or self.high is not None:
+            kind += f" from {self.low:,} to {self.high:,}" if self.low is not None and self.high is not None else (
+                f" of at least {self.low:,}" if self.low is not None else f" of at most {self.high:,}")
         try:
-            return convert(text)
+            value = convert(text)
         except (ValueError, TypeError):
-            kind = _TYPE_NAMES.get(self.type) or f"a {getattr(self.type, '__name__', 'value')}"
-            raise ValueError(f"port {self.name!r} must be {kind}, not {text!r}") from None
+            raise ValueError(f"port {self.name!r} must be {kind}, not {quoted(text)}") from None
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"port {self.name!r} must be {kind} (a finite number), not {quoted(text)}")
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and (
+                (self.low is not None and value < self.low) or (self.high is not None and value > self.high)):
+            raise ValueError(f"port {self.name!r} must be {kind}, not {quoted(text)}")
+        return value
 
 
 NAME = Port("name", default=None, description="the node's name (default: its tag); made unique in the tree")
@@ -158,6 +205,12 @@ class NodeSpec:
     where: str
     _builder: _Builder = field(repr=False)
     _depth: int = field(default=0, repr=False)
+    _level: int = field(default=0, repr=False)  # how deep the node is, SubTrees expanded
+
+    @property
+    def origin(self) -> str:
+        """``file:line: node/path``, for messages about the node later (at run time)."""
+        return f"{self.file}:{self.line}: {self.where}"
 
     @property
     def child(self) -> py_trees.behaviour.Behaviour:
@@ -179,7 +232,7 @@ class NodeSpec:
             raise self.fail(f"no <BehaviorTree ID={tree_id!r}>{close_matches(tree_id, trees)}")
         if self._depth > 16:
             raise self.fail("subtrees nest more than 16 deep (a cycle?)")
-        return self._builder.tree(tree_id, self.where, self._depth + 1)
+        return self._builder.tree(tree_id, self.where, self._depth + 1, self._level + 1)
 
 
 @dataclass(frozen=True)
@@ -258,14 +311,42 @@ _MEMORY = Port("memory", _memory, default=True, description="false: re-tick fini
 
 
 def _plan(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+    from kejia_bt.planning.program import constraint_rules
+    from kejia_bt.planning.state import normalise
+
     domain = node.path("domain")
     instance = node.path("instance") if node.ports["instance"] else None
     for label, file in (("domain", domain), ("instance", instance)):
-        if file is not None and not file.is_file():
-            raise node.fail(f"{label} file {file} does not exist")
-    constraints = [Constraint(c) for c in split_constraints(node.ports["constraints"])]
-    return PlanNode(node.name, str(domain), str(instance) if instance else None,
-                    split_list(node.ports["goal"]), constraints, node.ports["horizon"])
+        if file is None:
+            continue
+        problem = file_problem(file, f"{label} file")
+        if problem:
+            raise node.fail(f"{label} file {clip(str(file))}: {problem.partition(': ')[2]}")
+    goals = []
+    for goal in split_list(node.ports["goal"]):
+        try:
+            goals.append(normalise(goal))
+        except ValueError as exc:
+            raise node.fail(f"goal {quoted(goal)} is not a fluent: {exc}") from None
+    constraints = [Constraint(c, origin=node.origin) for c in split_constraints(node.ports["constraints"])]
+    for c in constraints:
+        constraint_rules(c.rule, f"{node.origin}: constraint {quoted(c.rule)}")
+    plan = PlanNode(node.name, str(domain), str(instance) if instance else None,
+                    goals, constraints, node.ports["horizon"])
+    plan.origin = node.origin
+    return plan
+
+
+def _skill(node: NodeSpec) -> py_trees.behaviour.Behaviour:
+    from kejia_bt.planning.state import normalise
+
+    try:
+        action = normalise(node.ports["action"])
+    except ValueError as exc:
+        raise node.fail(f"action {quoted(node.ports['action'])} is not an ASP action: {exc}") from None
+    leaf = ActionLeaf(name=node.name, action=action)
+    leaf.origin = node.origin
+    return leaf
 
 
 def _register_builtins() -> None:
@@ -285,9 +366,10 @@ def _register_builtins() -> None:
     for tag in ("Fallback", "Selector"):
         register_node_type(tag, selector, [_MEMORY], children="any", description="children in order until one succeeds")
     for tag in ("Retry", "RetryUntilSuccessful"):
-        register_node_type(tag, retry, [Port("num_attempts", int)], children="one", description="retry the child on failure")
-    register_node_type("Timeout", timeout, [Port("msec", int, description="on the world's clock")], children="one",
-                       description="fail the child after msec of world time")
+        register_node_type(tag, retry, [Port("num_attempts", int, low=1, high=MAX_ATTEMPTS)], children="one",
+                           description="retry the child on failure")
+    register_node_type("Timeout", timeout, [Port("msec", int, low=1, high=10**12, description="on the world's clock")],
+                       children="one", description="fail the child after msec of world time")
     register_node_type("Inverter", lambda n: py_trees.decorators.Inverter(name=n.name, child=n.child), children="one")
     register_node_type("ForceSuccess", lambda n: py_trees.decorators.FailureIsSuccess(name=n.name, child=n.child),
                        children="one")
@@ -298,14 +380,19 @@ def _register_builtins() -> None:
         Port("instance", default="", description="the instance file (static facts, prior state, goals)"),
         Port("goal", default="", description="goals, separated by ';' (default: the instance's)"),
         Port("constraints", default="", description="integrity constraints over step t"),
-        Port("horizon", int, default=30, description="the most steps a plan may have"),
+        Port("horizon", int, default=30, low=1, high=_max_horizon(), description="the most steps a plan may have"),
     ], description="plans at run time and runs the plan, replanning")
-    register_node_type("Skill", lambda n: ActionLeaf(name=n.name, action=n.ports["action"]), [Port("action")],
-                       description="one skill, no plan around it")
+    register_node_type("Skill", _skill, [Port("action")], description="one skill, no plan around it")
     register_node_type("AlwaysSuccess", lambda n: py_trees.behaviours.Success(name=n.name))
     register_node_type("AlwaysFailure", lambda n: py_trees.behaviours.Failure(name=n.name))
     register_node_type("SubTree", lambda n: n.subtree(n.ports["ID"]), [Port("ID")],
                        description="another <BehaviorTree> of the same file")
+
+
+def _max_horizon() -> int:
+    from kejia_bt.planning.planner import MAX_HORIZON
+
+    return MAX_HORIZON
 
 
 _register_builtins()
@@ -316,21 +403,29 @@ class _Builder:
         self.path = path
         self.trees = trees
         self.names: dict[str, int] = {}
+        self.nodes = 0
 
     def fail(self, element: _Element, where: str, message: str) -> TreeFileError:
         return TreeFileError(f"{self.path}:{element.line}: {where}: {message}")
 
     def unique(self, name: str) -> str:
+        name = printable(name)
         count = self.names.get(name, 0)
         self.names[name] = count + 1
         return name if count == 0 else f"{name} ({count + 1})"
 
-    def build(self, element: _Element, where: str, depth: int = 0) -> py_trees.behaviour.Behaviour:
+    def build(self, element: _Element, where: str, depth: int = 0, level: int = 0) -> py_trees.behaviour.Behaviour:
         tag = element.tag
-        where = f"{where}/{element.attrs.get('name', tag)}"
+        where = f"{where}/{clip(element.attrs.get('name', tag), 40)}"
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            raise self.fail(element, where, f"the tree has more than {MAX_NODES:,} nodes with its SubTrees expanded")
+        if level > MAX_DEPTH:
+            raise self.fail(element, where, f"the tree nests more than {MAX_DEPTH} deep with its SubTrees expanded")
         node_type = _NODE_TYPES.get(tag)
         if node_type is None:
-            raise self.fail(element, where, f"unknown node type <{tag}>{close_matches(tag, _NODE_TYPES)}")
+            matches = close_matches(tag, _NODE_TYPES) if len(tag) < 100 else ""
+            raise self.fail(element, where, f"unknown node type <{clip(tag, 40)}>{matches}")
         ports = {p.name: p for p in node_type.ports}
         missing = sorted(name for name, p in ports.items() if p.required and name not in element.attrs)
         if missing:
@@ -338,14 +433,15 @@ class _Builder:
         unknown = set(element.attrs) - set(ports)
         if unknown:
             first = sorted(unknown)[0]
-            raise self.fail(element, where, f"<{tag}> has no port {first!r}{close_matches(first, ports)}")
+            matches = close_matches(first, ports) if len(first) < 100 else ""
+            raise self.fail(element, where, f"<{tag}> has no port {quoted(first, 40)}{matches}")
         name = self.unique(element.attrs.get("name", tag))
         kids = element.children
         if node_type.children == "one" and len(kids) != 1:
             raise self.fail(element, where, f"<{tag}> needs exactly one child, has {len(kids)}")
         if node_type.children == "none" and kids:
             raise self.fail(element, where, f"<{tag}> is a leaf and takes no children")
-        children = [self.build(c, where, depth) for c in kids]
+        children = [self.build(c, where, depth, level + 1) for c in kids]
         values: dict[str, Any] = {}
         for port in node_type.ports:
             if port.name not in element.attrs:
@@ -355,15 +451,15 @@ class _Builder:
                 values[port.name] = port.parse(element.attrs[port.name])
             except ValueError as exc:
                 raise self.fail(element, where, str(exc)) from None
-        spec = NodeSpec(tag, name, values, children, self.path, element.line, where, self, depth)
+        spec = NodeSpec(tag, name, values, children, self.path, element.line, where, self, depth, level)
         return node_type.builder(spec)
 
-    def tree(self, tree_id: str, where: str = "", depth: int = 0) -> py_trees.behaviour.Behaviour:
+    def tree(self, tree_id: str, where: str = "", depth: int = 0, level: int = 0) -> py_trees.behaviour.Behaviour:
         element = self.trees[tree_id]
         roots = element.children
         if len(roots) != 1:
-            raise self.fail(element, f"{where}/{tree_id}", f"<BehaviorTree> needs exactly one root node, has {len(roots)}")
-        return self.build(roots[0], f"{where}/{tree_id}" if not where else where, depth)
+            raise self.fail(element, f"{where}/{clip(tree_id, 40)}", f"<BehaviorTree> needs exactly one root node, has {len(roots)}")
+        return self.build(roots[0], f"{where}/{clip(tree_id, 40)}" if not where else where, depth, level)
 
 
 def load_tree(path: str | Path) -> py_trees.behaviour.Behaviour:
@@ -373,8 +469,6 @@ def load_tree(path: str | Path) -> py_trees.behaviour.Behaviour:
         TreeFileError: ``file:line: node/path: message`` for any fault in the file.
     """
     path = Path(path)
-    if not path.is_file():
-        raise TreeFileError(f"{path}: no such tree file")
     root = _read_xml(path)
     if root.tag != "root":
         raise TreeFileError(f"{path}:{root.line}: the document element must be <root>, not <{root.tag}>")
@@ -383,7 +477,8 @@ def load_tree(path: str | Path) -> py_trees.behaviour.Behaviour:
         raise TreeFileError(f"{path}:{root.line}: no <BehaviorTree> in the file")
     main = root.attrs.get("main_tree_to_execute") or next(iter(trees))
     if main not in trees:
-        raise TreeFileError(f"{path}:{root.line}: main_tree_to_execute={main!r} is not a tree{close_matches(main, trees)}")
+        raise TreeFileError(f"{path}:{root.line}: main_tree_to_execute={quoted(main, 40)} is not a tree"
+                            f"{close_matches(main, trees) if len(main) < 100 else ''}")
     return _Builder(path, trees).tree(main)
 
 

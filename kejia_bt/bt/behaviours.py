@@ -18,6 +18,7 @@ from py_trees.common import Access, Status
 
 from kejia_bt.bt.host import NO_HOST, GuardHost
 from kejia_bt.bt.requests import ReplanKind, ReplanRequest
+from kejia_bt.errors import KejiaError
 from kejia_bt.planning.plan import PlanStep
 from kejia_bt.planning.state import WorldState
 from kejia_bt.skills.base import Skill, SkillStatus
@@ -32,6 +33,7 @@ class ActionLeaf(py_trees.behaviour.Behaviour):
     def __init__(self, name: str, action: str) -> None:
         super().__init__(name=name)
         self.action = action
+        self.origin = ""  # where a tree file declared it (file:line: node/path), for messages
         self.world: World = None  # type: ignore[assignment]  # (set by setup())
         self.skill: Skill | None = None
         self.ticks = 0
@@ -42,7 +44,12 @@ class ActionLeaf(py_trees.behaviour.Behaviour):
             raise RuntimeError(f"{self.name}: setup() needs world=")
 
     def initialise(self) -> None:
-        self.skill = self.world.skill(self.action)
+        try:
+            self.skill = self.world.skill(self.action)
+        except KejiaError as exc:  # no such skill: located at the tree's node, when it has one
+            if not self.origin:
+                raise
+            raise type(exc)(f"{self.origin}: {exc}") from None
         self.ticks = 0
         self.skill.start(self.action)
 

@@ -47,6 +47,7 @@ class PlanNode(py_trees.decorators.Decorator):
         # the request whose replan is waiting to be ticked, and the plan's latency
         self.awaiting_first_tick: tuple[ReplanRequest, float] | None = None
         self.request_key = f"/kejia/replan/{self.id.hex}"
+        self.origin = ""  # where a tree file declared it (file:line: node/path), for messages
 
     def setup(self, **kwargs) -> None:
         self.executive = kwargs.get("executive", self.executive)

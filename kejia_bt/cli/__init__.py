@@ -11,6 +11,9 @@ A plugin command is imported only when it is the command given (``kejia --help``
 the first line of its module's docstring, read without importing it), so a slow or broken one
 costs the others nothing; a broken one, when given, is one line on stderr and exit 2.
 Faults in the user's input (:class:`kejia_bt.errors.KejiaError`) print one line and exit 2.
+Every value is checked where it is read, with a located message; should anything else escape a
+command (a bug), it is still one line, ``kejia CMD: internal error: TYPE: message``, and exit 1.
+Messages are printed as one line of printable characters, clipped (:func:`kejia_bt.errors.one_line`).
 """
 
 from __future__ import annotations
@@ -25,14 +28,14 @@ from importlib.metadata import EntryPoint
 from pathlib import Path
 
 from kejia_bt import __version__, plugins
-from kejia_bt.errors import KejiaError
+from kejia_bt.errors import KejiaError, one_line
 
 COMMANDS = ("plan", "check", "run", "render", "parse")  # built in: kejia_bt.cli.<name>_cmd
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # argparse's own usage errors: one line, exit 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, one_line(f"{self.prog}: error: {message}") + "\n")
 
 
 def _warn(message: str) -> None:
@@ -120,16 +123,50 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def _not_text(arguments: Sequence[str]) -> str | None:
+    """The first argument that is not UTF-8 text (Python keeps its bytes as lone surrogates)."""
+    for i, word in enumerate(arguments, 1):
+        try:
+            word.encode("utf-8")
+        except UnicodeEncodeError:
+            return f"argument {i} ({one_line(word, 60)}) is not UTF-8 text"
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 task failed, 2 bad input)."""
     arguments = list(sys.argv[1:] if argv is None else argv)
+    command = _command_word(arguments) or ""
+    name = f"kejia {command}" if command else "kejia"
+    problem = _not_text(arguments)
+    if problem:
+        print(f"{name}: error: {problem}", file=sys.stderr)
+        return 2
     parser = build_parser(arguments)
     args = parser.parse_args(arguments)
+    name = f"kejia {args.command}"
     try:
         return int(args.func(args))
     except KejiaError as exc:
-        print(f"kejia {args.command}: error: {exc}", file=sys.stderr)
+        print(one_line(f"{name}: error: {exc}"), file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
-        print(f"kejia {args.command}: interrupted", file=sys.stderr)
+        print(f"{name}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout went away (kejia plan ... | head)
+        _quiet_stdout()
+        return 1
+    except Exception as exc:  # a bug: still one line, no traceback
+        print(one_line(f"{name}: internal error: {type(exc).__name__}: {exc}"), file=sys.stderr)
+        return 1
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's own flush at exit does not fail again."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass

@@ -12,7 +12,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from kejia_bt.errors import KejiaError
+from kejia_bt.cli.common import add_ground_timeout, grounding_limits
+from kejia_bt.errors import KejiaError, one_line
 from kejia_bt.planning.check import check
 
 
@@ -21,6 +22,7 @@ def add_parser(sub) -> None:
     p.add_argument("domain")
     p.add_argument("instance", nargs="?")
     p.add_argument("--strict", action="store_true", help="treat clingo's warnings (undefined atoms) as errors")
+    add_ground_timeout(p)
     p.add_argument("--lexicon", default=None, metavar="FILE.toml",
                    help="the domain's lexicon (default: DOMAIN.lexicon.toml beside it, if there is one)")
     p.set_defaults(func=run)
@@ -29,19 +31,21 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     if args.instance is None:  # the instance the domain's lexicon names, if any
         args.instance = _lexicon_instance(args)
-    report = check(args.domain, args.instance, strict=args.strict)
+    with grounding_limits(args):
+        report = check(args.domain, args.instance, strict=args.strict)
     for warning in report.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    lexicon, lexicon_problems = _check_lexicon(args)
+        print(one_line(f"warning: {warning}"), file=sys.stderr)
+    # (a domain or instance that cannot be read is one problem, not one more for the lexicon too)
+    lexicon, lexicon_problems = _check_lexicon(args) if report.ok else (None, [])
     if report.ok and not lexicon_problems:
         print(f"OK {args.domain}{' ' + args.instance if args.instance else ''}: {report.summary}")
         if lexicon:
             print(f"OK {lexicon}: {lexicon_summary(args)}")
         return 0
     for problem in [*report.problems, *lexicon_problems]:
-        print(problem, file=sys.stderr)
+        print(one_line(problem), file=sys.stderr)
     where = f"{args.domain} and {lexicon}" if lexicon_problems else args.domain
-    print(f"{len(report.problems) + len(lexicon_problems)} problem(s) in {where}", file=sys.stderr)
+    print(one_line(f"{len(report.problems) + len(lexicon_problems)} problem(s) in {where}"), file=sys.stderr)
     return 2
 
 
@@ -69,7 +73,10 @@ def _lexicon_instance(args) -> str | None:
     from kejia_bt.nlu.lexicon import lexicon_path
 
     path = Path(args.lexicon) if args.lexicon else lexicon_path(args.domain)
-    if not path.is_file():
+    try:
+        if not path.is_file():
+            return None
+    except OSError:  # (a name too long: the domain's own check says what is wrong)
         return None
     m = re.search(r'^\s*instance\s*=\s*"([^"]+)"', path.read_bytes().decode("utf-8", "replace"), re.M)
     return str(path.parent / m.group(1)) if m else None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from typing import IO
 
@@ -109,7 +110,8 @@ class JsonlLog:
     """Every tick (each node's status and feedback) and every event, one JSON object per line."""
 
     def __init__(self, path: str) -> None:
-        self.file = open(path, "w")
+        self.path = path
+        self.file = open(path, "w", encoding="utf-8")
 
     def event(self, event: Event) -> None:
         self.file.write(json.dumps(event.to_json()) + "\n")
@@ -120,6 +122,14 @@ class JsonlLog:
 
     def close(self) -> None:
         self.file.close()
+
+    def discard(self) -> None:
+        """Close and remove the log: the run it was recording ended in a fault."""
+        self.file.close()
+        try:
+            os.unlink(self.path)
+        except OSError:
+            pass
 
 
 def is_terminal(stream=sys.stdout) -> bool:

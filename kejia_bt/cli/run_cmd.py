@@ -8,15 +8,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from kejia_bt.bt.plan_node import PlanNode
+from kejia_bt.cli.common import add_ground_timeout, grounding_limits, picture
 from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
 from kejia_bt.errors import KejiaError
 from kejia_bt.events import Dialogue
 from kejia_bt.executive import Executive
+from kejia_bt.inputs import number, output_file, whole_number
 from kejia_bt.planning.plan import Constraint
 from kejia_bt.planning.planner import Planner
 from kejia_bt.trees import load_tree
 from kejia_bt.world import World
 from kejia_bt.worlds.registry import WorldKind, world_kind, world_kinds
+from kejia_bt.worlds.scenario import MAX_TICKS_PER_ACTION
 from kejia_bt.worlds.symbolic import SymbolicWorld
 
 if TYPE_CHECKING:
@@ -29,17 +32,19 @@ def add_parser(sub) -> None:
     p.add_argument("--world", default="symbolic", metavar="KIND",
                    help=f"the world to run in: {', '.join(world_kinds())} (default %(default)s)")
     p.add_argument("--scenario", metavar="FILE", help="people and failures to script (TOML)")
-    p.add_argument("--log", metavar="FILE.jsonl", help="write every tick and event as JSON lines")
+    p.add_argument("--log", metavar="FILE.jsonl", type=output_file(), help="write every tick and event as JSON lines")
     p.add_argument("--say", metavar="SENTENCE", help="an English command: its goals, constraints and facts apply")
     p.add_argument("--listen", metavar="FILE.wav", help="a spoken command (recognised offline), then as --say")
     p.add_argument("--yes", action="store_true", help="do not echo the understood command before running")
-    p.add_argument("--max-replans", type=int, default=10)
-    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="seconds of world time")
-    p.add_argument("--ticks-per-action", type=int, default=3, help="symbolic world: ticks an action takes")
-    p.add_argument("--rate", type=float, default=None, metavar="HZ", help="pace ticks in real time (default: 20 Hz on a terminal, unpaced otherwise)")
-    p.add_argument("--render", metavar="FILE.svg", help="draw the tree as it stood at the end (SVG/PNG/dot)")
-    p.add_argument("--record", metavar="FILE.mp4", help="a video, in a world kind with a recorder (sapien: the overview, head and gripper cameras)")
+    p.add_argument("--max-replans", type=whole_number(0, 1000), default=10, help="replans allowed in the run, 0 to 1,000")
+    p.add_argument("--time-limit", type=number(0.0, 1e7, low_open=True), default=None, metavar="S", help="seconds of world time")
+    p.add_argument("--ticks-per-action", type=whole_number(1, MAX_TICKS_PER_ACTION), default=3,
+                   help=f"symbolic world: ticks an action takes, 1 to {MAX_TICKS_PER_ACTION:,}")
+    p.add_argument("--rate", type=number(0.1, 1e9, "a rate in Hz"), default=None, metavar="HZ", help="pace ticks in real time (default: 20 Hz on a terminal, unpaced otherwise)")
+    p.add_argument("--render", metavar="FILE.svg", type=picture(), help="draw the tree as it stood at the end (SVG/PNG/dot)")
+    p.add_argument("--record", metavar="FILE.mp4", type=output_file(".mp4"), help="a video, in a world kind with a recorder (sapien: the overview, head and gripper cameras)")
     p.add_argument("--strict", action="store_true")
+    add_ground_timeout(p)
     p.set_defaults(func=run)
 
 
@@ -97,8 +102,16 @@ def _ask(question: str) -> str:
 
 
 def run(args) -> int:
+    with grounding_limits(args):
+        return _run(args)
+
+
+def _run(args) -> int:
     kind = _kind(args.world)
     root = load_tree(args.tree)
+    if not _plan_nodes(root):
+        raise KejiaError(f"{args.tree}:1: the tree has no <Plan> node: the world needs a domain "
+                         "(kejia render draws the tree)")
     goals: tuple[str, ...] = ()
     constraints: tuple[Constraint, ...] = ()
     facts: tuple[str, ...] = ()
@@ -162,6 +175,11 @@ def run(args) -> int:
 
     try:
         result = executive.run(root, on_tick=on_tick)
+    except Exception:
+        if log:  # bad input met mid-run (or a bug): no half-written log is left
+            log.discard()
+            log = None
+        raise
     finally:
         if log:
             log.close()

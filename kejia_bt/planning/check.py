@@ -15,7 +15,7 @@ import clingo.ast as ast
 
 from kejia_bt.errors import KejiaError
 from kejia_bt.planning.plan import Plan
-from kejia_bt.planning.planner import Planner
+from kejia_bt.planning.planner import NoFluentsError, Planner
 from kejia_bt.planning.program import location, parse_file
 
 
@@ -116,24 +116,37 @@ def check(domain: str | Path, instance: str | Path | None = None, *, strict: boo
     """Check ``domain`` (and ``instance``, which must solve) against the domain contract.
 
     Returns a report; a file that does not parse is a problem in the report, not an exception.
+    Without an instance, a domain whose fluents come from an instance's objects (the shipped
+    ones) gets the static checks only, on the actions and fluents its rules declare.
     """
     domain = Path(domain)
     report = CheckReport(domain, Path(instance) if instance else None)
+    planner: Planner | None = None
     try:
         statements = parse_file(domain)
         planner = Planner(domain, instance, strict=strict)
+    except NoFluentsError as exc:
+        if instance is not None:
+            report.problems.append(str(exc))
+            return report
     except KejiaError as exc:
         report.problems.append(str(exc))
         return report
-    report.warnings = planner.warnings
+    report.warnings = planner.warnings if planner else []
     rules = _read_rules(statements)
     top = f"{domain}:1:1"
 
     def where(kind: str, sig: tuple[str, int]) -> str:
         return rules.declared.get((kind, sig), top)
 
-    action_sigs = sorted({_sig_of(a) for a in planner.actions})
-    fluent_sigs = sorted({_sig_of(f) for f in planner.fluents})
+    if planner is None:  # no instance, and the domain makes no fluent without one
+        action_sigs = sorted(sig for kind, sig in rules.declared if kind == "action")
+        fluent_sigs = sorted(sig for kind, sig in rules.declared if kind == "fluent")
+        if not fluent_sigs:
+            report.problems.append(f"{top}: no fluent/1 is declared (a rule 'fluent(F) :- ...')")
+    else:
+        action_sigs = sorted({_sig_of(a) for a in planner.actions})
+        fluent_sigs = sorted({_sig_of(f) for f in planner.fluents})
     if not action_sigs:
         report.problems.append(f"{top}: no action/1 is declared (with this instance)")
     for sig in action_sigs:
@@ -149,15 +162,22 @@ def check(domain: str | Path, instance: str | Path | None = None, *, strict: boo
                     f"{where('fluent', sig)}: fluent {sig[0]}/{sig[1]} has no inertia rule "
                     f"('h({sig[0]}(...),t) :- h({sig[0]}(...),t-1), not ...')"
                 )
-    for fluent in sorted(planner.observable - planner.fluents):
+    for fluent in sorted(planner.observable - planner.fluents) if planner else ():
         report.problems.append(f"{where('observable', _sig_of(fluent))}: observable {fluent} is not a fluent")
     if not rules.goal_rule:
         report.problems.append(f"{top}: no goal rule in '#program check(t).' (':- query(t), goal(F), not h(F,t).')")
 
-    if instance is not None and not report.problems:
-        result = planner.plan()
+    if planner is not None and instance is not None and not report.problems and not planner.goals:
+        report.problems.append(f"{instance}:1:1: the instance has no goal(F). fact: there is nothing to solve")
+    if planner is not None and instance is not None and not report.problems:
+        try:
+            result = planner.plan()
+        except KejiaError as exc:  # an inconsistent initial state, a grounding limit
+            report.problems.append(str(exc))
+            return report
         if not isinstance(result, Plan):
-            report.problems.append(f"{instance}: the instance does not solve: {result.explanation}")
+            goals = [word.partition(" ")[2] for word in result.core if word.startswith("goal ")]
+            report.problems.append(f"{planner.goal_location(goals)}: the instance does not solve: {result.explanation}")
         else:
             for i, state in enumerate(result.states):
                 after = planner.apply(state, None)
@@ -172,4 +192,6 @@ def check(domain: str | Path, instance: str | Path | None = None, *, strict: boo
             report.summary = f"{len(action_sigs)} actions, {len(fluent_sigs)} fluent kinds; the instance solves in {len(result)} steps"
     elif not report.problems:
         report.summary = f"{len(action_sigs)} actions, {len(fluent_sigs)} fluent kinds"
+        if planner is None:
+            report.summary += " (static checks: give an instance to ground and solve it)"
     return report

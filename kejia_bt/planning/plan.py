@@ -15,10 +15,13 @@ class Constraint:
     Attributes:
         rule: the rule text, e.g. ``":- occurs(open(oven),t)."``.
         label: words for explanations (the sentence it came from); the rule text when empty.
+        origin: where it was given, for messages about it (``--constraint``, a tree's
+            ``file:line: node/path``); not part of its identity.
     """
 
     rule: str
     label: str = ""
+    origin: str = field(default="", compare=False)
 
     @property
     def name(self) -> str:

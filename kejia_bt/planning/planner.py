@@ -27,13 +27,16 @@ from pathlib import Path
 import clingo
 import clingo.ast as ast
 
-from kejia_bt.errors import DomainError, UnknownNameError, close_matches
+from kejia_bt.errors import DomainError, UnknownNameError, clip, close_matches
+from kejia_bt.planning.grounding import GroundingLimitError, GroundingLimits, check_grounding, default_limits, probe
 from kejia_bt.planning.plan import Constraint, NoPlan, Plan, PlanStatus, PlanStep
 from kejia_bt.planning.program import (
     Instance,
     MessageLog,
     add_statements,
     constraint_statements,
+    constraint_where,
+    located_message,
     parse_file,
     parse_text,
     split_instance,
@@ -54,7 +57,21 @@ goal(F) :- kejia_goal(F).
 :- occurs(A,t), kejia_off(t).
 """
 
+_FIRST_PARTS = [("base", []), ("check", [clingo.Number(0)]), ("step", [clingo.Number(1)]), ("check", [clingo.Number(1)])]
+"""What a new planner grounds (the probe grounds the same first, in a child process)."""
+
 DEFAULT_HORIZON = 30
+MAX_HORIZON = 200
+"""The most steps a plan may have: the search costs about the square of the horizon (a kitchen
+goal that cannot be reached takes about 12 s to refute at 200 steps)."""
+
+
+class NoFluentsError(DomainError):
+    """The domain, with the instance (if any), declares no fluent: there is nothing to plan over."""
+
+
+class InconsistentInstanceError(DomainError):
+    """The instance's initial state breaks the domain's integrity rules."""
 
 
 class Planner:
@@ -65,13 +82,16 @@ class Planner:
         instance: an instance file: static facts, ``h(F,0).`` initial state, ``goal(F).`` goals.
         extra: more static ASP text (facts from dialogue, a benchmark's objects).
         strict: treat clingo's warnings (undefined atoms) as errors.
+        limits: the time and memory grounding may take (:mod:`kejia_bt.planning.grounding`;
+            default: :func:`~kejia_bt.planning.grounding.default_limits`).
         ground_ahead: steps to ground per ground call, when the search needs a step not yet
             grounded (1: one at a time). Steps past the horizon stay idle, so plans stay shortest;
             fewer, larger ground calls make long plans faster to find (gringo's cost per call
             is large), at the price of idle steps in every later solve (bench/planning.py).
 
     Raises:
-        DomainError: a file does not parse or ground (the message is located).
+        DomainError: a file does not parse or ground (the message is located), or grounding does
+            not end within the limits (:class:`~kejia_bt.planning.grounding.GroundingLimitError`).
         UnknownNameError: the instance's state or goals use fluents the domain does not declare.
     """
 
@@ -83,6 +103,7 @@ class Planner:
         extra: str = "",
         strict: bool = False,
         ground_ahead: int = 1,
+        limits: GroundingLimits | None = None,
     ) -> None:
         if ground_ahead < 1:
             raise ValueError(f"ground_ahead must be at least 1, not {ground_ahead}")
@@ -97,6 +118,11 @@ class Planner:
             inst.initial.update(more.initial)
             inst.goals.update(more.goals)
         self._static_statements = [*statements, *inst.static]  # (the state repair grounds them too)
+        self.limits = limits or default_limits()
+        self._initial_where = dict(inst.initial)
+        self._goals_where = dict(inst.goals)
+        files = f"{self.domain_path}{' with ' + str(self.instance_path) if self.instance_path else ''}"
+        check_grounding(self._static_statements, _FIRST_PARTS, files, _KEJIA_BASE, self.limits)
         self._repair: StateRepair | None = None
         self._log = MessageLog()
         self._ctl = clingo.Control(["--models=1"], logger=self._log, message_limit=1000)
@@ -106,7 +132,8 @@ class Planner:
             self._ctl.add("base", [], _KEJIA_BASE)
             self._ctl.ground([("base", []), ("check", [clingo.Number(0)])])
         except RuntimeError as exc:
-            raise DomainError(self._log.errors[0] if self._log.errors else f"{self.domain_path}: {exc}") from None
+            raise DomainError(located_message(self._log.errors[0]) if self._log.errors
+                              else f"{self.domain_path}: {exc}") from None
         self._grounded = 0
         self._constraints: dict[str, str] = {}  # rule text -> guard atom name
         self._values: dict[clingo.Symbol, bool | None] = {}
@@ -125,7 +152,11 @@ class Planner:
             str(a.symbol.arguments[0]) for a in atoms.by_signature("observable", 1)
         )
         if not self.fluents:
-            raise DomainError(f"{self.domain_path}: declares no fluent/1 (with this instance): nothing to plan over")
+            if self.instance_path:
+                raise NoFluentsError(f"{self.instance_path}:1:1: with this instance, {self.domain_path} declares no "
+                                     "fluent/1 (do its fluent(F) rules need objects or places the instance lacks?)")
+            raise NoFluentsError(f"{self.domain_path}:1:1: declares no fluent/1 without an instance: give one "
+                                 "(its objects and places make the fluents)")
         self._fluent_sym = {str(a.symbol.arguments[0]): a.symbol.arguments[0] for a in atoms.by_signature("fluent", 1)}
         self._init_sym = {f: clingo.Function("kejia_init", [s]) for f, s in self._fluent_sym.items()}
         self._goal_sym = {f: clingo.Function("kejia_goal", [s]) for f, s in self._fluent_sym.items()}
@@ -153,10 +184,17 @@ class Planner:
             parts += [("step", [clingo.Number(k)]), ("check", [clingo.Number(k)])]
             parts += [(guard, [clingo.Number(k)]) for guard in self._constraints.values()]
         if parts:
+            start = time.perf_counter()
             try:
                 self._ctl.ground(parts)
             except RuntimeError as exc:
-                raise DomainError(self._log.errors[-1] if self._log.errors else f"{self.domain_path}: {exc}") from None
+                raise DomainError(located_message(self._log.errors[-1]) if self._log.errors
+                                  else f"{self.domain_path}: {exc}") from None
+            took = time.perf_counter() - start
+            if self._grounded and took > self.limits.time_s:  # (step 1 was probed; later ones cannot be stopped)
+                raise GroundingLimitError(
+                    f"{self.domain_path}: grounding step {horizon} took {took:.1f} s, more than the limit of "
+                    f"{self.limits.time_s:g} s: the program grows with the horizon")
             self._grounded = horizon
 
     def _guard(self, constraint: Constraint) -> clingo.Symbol:
@@ -168,13 +206,26 @@ class Planner:
             statements = constraint_statements(constraint, name)
             loc = statements[0].location
             header = ast.Program(loc, name, [ast.Id(loc, "t")])
+            verdict = probe([*self._static_statements, header, *statements],
+                            f"{_KEJIA_BASE}\n#program {name}_base.\n#external {name}.",
+                            [*_FIRST_PARTS, (f"{name}_base", []), (name, [clingo.Number(1)])], self.limits)
+            if verdict:
+                how = (f"grounding does not end within {self.limits.time_s:g} s" if verdict == "time"
+                       else f"grounding needs more than {self.limits.memory_mb:,} MB")
+                raise GroundingLimitError(f"{constraint_where(constraint)}: {how} (its body matches too many "
+                                          "combinations of atoms)")
+            start = time.perf_counter()
             try:
                 add_statements(self._ctl, [header, *statements])
                 self._ctl.add(f"{name}_base", [], f"#external {name}.")
                 self._ctl.ground([(f"{name}_base", []), *((name, [clingo.Number(k)]) for k in range(1, self._grounded + 1))])
             except RuntimeError as exc:
-                detail = self._log.errors[-1] if self._log.errors else str(exc)
-                raise DomainError(f"constraint {constraint.name!r}: {detail}") from None
+                detail = located_message(self._log.errors[-1]) if self._log.errors else str(exc)
+                raise DomainError(f"{constraint_where(constraint)}: {detail}") from None
+            took = time.perf_counter() - start
+            if took > self.limits.time_s:
+                raise GroundingLimitError(f"{constraint_where(constraint)}: grounding it took {took:.1f} s, more than "
+                                          f"the limit of {self.limits.time_s:g} s")
             self._constraints[rule] = name
         return clingo.Function(name)
 
@@ -287,7 +338,7 @@ class Planner:
             state: the initial state s0; a replan passes the perceived state.
             goals: goal fluents (the instance's by default); all must hold in the last state.
             constraints: user constraints (rules over step ``t``), or their rule texts.
-            horizon: the largest number of steps to try.
+            horizon: the largest number of steps to try (0 to :data:`MAX_HORIZON`).
             timeout: seconds for the whole search (grounding checked between steps; the solver
                 is cancelled mid-search), or None for no limit.
 
@@ -298,7 +349,15 @@ class Planner:
         Raises:
             UnknownNameError: a goal or state fluent the domain does not declare.
             DomainError: a constraint that does not parse or ground.
+            InconsistentInstanceError: the state is the instance's, and it is inconsistent (a
+                fault in the instance file, located at its fluents; another inconsistent state
+                is a NoPlan).
+            ValueError: a horizon out of range, a timeout that is not a positive number.
         """
+        if isinstance(horizon, bool) or not isinstance(horizon, int) or not 0 <= horizon <= MAX_HORIZON:
+            raise ValueError(f"horizon must be a whole number from 0 to {MAX_HORIZON}, not {horizon!r}")
+        if timeout is not None and not (timeout > 0 and timeout != float("inf")):
+            raise ValueError(f"timeout must be a positive number of seconds (or None), not {timeout!r}")
         start = time.perf_counter()
         deadline = None if timeout is None else start + timeout
         state = self.initial if state is None else state
@@ -321,7 +380,10 @@ class Planner:
         if result is None:
             return self._timeout(0, start)
         if not result.satisfiable:
-            return self._inconsistent(state, start)
+            found = self._inconsistent(state, start)
+            if state == self.initial:
+                raise self._instance_inconsistent(found)
+            return found
         if all(g in state.fluents for g in goal_list):
             return Plan(state, (), tuple(goal_list), tuple(cons), time.perf_counter() - start)
         for k in range(1, horizon + 1):
@@ -334,10 +396,29 @@ class Planner:
                 return self._timeout(k, start)
             if result.satisfiable:
                 return self._extract(state, symbols or [], k, tuple(goal_list), tuple(cons), start)
-        names = {**{s: f"goal {g}" for s, g in goal_syms.items()}, **{s: f'constraint "{c.name}"' for s, c in guards.items()}}
+        names = {**{s: f"goal {g}" for s, g in goal_syms.items()},
+                 **{s: f'constraint "{clip(c.name, 200)}"' for s, c in guards.items()}}
         minimal = self._shrink(assumptions, deadline)
         words = [names[s] for s, _ in minimal]
         return NoPlan(PlanStatus.NO_PLAN, _explain(horizon, words), horizon, tuple(words), time.perf_counter() - start)
+
+    def goal_location(self, goals: Iterable[str] = ()) -> str:
+        """``file:line:col`` of the first of ``goals`` the instance states (else of its first goal,
+        else ``instance:1:1``): where a message about the instance's goals points."""
+        for goal in [*goals, *self._goals_where]:
+            if goal in self._goals_where:
+                return self._goals_where[goal]
+        return f"{self.instance_path or self.domain_path}:1:1"
+
+    def _instance_inconsistent(self, found: NoPlan) -> InconsistentInstanceError:
+        """The instance's own state breaks the integrity rules: located at the first of its facts
+        among the fluents that conflict."""
+        def line_col(where: str) -> tuple[int, ...]:
+            return tuple(int(x) if x.isdigit() else 0 for x in where.rsplit(":", 2)[1:])
+
+        places = sorted((self._initial_where[f] for f in found.core if f in self._initial_where), key=line_col)
+        where = places[0] if places else f"{self.instance_path or self.domain_path}:1:1"
+        return InconsistentInstanceError(f"{where}: the instance's initial state is inconsistent: {found.explanation}")
 
     def _timeout(self, k: int, start: float) -> NoPlan:
         elapsed = time.perf_counter() - start

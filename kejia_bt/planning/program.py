@@ -2,6 +2,16 @@
 
 clingo's exception on a bad file says only "parsing failed"; the located text
 (``file:line:col: error: ...``) reaches the logger callback, so every parse here captures it.
+
+Before clingo sees a file, :func:`scan` reads it the way clingo's lexer does (comments, strings,
+directives) and refuses, with ``file:line:col``, what would crash clingo or read what was not
+asked for: text that is not UTF-8 or has NUL characters (a byte order mark is dropped), characters
+outside ASCII anywhere but in strings and comments (clingo's messages about them are not UTF-8),
+terms nested deeper than :data:`MAX_NESTING` (clingo's parser overflows its stack at about
+20,000), ``#script`` (a domain is plain ASP) and ``#include`` of anything but a file under the
+including file's folder (its subfolders included; ``<incmode>`` is a no-op here). An included file
+starts in ``#program base.``, and the including file goes on in the part it was in. Text that is
+not a file (a user constraint, facts from dialogue) may include nothing.
 """
 
 from __future__ import annotations
@@ -10,16 +20,20 @@ import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import clingo
 import clingo.ast as ast
 
-from kejia_bt.errors import DomainError
+from kejia_bt.errors import DomainError, quoted
+from kejia_bt.inputs import BOM, decode, file_problem
+from kejia_bt.planning.lexical import MAX_NESTING, Include, scan
 from kejia_bt.planning.plan import Constraint
+
+__all__ = ["MAX_NESTING", "Include", "scan"]  # (the lexical check, re-exported)
 
 # clingo names the step parameter of `#program step(t).` "#Inc0" in its messages.
 _INC = re.compile(r"#Inc\d+")
-
 
 def tidy_message(text: str) -> str:
     """clingo's message on one line, with its internal names replaced by the user's."""
@@ -44,6 +58,24 @@ class MessageLog:
             self.warnings.append(text)
 
 
+_CLINGO_AT = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+)?(?::\d+(?:-\d+)?)?: (?:error: )?(?P<what>.*)$")
+
+
+def located_message(message: str) -> str:
+    """A clingo message as ``file:line:col: what`` (its column ranges and "error:" dropped)."""
+    return _relocated(message, "<string>")
+
+
+def _relocated(message: str, where: str) -> str:
+    """A clingo message as ``file:line:col: what`` (a message about ``<string>`` located at
+    ``where`` instead; clingo's column ranges and "error:" dropped)."""
+    m = _CLINGO_AT.match(message)
+    if not m:
+        return message
+    file = where if m.group("file") == "<string>" else m.group("file")
+    return f"{file}:{m.group('line')}:{m.group('col')}: {m.group('what')}"
+
+
 def _parse(parse: Callable[..., None], where: str) -> list[ast.AST]:
     log = MessageLog()
     statements: list[ast.AST] = []
@@ -51,33 +83,120 @@ def _parse(parse: Callable[..., None], where: str) -> list[ast.AST]:
         parse(statements.append, log)
     except RuntimeError as exc:
         detail = log.errors[0] if log.errors else f"{where}: {exc}"
-        raise DomainError(detail) from None
+        raise DomainError(_relocated(detail, where)) from None
     if log.errors:
-        raise DomainError(log.errors[0])
+        raise DomainError(_relocated(log.errors[0], where))
     return statements
 
 
-def parse_file(path: str | Path) -> list[ast.AST]:
-    """Parse one ASP file into AST statements.
+# --- parsing --------------------------------------------------------------------------------------
+
+
+def _located_at(node: ast.AST, filename: str) -> ast.AST:
+    """``node`` with every location in it naming ``filename`` (parse_string calls them ``<string>``)."""
+    changes: dict[str, Any] = {}
+    for key in node.keys():
+        value = getattr(node, key)
+        if key == "location":
+            b, e = value.begin, value.end
+            changes[key] = ast.Location(ast.Position(filename, b.line, b.column), ast.Position(filename, e.line, e.column))
+        elif isinstance(value, ast.AST):
+            changes[key] = _located_at(value, filename)
+        elif isinstance(value, ast.ASTSequence):
+            changes[key] = [_located_at(v, filename) if isinstance(v, ast.AST) else v for v in value]
+    return node.update(**changes)
+
+
+def _blank(text: str, includes: Sequence[Include]) -> str:
+    """``text`` with the include directives written over by spaces (lines and columns stay)."""
+    parts, last = [], 0
+    for inc in includes:
+        parts += [text[last : inc.start], re.sub(r"[^\n]", " ", text[inc.start : inc.end])]
+        last = inc.end
+    return "".join(parts) + text[last:]
+
+
+def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> list[ast.AST]:
+    """Parse one ASP file (and the files it includes) into AST statements.
 
     Raises:
-        DomainError: ``file:line:col: error: message`` for a syntax error or a missing file.
+        DomainError: ``file:line:col: message`` for a syntax error, text that is not UTF-8, an
+            ``#include`` outside the file's folder (see the module's docstring); ``file: ...``
+            for a file that is missing, a folder or not a regular file.
     """
     path = Path(path)
-    if not path.is_file():
-        raise DomainError(f"{path}: no such file")
-    return _parse(lambda cb, log: ast.parse_files([str(path)], cb, logger=log), str(path))
+    problem = file_problem(path)
+    if problem:
+        raise DomainError(problem)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise DomainError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    text = decode(data, str(path), DomainError)
+    includes = scan(text, str(path))
+    files = [inc for inc in includes if not inc.builtin]
+    for inc in includes:
+        if inc.builtin and inc.target != "incmode":
+            raise DomainError(f"{path}:{inc.line}:{inc.column}: #include <{inc.target}>: the only built-in "
+                              "program is <incmode>")
+    where = str(path)
+    if not files and not data.startswith(BOM.encode()):
+        # clingo reads the file itself (the scan found nothing it would include)
+        statements = _parse(lambda cb, log: ast.parse_files([where], cb, logger=log), where)
+        strays = {s.location.begin.filename for s in statements} - {where}
+        if strays:
+            raise DomainError(f"{path}: clingo read {sorted(strays)[0]} as well, which was not asked for")
+        return statements
+    statements = [_located_at(s, where) for s in _parse(
+        lambda cb, log: ast.parse_string(_blank(text, files), cb, logger=log), where)]
+    if not files:
+        return statements
+    seen = _included if _included is not None else set()
+    seen.add(path.resolve())
+    out: list[ast.AST] = []
+    rest = iter(statements)
+    pending = next(rest, None)
+    part: ast.AST | None = None  # the #program part the including file is in
+    for inc in files:
+        while pending is not None and (pending.location.begin.line, pending.location.begin.column) < (inc.line, inc.column):
+            if pending.ast_type == ast.ASTType.Program:
+                part = pending
+            out.append(pending)
+            pending = next(rest, None)
+        out += _included_file(path, inc, seen)
+        if part is not None:
+            out.append(part)
+    while pending is not None:
+        out.append(pending)
+        pending = next(rest, None)
+    return out
+
+
+def _included_file(path: Path, inc: Include, seen: set[Path]) -> list[ast.AST]:
+    """The statements of a file an ``#include`` names, if it lies under the including file's folder."""
+    at = f"{path}:{inc.line}:{inc.column}: #include {quoted(inc.target)}"
+    folder = path.parent.resolve()
+    target = path.parent / inc.target
+    try:
+        resolved = target.resolve()
+    except (OSError, RuntimeError):
+        raise DomainError(f"{at}: cannot resolve the path") from None
+    if not resolved.is_relative_to(folder):
+        raise DomainError(f"{at}: only files under {path.parent}/ (the including file's folder) may be included")
+    problem = file_problem(target)
+    if problem:
+        raise DomainError(f"{at}: {problem.partition(': ')[2]}")
+    if resolved in seen:
+        return []  # included already (as clingo does)
+    seen.add(resolved)
+    return parse_file(target, _included=seen)
 
 
 def parse_text(text: str, where: str = "<string>") -> list[ast.AST]:
-    """Parse ASP text; errors are located at ``where`` (``where:line:col: ...``)."""
-    try:
-        return _parse(lambda cb, log: ast.parse_string(text, cb, logger=log), where)
-    except DomainError as exc:
-        message = str(exc)
-        if message.startswith("<string>:"):
-            message = where + message[len("<string>") :]
-        raise DomainError(message) from None
+    """Parse ASP text that is not a file (it may include nothing); errors are located at
+    ``where`` (``where:line:col: ...``)."""
+    scan(text, where, includes=False)
+    return _parse(lambda cb, log: ast.parse_string(text, cb, logger=log), where)
 
 
 def location(node: ast.AST) -> str:
@@ -103,6 +222,14 @@ def _ground_fact(rule: ast.AST, name: str, arity: int) -> list[ast.AST] | None:
     if term.ast_type != ast.ASTType.Function or term.name != name or len(term.arguments) != arity:
         return None
     return list(term.arguments)
+
+
+def _term(term: ast.AST, stm: ast.AST) -> str:
+    """The canonical text of a ground term of a fact (its arithmetic evaluated)."""
+    try:
+        return str(clingo.parse_term(str(term)))
+    except (RuntimeError, UnicodeError):
+        raise DomainError(f"{location(stm)}: {quoted(str(term))} is not a ground term (undefined arithmetic?)") from None
 
 
 def _is_ground(term: ast.AST) -> bool:
@@ -142,12 +269,15 @@ def split_instance(statements: Iterable[ast.AST]) -> Instance:
     for stm in statements:
         args = _ground_fact(stm, "h", 2)
         if args is not None and _is_ground(args[0]) and str(args[1]) == "0":
-            inst.initial[str(clingo.parse_term(str(args[0])))] = location(stm)
+            inst.initial[_term(args[0], stm)] = location(stm)
             continue
         args = _ground_fact(stm, "goal", 1)
         if args is not None and _is_ground(args[0]):
-            inst.goals[str(clingo.parse_term(str(args[0])))] = location(stm)
+            inst.goals[_term(args[0], stm)] = location(stm)
             continue
+        if args is not None or (_ground_fact(stm, "h", 2) is not None):
+            raise DomainError(f"{location(stm)}: {quoted(str(stm))}: the initial state (h(F,0).) and the goals "
+                              "(goal(F).) are ground facts: no variables, and h/2 only at time 0")
         inst.static.append(stm)
     return inst
 
@@ -164,7 +294,47 @@ class _StepVariable(ast.Transformer):
         return node
 
 
-def constraint_statements(constraint: Constraint, guard: str) -> list[ast.AST]:
+def constraint_rules(rule: str, where: str) -> list[ast.AST]:
+    """The integrity constraints of one user constraint's text, parsed and checked.
+
+    ``where`` names it in messages (``--constraint ':- ...'``, a tree's node, a sentence).
+
+    Raises:
+        DomainError: it does not parse, includes or scripts anything, or has a statement that is
+            not an integrity constraint (``:- body.``): a rule with a head (``a :- b.``), a fact, a
+            choice, a directive (``#const``, ``#show``, ``#program`` ...).
+    """
+    text = rule.strip()
+    if not text.endswith("."):
+        text += "."
+    statements = [] if text == "." else [
+        s for s in parse_text(text, where) if s.ast_type not in (ast.ASTType.Program, ast.ASTType.Comment)]
+    if not statements:
+        raise DomainError(f"{where}: empty constraint (write ':- BODY.', e.g. ':- occurs(open(oven),t).')")
+    for stm in statements:
+        if stm.ast_type != ast.ASTType.Rule:
+            directive = str(stm).split(None, 1)[0] if str(stm).startswith("#") else stm.ast_type.name
+            raise DomainError(f"{where}: a constraint is ':- BODY.', not a {quoted(directive)} directive")
+        head = stm.head
+        if not (head.ast_type == ast.ASTType.Literal and head.atom.ast_type == ast.ASTType.BooleanConstant
+                and not head.atom.value and head.sign == ast.Sign.NoSign):
+            raise DomainError(f"{where}: not a constraint: {quoted(str(stm))} has a head; a constraint is "
+                              "':- BODY.' (what must not happen)")
+        if not stm.body:
+            raise DomainError(f"{where}: ':- .' forbids everything: give the body of the constraint")
+    return statements
+
+
+def constraint_where(constraint: Constraint) -> str:
+    """How messages name a user constraint: ``constraint ':- occurs(open(oven),t).'``, after
+    where it was given (``--constraint ':- ...'``, ``tree.xml:4: /Main/Plan: constraint ...``)."""
+    if constraint.origin.startswith("--"):
+        return f"{constraint.origin} {quoted(constraint.rule)}"
+    where = f"constraint {quoted(constraint.name)}"
+    return f"{constraint.origin}: {where}" if constraint.origin else where
+
+
+def constraint_statements(constraint: Constraint, guard: str, where: str | None = None) -> list[ast.AST]:
     """The statements of one user constraint, rewritten for the step part.
 
     Each rule gets two more body literals: ``guard`` (an external the planner sets, so the
@@ -172,23 +342,15 @@ def constraint_statements(constraint: Constraint, guard: str) -> list[ast.AST]:
     ``not kejia_off(t)`` (so it does not bind the idle steps past the horizon being tried).
 
     Raises:
-        DomainError: the rule does not parse, or is not a rule.
+        DomainError: the text is not integrity constraints (:func:`constraint_rules`).
     """
-    text = constraint.rule.strip()
-    if not text.endswith("."):
-        text += "."
-    where = f"constraint {constraint.name!r}"
-    statements = [s for s in parse_text(text, where) if s.ast_type != ast.ASTType.Program]
-    if not statements:
-        raise DomainError(f"{where}: empty constraint")
+    statements = constraint_rules(constraint.rule, where or constraint_where(constraint))
     loc = statements[0].location
     guard_lit = ast.Literal(loc, ast.Sign.NoSign, ast.SymbolicAtom(ast.Function(loc, guard, [], 0)))
     off = ast.Function(loc, "kejia_off", [ast.Function(loc, "t", [], 0)], 0)
     off_lit = ast.Literal(loc, ast.Sign.Negation, ast.SymbolicAtom(off))
     out = []
     for stm in statements:
-        if stm.ast_type != ast.ASTType.Rule:
-            raise DomainError(f"{where}: only rules are allowed, not {stm.ast_type.name}")
         stm = _StepVariable()(stm)
         out.append(stm.update(body=[*stm.body, guard_lit, off_lit]))
     return out

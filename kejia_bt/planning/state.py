@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import clingo
+
+_LONG_NUMBER = re.compile(r"\d{10}")
 
 
 def normalise(fluent: str) -> str:
@@ -14,9 +17,19 @@ def normalise(fluent: str) -> str:
     Raises:
         ValueError: when the text is not a ground term.
     """
+    if not fluent.isascii() or not fluent.isprintable() or len(fluent) > 100 or _LONG_NUMBER.search(fluent):
+        # what clingo's parser cannot take: its messages about characters outside ASCII are not
+        # UTF-8 (they crash its logger), and it overflows its stack on terms nested ~20,000 deep
+        from kejia_bt.errors import KejiaError
+        from kejia_bt.planning.lexical import scan
+
+        try:
+            scan(fluent, "term", includes=False)
+        except KejiaError as exc:
+            raise ValueError(f"not a ground term: {str(exc).partition(': ')[2]}") from None
     try:
         symbol = clingo.parse_term(fluent)
-    except RuntimeError as exc:  # clingo raises RuntimeError on bad terms
+    except (RuntimeError, UnicodeError) as exc:  # clingo raises RuntimeError on bad terms
         raise ValueError(f"not a ground term: {fluent!r}") from exc
     return str(symbol)
 

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import clingo
 
-from kejia_bt.errors import KejiaError, close_matches
+from kejia_bt.errors import KejiaError, close_matches, quoted
 
 if TYPE_CHECKING:
     from kejia_bt.world import World
@@ -29,10 +29,12 @@ class SkillStatus(enum.Enum):
 
 def parse_action(action: str) -> tuple[str, tuple[str, ...]]:
     """``"put_in(cup,oven)"`` -> ``("put_in", ("cup", "oven"))``."""
+    from kejia_bt.planning.state import normalise
+
     try:
-        symbol = clingo.parse_term(action)
-    except RuntimeError:
-        raise KejiaError(f"action {action!r} is not a ground ASP term") from None
+        symbol = clingo.parse_term(normalise(action))
+    except (ValueError, RuntimeError):
+        raise KejiaError(f"action {quoted(action)} is not a ground ASP term") from None
     return symbol.name, tuple(str(a) for a in symbol.arguments)
 
 

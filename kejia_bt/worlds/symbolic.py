@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from kejia_bt.errors import close_matches
+from kejia_bt.errors import close_matches, quoted
 from kejia_bt.events import Disturbance as DisturbanceEvent
 from kejia_bt.planning.planner import Planner
 from kejia_bt.planning.state import WorldState
@@ -74,28 +74,36 @@ class SymbolicWorld:
         self.running: SymbolicSkill | None = None
         self.listeners: list = []
         start = state if state is not None else self.planner.initial
-        for fluent in (*self.scenario.initial_add, *self.scenario.initial_remove):
-            self._known(fluent, "[initial]")
+        sc = self.scenario
+        for fluent in (*sc.initial_add, *sc.initial_remove):
+            self._known(fluent, f"{sc.at('initial')}: [initial]")
         self.state = start.with_changes(self.scenario.initial_add, self.scenario.initial_remove)
-        for d in self.scenario.disturbances:
+        for d in sc.disturbances:
             for fluent in (*d.add, *d.remove):
-                self._known(fluent, f"disturbance {d.say!r}")
+                self._known(fluent, f"{sc.at(d.line)}: disturbance {quoted(d.say, 40)}")
             if d.during is not None:
-                self._known_action(d.during, f"disturbance {d.say!r}")
-        for f in self.scenario.failures:
-            self._known_action(f.action, "failure")
+                self._known_action(d.during, f"{sc.at(d.line)}: disturbance {quoted(d.say, 40)}")
+        for f in sc.failures:
+            self._known_action(f.action, f"{sc.at(f.line)}: failure")
+        for name in sc.ticks:
+            if name != "default":
+                self._known_action(name, f"{sc.at('ticks.' + name)}: [ticks]")
+        if (sc.initial_add or sc.initial_remove) and not self.planner.consistent(self.state):
+            raise ScenarioError(f"{sc.at('initial')}: [initial]: the world's state it makes breaks the integrity "
+                                f"rules of {Path(domain)} (what it adds must replace what it contradicts: remove "
+                                "that too)")
         self.skills = SkillRegistry()
         for name in {parse_action(a)[0] for a in self.planner.actions}:
             self.skills.register(name, SymbolicSkill)
 
     def _known(self, fluent: str, where: str) -> None:
         if WorldState.of([fluent]).fluents - self.planner.fluents:
-            raise ScenarioError(f"{self.scenario.path}: {where}: {fluent} is not a fluent of the domain{close_matches(fluent, self.planner.fluents)}")
+            raise ScenarioError(f"{where}: {fluent} is not a fluent of the domain{close_matches(fluent, self.planner.fluents)}")
 
     def _known_action(self, pattern: str, where: str) -> None:
         names = {parse_action(a)[0] for a in self.planner.actions}
         if not any(action_matches(pattern, a) for a in self.planner.actions):
-            raise ScenarioError(f"{self.scenario.path}: {where}: no action {pattern}{close_matches(pattern, names | set(self.planner.actions))}")
+            raise ScenarioError(f"{where}: no action {pattern}{close_matches(pattern, names | set(self.planner.actions))}")
 
     @property
     def time(self) -> float:

@@ -67,7 +67,7 @@ def test_symbolic_world_from_a_state():
 def test_scenario_errors_are_located(tmp_path):
     bad = tmp_path / "s.toml"
     bad.write_text('[[disturbance]]\nsay = "x"\nat = 3\n')
-    with pytest.raises(ScenarioError, match=r"s.toml: \[\[disturbance\]\] 1: unknown key 'at'"):
+    with pytest.raises(ScenarioError, match=r"s.toml:3: \[\[disturbance\]\] 1: 'at': unknown key"):
         load_scenario(bad)
     bad.write_text('[[disturbance]]\nat_tick = 3\nadd = ["door_opn(oven)"]\n')
     with pytest.raises(ScenarioError, match=r"door_opn\(oven\) is not a fluent.*close matches: door_open\(oven\)"):
