@@ -9,8 +9,8 @@ program shows one (:func:`growing_rules`: a rule that derives, from an atom of i
 cycle, an atom with a larger term, such as ``X+1`` or ``f(X)``), else the rule with the largest
 ranges (``1..1000000000``).
 
-The child is a ``fork`` of this process when it runs a single thread (a few milliseconds), else
-a fresh interpreter that imports only clingo (about 0.1 s). Results are kept per program text,
+The child is a ``fork`` of this process when no other Python thread runs (a few milliseconds),
+else a fresh interpreter that imports only clingo (about 0.1 s). Results are kept per program text,
 so a program is probed once per process.
 """
 
@@ -23,6 +23,7 @@ import select
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -108,12 +109,10 @@ def check_grounding(statements: Sequence[ast.AST], parts: Parts, what: str, extr
 
 
 def _single_threaded() -> bool:
-    if not hasattr(os, "fork"):
-        return False
-    try:
-        return len(os.listdir("/proc/self/task")) == 1
-    except OSError:
-        return False
+    """Whether a fork is safe enough: no other Python thread runs (one could hold a lock the
+    child needs). Native threads of libraries (a BLAS pool) are not asked: the child runs only
+    clingo, which starts threads only to solve, and malloc's locks are reset by fork itself."""
+    return hasattr(os, "fork") and threading.active_count() == 1
 
 
 def _ground(ctl: clingo.Control, statements, text: str, extra: str, parts) -> int:
