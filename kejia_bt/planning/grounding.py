@@ -72,22 +72,26 @@ Parts = Sequence[tuple[str, Sequence[clingo.Symbol]]]
 _cache: dict[str, str | None] = {}
 
 
-def probe(statements: Sequence[ast.AST], extra: str, parts: Parts, limits: GroundingLimits | None = None) -> str | None:
+def probe(statements: Sequence[ast.AST], extra: str, parts: Parts, limits: GroundingLimits | None = None,
+          source: str | None = None) -> str | None:
     """Ground ``statements`` (and the text ``extra``) for ``parts`` in a child process.
+
+    ``source`` names the program for the cache (the digests of the files it was read from);
+    without it, the program's text does.
 
     Returns None when the grounding finished within the limits (or failed with an error: the
     caller's own grounding reports that, located), else why not: ``"time"`` or ``"memory"``.
     """
     limits = limits or default_limits()
-    text = "\n".join(map(str, statements))
-    key = hashlib.sha256(json.dumps([text, extra, [(n, [str(a) for a in args]) for n, args in parts],
+    text = None if source is not None else "\n".join(map(str, statements))
+    key = hashlib.sha256(json.dumps([source or text, extra, [(n, [str(a) for a in args]) for n, args in parts],
                                      limits.time_s, limits.memory_mb]).encode()).hexdigest()
     if key in _cache:
         return _cache[key]
     if _single_threaded():
         verdict = _probe_fork(statements, extra, parts, limits)
     else:
-        verdict = _probe_spawn(text, extra, parts, limits)
+        verdict = _probe_spawn(text if text is not None else "\n".join(map(str, statements)), extra, parts, limits)
     if len(_cache) > 512:
         _cache.clear()
     _cache[key] = verdict
@@ -95,7 +99,7 @@ def probe(statements: Sequence[ast.AST], extra: str, parts: Parts, limits: Groun
 
 
 def check_grounding(statements: Sequence[ast.AST], parts: Parts, what: str, extra: str = "",
-                    limits: GroundingLimits | None = None) -> None:
+                    limits: GroundingLimits | None = None, source: str | None = None) -> None:
     """:func:`probe`, and raise the located :func:`limit_error` if it is refused; call it before
     grounding ``statements`` in this process (``what``: the files, for the message).
 
@@ -103,7 +107,7 @@ def check_grounding(statements: Sequence[ast.AST], parts: Parts, what: str, extr
         GroundingLimitError: grounding does not end within the limits.
     """
     limits = limits or default_limits()
-    verdict = probe(statements, extra, parts, limits)
+    verdict = probe(statements, extra, parts, limits, source)
     if verdict:
         raise limit_error(statements, verdict, limits, what)
 

@@ -25,7 +25,7 @@ _CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
 _WIDE = re.compile(r"[^\x00-\x7f]")
 _DIRECTIVE = re.compile(r"#(?:script|include)(?![A-Za-z0-9_'])")
 _NUMBER = re.compile(r"(?<![A-Za-z0-9_'])\d{10,}(?![A-Za-z0-9_'])")
-_STATEMENT = re.compile(r"(?:[^.]|\.\.)+")
+_STATEMENT_END = re.compile(r"(?<!\.)\.(?!\.)")
 _NESTER = re.compile(r"\*\*|[-+*/\\^?&~|@(\[{]|\.\.")
 _NEST_TOKEN = re.compile(r"(?P<sep>:-|[,;:]|[<>=!]=?)|(?P<open>[(\[{])|(?P<close>[)\]}])|(?P<op>\*\*|\.\.|[-+*/\\^?&~|@])")
 _GAP = re.compile(r"(?:\s+|%\*(?:(?!\*%).)*\*%|%(?!\*)[^\n]*)*", re.DOTALL)  # whitespace and comments
@@ -67,7 +67,8 @@ def _code(text: str, fail) -> str:
             bad = _CONTROL.search(m.group())
             if bad:
                 raise fail(start + bad.start(), f"a control character ({bad.group()!r}) in a string")
-        parts += [text[last:start], re.sub(r"[^\n]", " ", text[start:end])]
+        hidden = text[start:end]
+        parts += [text[last:start], re.sub(r"[^\n]", " ", hidden) if "\n" in hidden else " " * len(hidden)]
         last = pos = end
     parts.append(text[last:])
     return "".join(parts)
@@ -109,10 +110,11 @@ def scan(text: str, where: str, *, includes: bool = True) -> list[Include]:
         if int(number.group()) > MAX_INTEGER:
             raise fail(number.start(), f"the number {number.group()[:30]} is larger than clingo's integers "
                                        f"({MAX_INTEGER:,}): it would wrap around")
-    for statement in _STATEMENT.finditer(code):
-        body = statement.group()
-        if len(_NESTER.findall(body)) > MAX_NESTING:
-            _nesting(body, statement.start(), fail)
+    offset = 0
+    for body in _STATEMENT_END.split(code):  # (a statement shorter than the limit cannot nest deeper)
+        if len(body) > MAX_NESTING and len(_NESTER.findall(body)) > MAX_NESTING:
+            _nesting(body, offset, fail)
+        offset += len(body) + 1
     return found
 
 

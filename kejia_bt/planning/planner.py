@@ -111,7 +111,8 @@ class Planner:
         self.domain_path = Path(domain)
         self.instance_path = Path(instance) if instance else None
         statements = parse_file(self.domain_path)
-        inst = split_instance(parse_file(self.instance_path)) if self.instance_path else Instance()
+        instance_statements = parse_file(self.instance_path) if self.instance_path else None
+        inst = split_instance(instance_statements) if instance_statements is not None else Instance()
         if extra.strip():
             more = split_instance(parse_text(extra, "<extra>"))
             inst.static += more.static
@@ -122,7 +123,8 @@ class Planner:
         self._initial_where = dict(inst.initial)
         self._goals_where = dict(inst.goals)
         files = f"{self.domain_path}{' with ' + str(self.instance_path) if self.instance_path else ''}"
-        check_grounding(self._static_statements, _FIRST_PARTS, files, _KEJIA_BASE, self.limits)
+        source = f"{statements.digest} {getattr(instance_statements, 'digest', '')} {extra}"
+        check_grounding(self._static_statements, _FIRST_PARTS, files, _KEJIA_BASE, self.limits, source)
         self._repair: StateRepair | None = None
         self._log = MessageLog()
         self._ctl = clingo.Control(["--models=1"], logger=self._log, message_limit=1000)

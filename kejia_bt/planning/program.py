@@ -16,6 +16,7 @@ not a file (a user constraint, facts from dialogue) may include nothing.
 
 from __future__ import annotations
 
+import hashlib
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -64,6 +65,9 @@ _CLINGO_AT = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+)?(?::
 def located_message(message: str) -> str:
     """A clingo message as ``file:line:col: what`` (its column ranges and "error:" dropped)."""
     return _relocated(message, "<string>")
+
+
+_ANY_INCLUDE = re.compile(r"#include(?!\s*<incmode>)")
 
 
 def _relocated(message: str, where: str) -> str:
@@ -116,7 +120,19 @@ def _blank(text: str, includes: Sequence[Include]) -> str:
     return "".join(parts) + text[last:]
 
 
-def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> list[ast.AST]:
+class Statements(list):
+    """The statements of a file, with ``digest``: a hash of its bytes and of the files it includes."""
+
+    digest: str = ""
+
+
+def _statements(items: Iterable[ast.AST], digest: str) -> Statements:
+    out = Statements(items)
+    out.digest = digest
+    return out
+
+
+def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> Statements:
     """Parse one ASP file (and the files it includes) into AST statements.
 
     Raises:
@@ -133,6 +149,7 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> list[
     except OSError as exc:
         raise DomainError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
     text = decode(data, str(path), DomainError)
+    digest = hashlib.sha256(data).hexdigest()
     includes = scan(text, str(path))
     files = [inc for inc in includes if not inc.builtin]
     for inc in includes:
@@ -143,36 +160,40 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> list[
     if not files and not data.startswith(BOM.encode()):
         # clingo reads the file itself (the scan found nothing it would include)
         statements = _parse(lambda cb, log: ast.parse_files([where], cb, logger=log), where)
-        strays = {s.location.begin.filename for s in statements} - {where}
-        if strays:
-            raise DomainError(f"{path}: clingo read {sorted(strays)[0]} as well, which was not asked for")
-        return statements
+        if _ANY_INCLUDE.search(text):  # (in a comment or string, say): make sure nothing else was read
+            strays = {s.location.begin.filename for s in statements} - {where}
+            if strays:
+                raise DomainError(f"{path}: clingo read {sorted(strays)[0]} as well, which was not asked for")
+        return _statements(statements, digest)
     statements = [_located_at(s, where) for s in _parse(
         lambda cb, log: ast.parse_string(_blank(text, files), cb, logger=log), where)]
     if not files:
-        return statements
+        return _statements(statements, digest)
     seen = _included if _included is not None else set()
     seen.add(path.resolve())
     out: list[ast.AST] = []
     rest = iter(statements)
     pending = next(rest, None)
     part: ast.AST | None = None  # the #program part the including file is in
+    digests = [digest]
     for inc in files:
         while pending is not None and (pending.location.begin.line, pending.location.begin.column) < (inc.line, inc.column):
             if pending.ast_type == ast.ASTType.Program:
                 part = pending
             out.append(pending)
             pending = next(rest, None)
-        out += _included_file(path, inc, seen)
+        included = _included_file(path, inc, seen)
+        out += included
+        digests.append(getattr(included, "digest", ""))
         if part is not None:
             out.append(part)
     while pending is not None:
         out.append(pending)
         pending = next(rest, None)
-    return out
+    return _statements(out, hashlib.sha256(" ".join(digests).encode()).hexdigest())
 
 
-def _included_file(path: Path, inc: Include, seen: set[Path]) -> list[ast.AST]:
+def _included_file(path: Path, inc: Include, seen: set[Path]) -> Statements:
     """The statements of a file an ``#include`` names, if it lies under the including file's folder."""
     at = f"{path}:{inc.line}:{inc.column}: #include {quoted(inc.target)}"
     folder = path.parent.resolve()
@@ -187,7 +208,7 @@ def _included_file(path: Path, inc: Include, seen: set[Path]) -> list[ast.AST]:
     if problem:
         raise DomainError(f"{at}: {problem.partition(': ')[2]}")
     if resolved in seen:
-        return []  # included already (as clingo does)
+        return _statements([], "")  # included already (as clingo does)
     seen.add(resolved)
     return parse_file(target, _included=seen)
 
@@ -208,8 +229,8 @@ def location(node: ast.AST) -> str:
 # --- instances ----------------------------------------------------------------------------------
 
 
-def _ground_fact(rule: ast.AST, name: str, arity: int) -> list[ast.AST] | None:
-    """Arguments of a bodiless ``name(...)`` fact, else None."""
+def _fact(rule: ast.AST) -> tuple[str, list[ast.AST]] | None:
+    """``(name, arguments)`` of a bodiless ``h(...)`` or ``goal(...)`` fact, else None."""
     if rule.ast_type != ast.ASTType.Rule or len(rule.body) != 0:
         return None
     head = rule.head
@@ -219,9 +240,9 @@ def _ground_fact(rule: ast.AST, name: str, arity: int) -> list[ast.AST] | None:
     if atom.ast_type != ast.ASTType.SymbolicAtom:
         return None
     term = atom.symbol
-    if term.ast_type != ast.ASTType.Function or term.name != name or len(term.arguments) != arity:
+    if term.ast_type != ast.ASTType.Function or term.name not in ("h", "goal"):
         return None
-    return list(term.arguments)
+    return term.name, list(term.arguments)
 
 
 def _term(term: ast.AST, stm: ast.AST) -> str:
@@ -267,18 +288,20 @@ def split_instance(statements: Iterable[ast.AST]) -> Instance:
     """
     inst = Instance()
     for stm in statements:
-        args = _ground_fact(stm, "h", 2)
-        if args is not None and _is_ground(args[0]) and str(args[1]) == "0":
+        fact = _fact(stm)
+        if fact is None:
+            inst.static.append(stm)
+            continue
+        name, args = fact
+        if name == "h" and len(args) == 2 and _is_ground(args[0]) and str(args[1]) == "0":
             inst.initial[_term(args[0], stm)] = location(stm)
-            continue
-        args = _ground_fact(stm, "goal", 1)
-        if args is not None and _is_ground(args[0]):
+        elif name == "goal" and len(args) == 1 and _is_ground(args[0]):
             inst.goals[_term(args[0], stm)] = location(stm)
-            continue
-        if args is not None or (_ground_fact(stm, "h", 2) is not None):
+        elif (name, len(args)) in (("h", 2), ("goal", 1)):
             raise DomainError(f"{location(stm)}: {quoted(str(stm))}: the initial state (h(F,0).) and the goals "
                               "(goal(F).) are ground facts: no variables, and h/2 only at time 0")
-        inst.static.append(stm)
+        else:
+            inst.static.append(stm)
     return inst
 
 
