@@ -18,7 +18,7 @@ import re
 from collections.abc import Callable
 from pathlib import Path
 
-from kejia_bt.nlu import Command, parse_command, shown
+from kejia_bt.nlu import Command, parse_command, printable, shown
 from kejia_bt.nlu.errors import AmbiguousReferenceError, NLUError, UnknownWordError
 
 #: The most questions asked about one command.
@@ -105,7 +105,7 @@ def _ask(ask: Callable[[str], str], question: str, turns: list[tuple[str, str]])
         answer = ask(question)
     except (EOFError, KeyboardInterrupt):
         answer = ""
-    answer = " ".join(str(answer).split())[:200]
+    answer = " ".join(printable(str(answer)).split())[:200]  # no control characters reach the log
     turns.append((question, answer))
     return answer
 

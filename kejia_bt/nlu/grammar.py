@@ -299,8 +299,11 @@ def _pred(prefix: str, word: str) -> str:
     return f"{prefix}_{re.sub(r'[^a-z0-9]+', '_', word).strip('_')}"
 
 
-def lexical_rules(world: World) -> list[str]:
-    """The lexical productions of a domain: nouns and adjectives of its things, its verbs and states."""
+def lexical_rules(world: World, spoken: bool = False) -> list[str]:
+    """The lexical productions of a domain: nouns and adjectives of its things, its verbs and states.
+
+    ``spoken``: for the recogniser, without the attribute adjectives (states that only narrow a
+    description, "blue", "big"): short words the recogniser heard for "the" in every other command."""
     lex = world.lexicon
     rules: set[str] = set()
     things = [e.thing for e in world.entities.values() if e.const != "robot"]
@@ -313,6 +316,8 @@ def lexical_rules(world: World) -> list[str]:
         for adj in thing.adjectives:
             rules.add(f"Adj[KIND=prop, SEM=<\\x.{_pred('j', adj)}(x)>] -> {_quote(adj)}")
     for state in lex.states.values():
+        if spoken and not any(s.fluent for s in state.senses):
+            continue
         for word in state.words:
             rules.add(f"Adj[KIND=state, SEM=<\\x.s_{state.key}(x)>] -> {_quote(word)}")
     for verb in lex.verbs.values():

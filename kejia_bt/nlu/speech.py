@@ -21,6 +21,8 @@ to the decoder as its finite-state grammar.
 from __future__ import annotations
 
 import functools
+import itertools
+import os
 import re
 import wave
 from dataclasses import dataclass
@@ -30,6 +32,7 @@ import numpy as np
 
 from kejia_bt.errors import KejiaError
 from kejia_bt.nlu.grammar import NULL, CompiledGrammar, Language, core_rules, lexical_rules
+from kejia_bt.nlu.lexicon import PREPOSITIONS
 
 SAMPLE_RATE = 16000
 _PUNCTUATION = {",", ";", "."}
@@ -60,7 +63,7 @@ def _speech_grammar(lang: Language) -> CompiledGrammar:
     from nltk.grammar import FeatureGrammar
 
     return CompiledGrammar(FeatureGrammar.fromstring("\n".join(core_rules(expand=False, spoken=True)
-                                                                + lexical_rules(lang.world))))
+                                                                + lexical_rules(lang.world, spoken=True))))
 
 
 def _sccs(graph: dict[str, set[str]]) -> list[set[str]]:
@@ -622,20 +625,93 @@ def _fsg_of(lang: Language) -> tuple[int, int, list[tuple]]:
     cached = _FSGS.get(id(lang))
     if cached is None or cached[0] is not lang:
         auto = compile_jsgf(jsgf(lang))
+        counts = arc_counts(auto, canonical_commands(lang))
         # No null transitions (pocketsphinx's search loses its way on some of them): a word that
-        # can end the command goes both to its state and to the one final state.
+        # can end the command goes both to its state and to the one final state. Each arc's
+        # probability is its count in the canonical commands of the lexicon, smoothed.
         final = auto.size
         transitions: list[tuple] = []
         for q, out in enumerate(auto.arcs):
-            n = sum(len(ds) + sum(d in auto.finals for d in ds) for ds in out.values())
-            for w, ds in out.items():
-                for d in sorted(ds):
-                    transitions.append((q, d, 1.0 / n, w))
-                    if d in auto.finals:
-                        transitions.append((q, final, 1.0 / n, w))
+            arcs = [(d, w) for w, ds in out.items() for d in sorted(ds)]
+            arcs += [(final, w) for w, ds in out.items() for d in sorted(ds) if d in auto.finals]
+            weights = [counts.get((q, w, d if d != final else -1), 0) + SMOOTHING for d, w in arcs]
+            total = sum(weights)
+            for (d, w), weight in zip(arcs, weights, strict=True):
+                transitions.append((q, d, weight / total, w))
         transitions.append((final, final, 1.0, "<sil>"))
         cached = _FSGS[id(lang)] = (lang, auto.start, final, transitions)
     return cached[1:]
+
+
+#: The weight of an arc no canonical command uses, against 1 for each use.
+SMOOTHING = float(os.environ.get("KEJIA_FSG_SMOOTHING", "0.25"))
+#: pocketsphinx's language weight: how much the grammar's arc probabilities count (3 pruned
+#: whole commands away: "I heard no command" for a third of them; bench/results/speech.md).
+LANGUAGE_WEIGHT = float(os.environ.get("KEJIA_FSG_LW", "1.0"))
+
+
+
+def canonical_commands(lang: Language) -> list[list[str]]:
+    """Plain commands made from the lexicon alone, to weigh the recogniser's grammar with: each
+    verb word with "the" and each noun of each thing of its argument types ("put the cup in the
+    oven"), also after "don't" and "please"; each state and relation as a fact ("the oven is
+    open", "the cup is on the table"). Not a corpus of what people say: no tuning to a test set."""
+    world, lex = lang.world, lang.world.lexicon
+    vocabulary = lang.vocabulary
+
+    def nps(t: str) -> list[str]:
+        if t == "robot":
+            return []
+        return [f"the {n}" for e in world.of_type(t) for n in e.thing.nouns]
+
+    out: list[str] = []
+    for verb in lex.verbs.values():
+        for form in verb.forms:
+            parts = form.split()
+            for word in verb.words:
+                slots = [nps(t) for t in verb.args]
+                for combo in itertools.islice(itertools.product(*slots), 200):
+                    words = [word]
+                    for p in parts:
+                        m = re.fullmatch(r"\{(\d)\}", p)
+                        words.append(combo[int(m.group(1))] if m else PREPOSITIONS[p])
+                    base = " ".join(words)
+                    out += [base, f"don't {base}" if verb.constraint_bodies else base, f"please {base}"]
+    for kind, table in (("state", lex.states), ("relation", lex.relations)):
+        for state in table.values():
+            for sense in state.senses:
+                if not sense.fluent:
+                    continue
+                subjects = ["you"] if sense.args[0] == "robot" else nps(sense.args[0])
+                if kind == "state":
+                    out += [f"{s} is {w}" for s in subjects for w in state.words]
+                else:
+                    cop = "are" if sense.args[0] == "robot" else "is"
+                    out += [f"{s} {cop} {PREPOSITIONS[state.key]} {o}" for s in subjects for o in nps(sense.args[1])]
+    return [s.split() for s in dict.fromkeys(out) if all(w in vocabulary for w in s.split())]
+
+
+def arc_counts(auto: Automaton, sentences: list[list[str]]) -> dict[tuple[int, str, int], int]:
+    """How often each arc ``(state, word, next)`` is used by the sentences the automaton accepts
+    (``next`` -1: the word ends the sentence)."""
+    counts: dict[tuple[int, str, int], int] = {}
+    for words in sentences:
+        if not auto.accepts(words):
+            continue
+        q = auto.start
+        path = []
+        for i, w in enumerate(words):
+            ds = sorted(auto.arcs[q].get(w, ()))
+            if not ds:
+                path = []
+                break
+            d = ds[0]
+            last = i == len(words) - 1
+            path.append((q, w, -1 if last and d in auto.finals else d))
+            q = d
+        for arc in path:
+            counts[arc] = counts.get(arc, 0) + 1
+    return counts
 
 
 def _decoder(lang: Language):
@@ -649,7 +725,7 @@ def _decoder(lang: Language):
         dict=str(model / "en-us" / "cmudict-en-us.dict"),
         lm=None,
         samprate=float(SAMPLE_RATE),
-        lw=1.0,  # the grammar's arc probabilities are uniform: a constraint, not a language model
+        lw=LANGUAGE_WEIGHT,  # the arcs' probabilities: a weak language model over the grammar
         wip=1e-10,  # few inserted words (synthetic speech ends in silence the search fills otherwise)
         bestpath=False,  # the lattice search after the grammar search takes minutes on this grammar
         loglevel="FATAL",

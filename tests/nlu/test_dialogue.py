@@ -65,6 +65,12 @@ def test_an_answer_that_settles_nothing_refuses_as_before(answer):
     assert len(asked) == 1  # one question, not a quiz
 
 
+def test_an_answer_is_logged_printable():
+    ask, _ = ask_with("the red\x07 one\x1b\r")
+    _, turns = understand("put the cup in the oven", *WORLDS["two_cups"], ask=ask)
+    assert turns[0][1].isprintable() and "\x1b" not in turns[0][1]
+
+
 def test_a_close_word_is_asked_about():
     ask, asked = ask_with("yes", "red")
     command, _ = understand("put the cup in the microwve", *WORLDS["two_cups"], ask=ask)

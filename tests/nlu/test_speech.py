@@ -143,3 +143,30 @@ def test_other_rates_are_resampled(tmp_path):
     assert len(samples) == 16000
     spectrum = np.abs(np.fft.rfft(samples.astype(float)))
     assert abs(int(np.argmax(spectrum)) - 440) <= 1  # one second at 16 kHz: bin = Hz
+
+
+def test_the_recognisers_grammar_is_weighted_by_the_lexicons_plain_commands():
+    from kejia_bt.nlu.speech import _fsg_of, arc_counts, canonical_commands
+
+    lang = language(*WORLDS["kitchen"])
+    commands = canonical_commands(lang)
+    assert ["heat", "the", "popcorn"] in commands and ["the", "oven", "is", "open"] in commands
+    automaton = compile_jsgf(jsgf(lang))
+    counts = arc_counts(automaton, commands)
+    assert sum(automaton.accepts(c) for c in commands) > 0.8 * len(commands) and counts
+    start, final, transitions = _fsg_of(lang)
+    out: dict[int, float] = {}
+    for q, _, p, _ in transitions:
+        out[q] = out.get(q, 0.0) + p
+    assert all(abs(total - 1.0) < 1e-6 for total in out.values())
+    # after a verb, "the" is likelier than "that" (each plain command says "the")
+    heat = next(d for q, d, _, w in transitions if q == start and w == "heat" and d != final)
+    after = {w: p for q, _, p, w in transitions if q == heat}
+    assert after["the"] > 10 * after["that"]
+
+
+def test_the_typed_only_forms_and_attributes_are_not_in_the_recognisers_grammar():
+    automaton = compile_jsgf(jsgf(language(*WORLDS["kitchen"])))
+    assert automaton.accepts("put the cup in the oven".split())
+    for typed in ["put the cup inside", "never open the oven while you are holding the cup", "put the blue cup in the oven"]:
+        assert not automaton.accepts(typed.split()), typed
