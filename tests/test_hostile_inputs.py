@@ -100,6 +100,10 @@ DOMAINS = {
     "empty": "",
     "60 KB junk": K + "\np(" + "x" * 60000 + " y.\n",
     "an integer clingo would wrap": K + "\np(99999999999999999999).\n",
+    # clingo's lexer reads these byte by byte, and its message about a byte of 'é' crashed it (PANIC)
+    "an unclosed string with é": K + '\np("é\n',
+    "a bad escape before é": K + '\np("\\9é").\n',
+    "an unclosed block comment with é": K + "\n%* é\n",
 }
 
 
@@ -217,7 +221,7 @@ CONSTRAINTS = ["a :- b.", "a.", "{ a }.", "a ; b :- occurs(open(oven),t).", '#in
                '#include <incmode>.', "#script (python) import os #end.", "#const x = 1.", "#show a/1.",
                "#program base.", "#external a.", "", ".", ":- occurs(open(oven),t", ":- .",
                ":- occurs(open(oven),t). b :- c.", ":- " + "f(" * 20000 + "a" + ")" * 20000 + ".",
-               ":- \x1b[2J occurs(a,t).", ":- occurs(öffnen,t)."]
+               ":- \x1b[2J occurs(a,t).", ":- occurs(öffnen,t).", ':- p("é', ':- p("+\ufeff\\9").']
 
 
 @pytest.mark.parametrize("rule", CONSTRAINTS, ids=[c[:30] for c in CONSTRAINTS])
@@ -387,7 +391,10 @@ def test_a_scenario_error_names_its_line(clean, capsys):
 # --- properties ---------------------------------------------------------------------------------
 
 ASP_CHARS = st.sampled_from(list("abcXYZ_019 ()[]{},.;:-+*/\\|&^~?!=<>#%\"'\n\t") + ["é", "\x00", "\x01", "\x1b", "\ufeff"])
-FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# derandomized: the same examples every run (make test stays stable; bench/hostile_inputs.py and
+# a run with --hypothesis-seed explore further), and no .hypothesis folder left behind
+FUZZ = settings(max_examples=40, deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
 @FUZZ

@@ -21,6 +21,7 @@ MAX_INTEGER = 2**31 - 1
 
 _HIDDEN = re.compile(r'%\*|%[^\n]*|"(?:\\.|[^"\\\n])*"?')  # comments and strings
 _BLOCK_EDGE = re.compile(r"%\*|\*%")
+_ESCAPE = re.compile(r"\\(.?)", re.DOTALL)
 _CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
 _WIDE = re.compile(r"[^\x00-\x7f]")
 _DIRECTIVE = re.compile(r"#(?:script|include)(?![A-Za-z0-9_'])")
@@ -58,20 +59,31 @@ def _code(text: str, fail) -> str:
             depth = 1
             while depth:
                 edge = _BLOCK_EDGE.search(text, end)
-                if edge is None:
-                    end = len(text)  # unterminated: clingo says so
-                    break
+                if edge is None:  # (clingo's lexer would go on byte by byte, and its messages
+                    raise fail(start, "a block comment '%*' is not closed (by '*%')")  # crash on UTF-8)
                 depth += 1 if edge.group() == "%*" else -1
                 end = edge.end()
         elif m.group().startswith('"'):
-            bad = _CONTROL.search(m.group())
+            string = m.group()
+            if len(string) < 2 or not string.endswith('"') or string.endswith('\\"') and not _closed(string):
+                raise fail(start, "a string is not closed (a '\"' is missing before the end of the line)")
+            bad = _CONTROL.search(string)
             if bad:
                 raise fail(start + bad.start(), f"a control character ({bad.group()!r}) in a string")
+            for escape in _ESCAPE.finditer(string[1:-1]):
+                if escape.group(1) not in ('"', "\\", "n"):
+                    raise fail(start + 1 + escape.start(), "a string may escape only \\\", \\\\ and \\n")
         hidden = text[start:end]
         parts += [text[last:start], re.sub(r"[^\n]", " ", hidden) if "\n" in hidden else " " * len(hidden)]
         last = pos = end
     parts.append(text[last:])
     return "".join(parts)
+
+
+def _closed(string: str) -> bool:
+    """Whether ``string`` (from a ``"`` on) ends with a ``"`` that is not escaped."""
+    body = string[1:-1]
+    return re.fullmatch(r'(?:\\.|[^"\\\n])*', body) is not None
 
 
 def scan(text: str, where: str, *, includes: bool = True) -> list[Include]:
