@@ -11,14 +11,14 @@ from kejia_bt.errors import KejiaError
 from kejia_bt.worlds.registry import WorldKind
 
 
-def make_sapien_world(domain, instance, *, scenario=None, ticks_per_action: int = 3):
-    """A :class:`sim.world.SapienWorld` for the tree's domain (``ticks_per_action`` does not
-    apply: the simulated skills take the time they take)."""
+def make_sapien_world(domain, instance, *, scenario=None, ticks_per_action: int = 3, seed: int = 0):
+    """A :class:`sim.world.SapienWorld` for the tree's domain on the kitchen of ``seed``
+    (``ticks_per_action`` does not apply: the simulated skills take the time they take)."""
     try:
         from sim.world import SapienWorld
     except ImportError as exc:
         raise KejiaError(f"the sapien world is not available here ({exc}); use --world symbolic") from None
-    return SapienWorld(domain, instance, scenario=scenario)
+    return SapienWorld(domain, instance, scenario=scenario, seed=seed)
 
 
 def video_recorder(world, path):

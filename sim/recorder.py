@@ -76,7 +76,7 @@ class VideoRecorder:
         bar = np.full((56, picture.shape[1], 3), 24, np.uint8)
         running = self.world.running_skill()
         doing = f"{running.action}: {running.feedback}" if running is not None else "(no action running)"
-        cv2.putText(bar, f"t={self.world.time:6.1f}s  {doing}"[:110], (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.55,
+        cv2.putText(bar, f"seed {self.world.seed}  t={self.world.time:6.1f}s  {doing}"[:110], (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.55,
                     (235, 235, 235), 1, cv2.LINE_AA)
         cv2.putText(bar, self.caption[:110], (8, 46), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (120, 200, 255), 1, cv2.LINE_AA)
         cv2.putText(picture, "head", (overview.shape[1] + 6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1)

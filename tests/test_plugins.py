@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import importlib.metadata
+import json
 import sys
 import types
 from pathlib import Path
@@ -45,7 +46,13 @@ class ToyRecorder:
         return self.path
 
 
+def make_seeded(domain, instance, *, scenario, ticks_per_action, seed=0):
+    MADE.append(("seed", seed))
+    return SymbolicWorld(domain, instance, ticks_per_action=ticks_per_action)
+
+
 TOY = WorldKind("toy", make=make_toy, description="a user's own world")
+SEEDED = WorldKind("seeded", make=make_seeded)
 FILMED = WorldKind("filmed", make=make_toy, recorder=ToyRecorder)
 MISNAMED = WorldKind("something-else", make=make_toy)
 NOT_A_KIND = object()
@@ -94,6 +101,33 @@ def test_a_users_world_kind_is_picked_by_kejia_run(monkeypatch, capsys):
     assert main(["run", str(TREE), "--world", "toy", "--ticks-per-action", "2"]) == 0
     assert MADE == [("kitchen.lp", "popcorn.lp", None, 2)]
     assert "done: success" in capsys.readouterr().out
+
+
+def test_seed_reaches_the_world_kind_and_the_log(monkeypatch, capsys, tmp_path):
+    register(monkeypatch, "kejia_bt.worlds", ("seeded", f"{__name__}:SEEDED"))
+    MADE.clear()
+    log = tmp_path / "run.jsonl"
+    assert main(["run", str(TREE), "--world", "seeded", "--seed", "7", "--log", str(log)]) == 0
+    assert MADE == [("seed", 7)]
+    first = json.loads(log.read_text().splitlines()[0])
+    assert first == {"event": "Run", "tree": str(TREE), "world": "seeded", "seed": 7, "scenario": None}
+
+
+def test_a_kind_without_seed_refuses_a_seed_but_runs_without_one(monkeypatch, capsys):
+    register(monkeypatch, "kejia_bt.worlds", ("toy", f"{__name__}:TOY"))
+    assert main(["run", str(TREE), "--world", "toy", "--seed", "3"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--seed 3" in err[0] and "takes no seed" in err[0]
+    assert main(["run", str(TREE), "--world", "toy", "--seed", "0"]) == 0
+
+
+@pytest.mark.parametrize("value", ["-1", "x", "1.5", str(2**31)])
+def test_a_bad_seed_is_one_line_and_exit_2(capsys, value):
+    with pytest.raises(SystemExit) as exit_:  # argparse's refusal
+        main(["run", str(TREE), "--seed", value])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "--seed" in err[-1] and "Traceback" not in "".join(err)
 
 
 def test_an_unknown_world_kind_is_one_located_line(monkeypatch, capsys):

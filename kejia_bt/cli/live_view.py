@@ -107,11 +107,15 @@ class LiveScreen:
 
 
 class JsonlLog:
-    """Every tick (each node's status and feedback) and every event, one JSON object per line."""
+    """Every tick (each node's status and feedback) and every event, one JSON object per line;
+    the first line (``"event": "Run"``) says what ran: the tree, the world kind, the seed, the
+    scenario."""
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, header: dict | None = None) -> None:
         self.path = path
         self.file = open(path, "w", encoding="utf-8")
+        if header is not None:
+            self.file.write(json.dumps({"event": "Run", **header}) + "\n")
 
     def event(self, event: Event) -> None:
         self.file.write(json.dumps(event.to_json()) + "\n")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import sys
 import time
 from pathlib import Path
@@ -32,6 +33,9 @@ def add_parser(sub) -> None:
     p.add_argument("--world", default="symbolic", metavar="KIND",
                    help=f"the world to run in: {', '.join(world_kinds())} (default %(default)s)")
     p.add_argument("--scenario", metavar="FILE", help="people and failures to script (TOML)")
+    p.add_argument("--seed", type=whole_number(0, 2**31 - 1), default=0, metavar="N",
+                   help="the episode's randomisation seed (sapien: the kitchen's layout, oven pose, colours, "
+                        "lights, camera mounts, sensor noise), 0 to 2^31-1 (default %(default)s)")
     p.add_argument("--log", metavar="FILE.jsonl", type=output_file(), help="write every tick and event as JSON lines")
     p.add_argument("--say", metavar="SENTENCE", help="an English command: its goals, constraints and facts apply")
     p.add_argument("--listen", metavar="FILE.wav", help="a spoken command (recognised offline), then as --say")
@@ -59,14 +63,27 @@ def _kind(name: str) -> WorldKind:
         raise KejiaError(f"--world {name}: {exc}") from None
 
 
-def make_world(kind: str | WorldKind, root, scenario_path: str | None, ticks_per_action: int) -> World:
-    """A world of ``kind`` for the domain of the tree's first ``<Plan>`` node."""
+def make_world(kind: str | WorldKind, root, scenario_path: str | None, ticks_per_action: int, seed: int = 0) -> World:
+    """A world of ``kind`` for the domain of the tree's first ``<Plan>`` node, on ``seed``."""
     if isinstance(kind, str):
         kind = _kind(kind)
     nodes = _plan_nodes(root)
     if not nodes:
         raise KejiaError("the tree has no <Plan> node: the world needs a domain")
-    return kind.make(nodes[0].domain, nodes[0].instance, scenario=scenario_path, ticks_per_action=ticks_per_action)
+    extra = {"seed": seed} if _takes(kind.make, "seed") else {}
+    if seed and not extra:
+        raise KejiaError(f"--seed {seed}: the {kind.name} world takes no seed (its make() has no 'seed' argument)")
+    return kind.make(nodes[0].domain, nodes[0].instance, scenario=scenario_path, ticks_per_action=ticks_per_action,
+                     **extra)
+
+
+def _takes(function, name: str) -> bool:
+    """Whether ``function`` accepts the keyword ``name`` (plugins written before ``--seed`` do not)."""
+    try:
+        parameters = inspect.signature(function).parameters
+    except (TypeError, ValueError):
+        return True
+    return name in parameters or any(p.kind is p.VAR_KEYWORD for p in parameters.values())
 
 
 def _understand(args, root) -> tuple[Command, list[tuple[str, str]]]:
@@ -137,7 +154,7 @@ def _run(args) -> int:
         if not args.yes:
             print(f"noted: {' '.join([*(f'-{f}' for f in removed), *(f'+{f}' for f in added)])}", file=sys.stderr)
         planners[(str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)] = planner
-    world = make_world(kind, root, args.scenario, args.ticks_per_action)
+    world = make_world(kind, root, args.scenario, args.ticks_per_action, args.seed)
     if facts and command is not None and isinstance(world, SymbolicWorld):
         # the symbolic world is what it is said to be: a told fact holds in it
         world.state = command.apply(world.state, world.planner)
@@ -147,7 +164,8 @@ def _run(args) -> int:
     live = is_terminal(sys.stdout)
     rate = args.rate if args.rate is not None else (20.0 if live else None)
     screen = LiveScreen(sys.stdout, args.tree) if live else None
-    log = JsonlLog(args.log) if args.log else None
+    log = JsonlLog(args.log, header={"tree": args.tree, "world": kind.name, "seed": args.seed,
+                                     "scenario": args.scenario}) if args.log else None
     if screen:
         executive.listeners.append(screen)
     else:

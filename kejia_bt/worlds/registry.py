@@ -29,7 +29,7 @@ from kejia_bt.worlds.symbolic import SymbolicWorld
 
 
 class MakeWorld(Protocol):
-    """``make(domain, instance, *, scenario, ticks_per_action) -> World``.
+    """``make(domain, instance, *, scenario, ticks_per_action, seed) -> World``.
 
     Args:
         domain, instance: paths of the ASP files of the tree's first ``<Plan>`` node (instance
@@ -37,9 +37,13 @@ class MakeWorld(Protocol):
         scenario: path of the scenario file (``--scenario``), or None.
         ticks_per_action: ``--ticks-per-action`` (a world whose skills take their own time
             ignores it).
+        seed: ``--seed``, the episode's randomisation seed (the simulated kitchen's layout,
+            colours, lights, camera mounts and sensor noise; the symbolic world has no randomness
+            and ignores it).
     """
 
-    def __call__(self, domain: str, instance: str | None, *, scenario: str | None, ticks_per_action: int) -> World: ...
+    def __call__(self, domain: str, instance: str | None, *, scenario: str | None, ticks_per_action: int,
+                 seed: int = 0) -> World: ...
 
 
 class Recorder(Protocol):
@@ -70,7 +74,8 @@ class WorldKind:
     recorder: MakeRecorder | None = None
 
 
-def _make_symbolic(domain: str, instance: str | None, *, scenario: str | None, ticks_per_action: int) -> World:
+def _make_symbolic(domain: str, instance: str | None, *, scenario: str | None, ticks_per_action: int,
+                   seed: int = 0) -> World:
     return SymbolicWorld(domain, instance, scenario=load_scenario(scenario) if scenario else Scenario(),
                          ticks_per_action=ticks_per_action)
 
