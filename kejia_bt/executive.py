@@ -3,12 +3,14 @@
 Perceive, plan, compile, tick at the control rate (one tick = one world step). When a guard
 posts a replan request, perceive again, replan from the perceived state and graft the new tree
 into the plan node (the running skill is cancelled; the new subtree is set up). Runs end with
-success, no plan (with the planner's explanation) or gave up (replan budget or time limit).
+success, no plan (with the planner's explanation) or gave up (the same action failed the same way
+twice in a row, with its reason; the replan budget; the time limit).
 Time is the world's clock; wall time is measured only for latency statistics.
 """
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -101,6 +103,9 @@ class Executive(GuardHost, PlanHost):
         self._gave_up = ""
         self._no_plan = ""
         self.last_conflict: ConflictDetected | None = None
+        # action -> how it failed last (its reason, numbers masked), until it succeeds: a failure
+        # is information, and the same action failing the same way twice in a row ends the run
+        self._failed_as: dict[str, str] = {}
         self.current_plans: dict[str, Plan] = {}
         # reads (and clears) the replan requests the guards post under each plan node's key
         self.blackboard = py_trees.blackboard.Client(name="executive")
@@ -123,8 +128,10 @@ class Executive(GuardHost, PlanHost):
             self.emit(StepStarted(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action))
             return
         self.emit(StepFinished(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action, status=status.value))
-        if status == Status.SUCCESS and node is not None:
-            node.belief = guard.step.after
+        if status == Status.SUCCESS:
+            self._failed_as.pop(guard.step.action, None)
+            if node is not None:
+                node.belief = guard.step.after
 
     def still_on_plan(self, guard: StepGuard, seen: WorldState, missing: frozenset[str], extra: frozenset[str]) -> bool:
         """Called by a guard that sees the world differ from its step's predicted state: True
@@ -236,6 +243,12 @@ class Executive(GuardHost, PlanHost):
             self.emit(event)
         else:
             request = ReplanRequest(0, "", ReplanKind.ACTION_FAILED, tick=self.world.tick, detected_at=time.perf_counter())
+        if request.kind is ReplanKind.ACTION_FAILED and request.action and request.reason:
+            way = failure_way(request.reason)
+            if self._failed_as.get(request.action) == way:
+                self._gave_up = f"{request.action} failed twice in a row the same way: {request.reason}"
+                return False
+            self._failed_as[request.action] = way
         if self.replans >= self.max_replans:
             self._gave_up = f"replan budget of {self.max_replans} spent"
             return False
@@ -310,6 +323,12 @@ class Executive(GuardHost, PlanHost):
                 root.stop(Status.INVALID)  # cancels the running skill
         self.emit(Done(**self._stamp(), outcome=outcome, reason=reason, replans=self.replans))
         return RunResult(outcome, reason, self.ticks, self.replans, list(self.events))
+
+
+def failure_way(reason: str) -> str:
+    """How a skill failed, for telling a repeated failure from a new one: its reason with the
+    numbers masked ("the arm is blocked (0.31 rad)" and "(0.28 rad)" are the same way)."""
+    return re.sub(r"[-+]?\d+(?:\.\d+)?", "#", reason.strip().lower())
 
 
 def _plan_node_of(node: py_trees.behaviour.Behaviour) -> PlanNode | None:

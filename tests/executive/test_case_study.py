@@ -72,11 +72,37 @@ def test_scenario6_failed_open_is_tried_again():
     assert plans[1][0] == "open(oven)"
 
 
-def test_a_skill_that_always_fails_spends_the_replan_budget():
-    result, world, plans, conflicts = run("skill_fails_always.toml", max_replans=3)
+def test_a_skill_that_fails_the_same_way_twice_ends_with_its_reason():
+    result, world, plans, conflicts = run("skill_fails_always.toml", max_replans=10)
+    assert result.outcome is Outcome.GAVE_UP and result.replans == 1
+    assert result.reason == "grasp(cup) failed twice in a row the same way: grasp(cup) failed: the fingers do not close"
+    assert len(conflicts) == 2 and all(c.kind == "action_failed" for c in conflicts)
+
+
+def test_a_skill_that_fails_differently_each_time_spends_the_replan_budget(tmp_path):
+    reasons = ["the fingers slip", "the cup tips over", "the wrist stalls", "the cup is wet", "the hand shakes"]
+    scenario = tmp_path / "fails_differently.toml"
+    scenario.write_text("".join(f'[[failure]]\naction = "grasp"\ntimes = 1\nreason = "{r}"\n' for r in reasons))
+    result, world, plans, conflicts = run(str(scenario), max_replans=3)
     assert result.outcome is Outcome.GAVE_UP and result.replans == 3
     assert "replan budget of 3" in result.reason
-    assert len(conflicts) == 4 and all(c.kind == "action_failed" for c in conflicts)
+    assert [c.reason.rsplit(": ", 1)[-1] for c in conflicts] == reasons[:4]
+
+
+def test_the_same_failure_not_in_a_row_is_tried_again(tmp_path):
+    # slip, tip over, slip: never the same way twice in a row, so the fourth grasp is made (and succeeds)
+    reasons = ["the fingers slip", "the cup tips over", "the fingers slip"]
+    scenario = tmp_path / "slips_apart.toml"
+    scenario.write_text("".join(f'[[failure]]\naction = "grasp"\ntimes = 1\nreason = "{r}"\n' for r in reasons))
+    result, world, plans, conflicts = run(str(scenario), max_replans=10)
+    assert result.outcome is Outcome.SUCCESS and result.replans == 3, result.reason
+
+
+def test_a_failure_way_ignores_the_numbers_in_it():
+    from kejia_bt.executive import failure_way
+
+    assert failure_way("the arm is blocked (0.31 rad)") == failure_way("The arm is blocked (0.28 rad)")
+    assert failure_way("the arm is blocked") != failure_way("no IK solution")
 
 
 def test_disturbance_during_the_last_step():
