@@ -15,10 +15,10 @@ touches the other kinds.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint
-from typing import Protocol
+from typing import Any, Protocol
 
 from kejia_bt import plugins
 from kejia_bt.errors import KejiaError, close_matches
@@ -66,12 +66,15 @@ class MakeRecorder(Protocol):
 
 @dataclass(frozen=True)
 class WorldKind:
-    """A kind of world: its ``--world`` name, how to make one, what ``--record`` uses (None: no recorder)."""
+    """A kind of world: its ``--world`` name, how to make one, what ``--record`` uses (None: no
+    recorder), and ``camera(world) -> RGB array`` (H x W x 3, uint8), the picture an episode
+    record's frames show (``kejia run --log FILE --frames HZ``; None: the kind has no camera)."""
 
     name: str
     make: MakeWorld
     description: str = ""
     recorder: MakeRecorder | None = None
+    camera: Callable[[World], Any] | None = None
 
 
 def _make_symbolic(domain: str, instance: str | None, *, scenario: str | None, ticks_per_action: int,
