@@ -110,7 +110,7 @@ def test_seed_reaches_the_world_kind_and_the_log(monkeypatch, capsys, tmp_path):
     assert main(["run", str(TREE), "--world", "seeded", "--seed", "7", "--log", str(log)]) == 0
     assert MADE == [("seed", 7)]
     first = json.loads(log.read_text().splitlines()[0])
-    assert first == {"event": "Run", "tree": str(TREE), "world": "seeded", "seed": 7, "scenario": None}
+    assert {"event": "Run", "tree": str(TREE), "world": "seeded", "seed": 7, "scenario": None}.items() <= first.items()
 
 
 def test_a_kind_without_seed_refuses_a_seed_but_runs_without_one(monkeypatch, capsys):

@@ -10,7 +10,9 @@ from typing import TYPE_CHECKING
 
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.cli.common import add_ground_timeout, grounding_limits, picture
-from kejia_bt.cli.live_view import JsonlLog, LiveScreen, PlainLog, is_terminal
+from kejia_bt.cli.episode_opts import Outputs
+from kejia_bt.cli.episode_opts import add_options as add_episode_options
+from kejia_bt.cli.live_view import LiveScreen, PlainLog, is_terminal
 from kejia_bt.errors import KejiaError
 from kejia_bt.events import Dialogue
 from kejia_bt.executive import Executive
@@ -36,7 +38,8 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=whole_number(0, 2**31 - 1), default=0, metavar="N",
                    help="the episode's randomisation seed (sapien: the kitchen's layout, oven pose, colours, "
                         "lights, camera mounts, sensor noise), 0 to 2^31-1 (default %(default)s)")
-    p.add_argument("--log", metavar="FILE.jsonl", type=output_file(), help="write every tick and event as JSON lines")
+    p.add_argument("--log", metavar="FILE.jsonl", type=output_file(),
+                   help="write the episode record: every tick and event as JSON lines (kejia view, kejia replay)")
     p.add_argument("--say", metavar="SENTENCE", help="an English command: its goals, constraints and facts apply")
     p.add_argument("--listen", metavar="FILE.wav", help="a spoken command (recognised offline), then as --say")
     p.add_argument("--yes", action="store_true", help="do not echo the understood command before running")
@@ -48,6 +51,7 @@ def add_parser(sub) -> None:
     p.add_argument("--render", metavar="FILE.svg", type=picture(), help="draw the tree as it stood at the end (SVG/PNG/dot)")
     p.add_argument("--record", metavar="FILE.mp4", type=output_file(".mp4"), help="a video, in a world kind with a recorder (sapien: the overview, head and gripper cameras)")
     p.add_argument("--strict", action="store_true")
+    add_episode_options(p)
     add_ground_timeout(p)
     p.set_defaults(func=run)
 
@@ -158,14 +162,22 @@ def _run(args) -> int:
     if facts and command is not None and isinstance(world, SymbolicWorld):
         # the symbolic world is what it is said to be: a told fact holds in it
         world.state = command.apply(world.state, world.planner)
+    inner = world
+    try:
+        outputs = Outputs(args, kind, world, goals=goals, constraints=constraints, facts=facts)
+    except Exception:
+        world.close()
+        raise
+    if outputs.recorder is not None:  # every percept read and skill step goes into the episode record
+        world = outputs.recorder.wrap(world)
     executive = Executive(world, max_replans=args.max_replans, time_limit=args.time_limit,
                           extra_goals=goals, extra_constraints=constraints, facts=facts, strict=args.strict,
                           planners=planners)
     live = is_terminal(sys.stdout)
-    rate = args.rate if args.rate is not None else (20.0 if live else None)
+    rate = args.rate if args.rate is not None else (20.0 if live or args.view else None)
     screen = LiveScreen(sys.stdout, args.tree) if live else None
-    log = JsonlLog(args.log, header={"tree": args.tree, "world": kind.name, "seed": args.seed,
-                                     "scenario": args.scenario}) if args.log else None
+    log = outputs.recorder
+    outputs.attach(root, executive)
     if screen:
         executive.listeners.append(screen)
     else:
@@ -178,12 +190,11 @@ def _run(args) -> int:
         world.listeners.extend(executive.listeners)
     recorder = None
     if args.record and kind.recorder is not None:
-        recorder = kind.recorder(world, args.record)
+        recorder = kind.recorder(inner, args.record)
         executive.listeners.append(recorder.event)
 
     def on_tick(tree) -> None:
-        if log:
-            log.tick(tree, world)
+        outputs.tick(tree, world)
         if recorder:
             recorder.tick()
         if screen:
@@ -194,13 +205,13 @@ def _run(args) -> int:
     try:
         result = executive.run(root, on_tick=on_tick)
     except Exception:
-        if log:  # bad input met mid-run (or a bug): no half-written log is left
-            log.discard()
-            log = None
+        # bad input met mid-run (or a bug): no half-written log is left
+        outputs.discard()
+        log = None
         raise
     finally:
         if log:
-            log.close()
+            outputs.close()
         if recorder:
             print(f"wrote {recorder.close()} ({recorder.frames} frames)", file=sys.stderr)
         world.close()
@@ -210,4 +221,11 @@ def _run(args) -> int:
         print(f"wrote {write_picture(root, Path(args.render))}", file=sys.stderr)
     if screen:
         print(f"\n{result.outcome.value}: {result.reason} ({result.ticks} ticks, {result.replans} replans)")
+    if outputs.server is not None and live:
+        print(f"the viewer stays at {outputs.server.url}: Ctrl-C to stop it", file=sys.stderr)
+        try:
+            outputs.server.wait()
+        except KeyboardInterrupt:
+            pass
+    outputs.close_viewers()
     return 0 if result.ok else 1
