@@ -28,9 +28,11 @@ is the format's JSON Schema; :func:`load_episode` checks a file against it.
 from __future__ import annotations
 
 import base64
+import gzip
 import json
 import os
 import time
+import zlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -273,7 +275,7 @@ class EpisodeRecorder:
     def tick(self, root: py_trees.behaviour.Behaviour, world) -> None:
         from kejia_bt.bt.plan_node import PlanNode
 
-        stamp = {"tick": world.tick, "time": round(world.time, 6)}
+        stamp = {"tick": world.tick, "time": world.time}  # not rounded: a replay reads the same clock
         new: list[dict[str, Any]] = []
         shape: dict[int, list[int]] = {}
         for node in preorder(root):
@@ -425,7 +427,7 @@ def load_episode(path: str | os.PathLike[str], *, validate: bool = True) -> Epis
         raise EpisodeError(f"{where}: is a folder, not an episode record (kejia replay DIR --check reads folders)")
     episode = Episode(where)
     try:
-        with open(path, "rb") as f:
+        with (gzip.open(path, "rb") if path.suffix == ".gz" else open(path, "rb")) as f:
             for number, raw in enumerate(f, 1):
                 if len(raw) > MAX_LINE:
                     raise EpisodeError(f"{where}:{number}: a line of {len(raw):,} bytes (at most {MAX_LINE:,})")
@@ -442,8 +444,8 @@ def load_episode(path: str | os.PathLike[str], *, validate: bool = True) -> Epis
                 if validate:
                     check_line(line, f"{where}:{number}")
                 episode.lines.append(line)
-    except OSError as exc:
-        raise EpisodeError(f"{where}: cannot be read: {exc.strerror or exc}") from None
+    except (OSError, EOFError, zlib.error) as exc:  # gzip.BadGzipFile is an OSError
+        raise EpisodeError(f"{where}: cannot be read: {getattr(exc, 'strerror', None) or exc}") from None
     if not episode.lines:
         raise EpisodeError(f"{where}:1: the file is empty: an episode record starts with a Run line")
     return episode
