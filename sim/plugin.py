@@ -28,9 +28,17 @@ def video_recorder(world, path):
     return VideoRecorder(world, path)
 
 
+def camera_picture(world):
+    """The overview, head and gripper cameras in one picture (an episode record's frames)."""
+    from sim.recorder import camera_picture
+
+    return camera_picture(world)
+
+
 SAPIEN = WorldKind(
     "sapien",
     make=make_sapien_world,
     recorder=video_recorder,
+    camera=camera_picture,
     description="the simulated kitchen (ManiSkill/SAPIEN, the Fetch robot; needs the sim extra)",
 )

@@ -97,3 +97,22 @@ def _fit(img: np.ndarray, height: int) -> np.ndarray:
 
     width = int(round(img.shape[1] * height / img.shape[0]))
     return cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
+
+
+def camera_picture(world, height: int = 240) -> np.ndarray:
+    """The kitchen's cameras now, for an episode record's frames (``kejia run --log FILE
+    --frames HZ``): the overview beside the head camera over the gripper camera, no caption
+    (the viewer shows the run's state beside it)."""
+    import cv2
+
+    from sim.env.agent import HAND_CAMERA, HEAD_CAMERA
+    from sim.snapshot import _rgb
+
+    env = world.env
+    env.scene.update_render(update_sensors=True, update_human_render_cameras=True)
+    overview = _fit(_rgb(env._human_render_cameras[OVERVIEW]), height)
+    head, hand = _rgb(env._sensors[HEAD_CAMERA]), _rgb(env._sensors[HAND_CAMERA])
+    right_w = int(round(head.shape[1] * (height / 2) / head.shape[0]))
+    head = cv2.resize(head, (right_w, height // 2), interpolation=cv2.INTER_AREA)
+    hand = cv2.resize(hand, (right_w, height - height // 2), interpolation=cv2.INTER_AREA)
+    return np.concatenate([overview, np.concatenate([head, hand], axis=0)], axis=1)
