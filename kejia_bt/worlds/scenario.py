@@ -33,6 +33,10 @@
     default = 3
     navigate = 6
 
+    [expect]                       # what the run must end with (``kejia eval`` scores it;
+    outcome = "success"            # "success", "no plan", "gave up" or "failed")
+    reason = "..."                 # optional: the explanation expected (a no plan's)
+
 The simulated kitchen reads the same file: where a disturbance's meaning is the same (a person
 closes the door, moves the cup), it acts it out physically (``sim/people/``), and it performs
 the ``act`` entries (push the arm, turn a camera, offset a joint, add backlash or sensor noise,
@@ -114,6 +118,8 @@ class Scenario:
     ticks: dict[str, int] = field(default_factory=dict)
     path: str = ""
     lines: dict[str, int] = field(default_factory=dict)  # "initial", "ticks.NAME" -> line
+    expect_outcome: str | None = None  # [expect] outcome: what the run must end with (None: not said)
+    expect_reason: str = ""
 
     def at(self, line: int | str) -> str:
         """``file:line`` of a line number or of a key of :attr:`lines` (``file:1`` if unknown)."""
@@ -145,6 +151,9 @@ class Scenario:
 _DISTURBANCE_KEYS = {"say", "add", "remove", "at_tick", "during", "after_ticks", "times", "act", "params", "stage"}
 _FAILURE_KEYS = {"action", "times", "reason"}
 _INITIAL_KEYS = {"add", "remove"}
+_EXPECT_KEYS = {"outcome", "reason"}
+OUTCOMES = ("success", "no plan", "gave up", "failed")
+"""The values of ``[expect] outcome`` (:class:`kejia_bt.events.Outcome`'s)."""
 
 MAX_TICKS_PER_ACTION = 1000
 """The most ticks one action may take (``[ticks]``, ``--ticks-per-action``)."""
@@ -288,7 +297,7 @@ def load_scenario(path: str | Path) -> Scenario:
     except RecursionError:
         raise ScenarioError(f"{path}:{_deepest_line(text)}: values nest too deep") from None
     read = _Reader(path, text)
-    known = {"description", "initial", "disturbance", "failure", "ticks"}
+    known = {"description", "initial", "disturbance", "failure", "ticks", "expect"}
     for key in data:
         if key not in known:
             raise read.fail("", None, None, f"unknown section {quoted(key, 40)} (known: {', '.join(sorted(known))})")
@@ -297,6 +306,14 @@ def load_scenario(path: str | Path) -> Scenario:
         if key not in _INITIAL_KEYS:
             raise read.fail("initial", None, key, f"unknown key (known: {', '.join(sorted(_INITIAL_KEYS))})")
     ticks = read.table(data, "ticks")
+    expect = read.table(data, "expect")
+    for key in expect:
+        if key not in _EXPECT_KEYS:
+            raise read.fail("expect", None, key, f"unknown key (known: {', '.join(sorted(_EXPECT_KEYS))})")
+    outcome = read.string(expect, "outcome", "expect", None)
+    if expect and outcome not in OUTCOMES:
+        raise read.fail("expect", None, "outcome", f"must be one of {', '.join(map(repr, OUTCOMES))}, not "
+                                                   f"{quoted(outcome, 40) if outcome is not None else 'missing'}")
     scenario = Scenario(
         description=read.string(data, "description", "", None, "") or "",
         initial_add=read.fluents(initial, "add", "initial", None),
@@ -304,6 +321,7 @@ def load_scenario(path: str | Path) -> Scenario:
         ticks={str(k): read.count(ticks, k, "ticks", None, None, 1, MAX_TICKS_PER_ACTION) for k in ticks},  # type: ignore[misc]
         path=str(path),
         lines={"initial": read.lines.line("initial"), **{f"ticks.{k}": read.lines.line("ticks", 1, k) for k in ticks}},
+        expect_outcome=outcome, expect_reason=read.string(expect, "reason", "expect", None, "") or "",
     )
     for i, item in enumerate(read.tables(data, "disturbance"), 1):
         def fail(what: str, key: str | None = None, i: int = i) -> ScenarioError:
