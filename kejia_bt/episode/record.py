@@ -103,6 +103,10 @@ def _describe(node: py_trees.behaviour.Behaviour, ident: int, parent: int | None
         out["action"] = step.action
     elif isinstance(getattr(node, "action", None), str):
         out["action"] = node.action
+    if tag == "Timeout" and hasattr(node, "duration"):
+        out["msec"] = round(node.duration * 1000)
+    if tag == "Plan":
+        out.update(domain=str(node.domain), instance=str(node.instance or ""), goal=";".join(node.goals))
     return out
 
 
@@ -205,6 +209,7 @@ class EpisodeRecorder:
         self._ids: dict[Any, int] = {}  # node uuid -> id
         self._nodes: dict[int, py_trees.behaviour.Behaviour] = {}  # every node ever seen
         self._shown: dict[int, tuple[str, str]] = {}
+        self._described: set[int] = set()
         self._shape: dict[int, list[int]] | None = None
         self._reads: list[list[Any]] = []
         self._last_read: frozenset[str] = frozenset()
@@ -222,6 +227,7 @@ class EpisodeRecorder:
     def attach(self, root: py_trees.behaviour.Behaviour, executive=None) -> None:
         self.root = root
         self.executive = executive
+        self._tree_line(root, {"tick": 0, "time": 0.0})  # the tree file's nodes: 1, 2, ... depth first
 
     # what the world and the executive say
 
@@ -272,23 +278,26 @@ class EpisodeRecorder:
             self._nodes[ident] = node
         return ident
 
+    def _tree_line(self, root: py_trees.behaviour.Behaviour, stamp: dict[str, Any]) -> None:
+        """A ``Tree`` line if the tree's shape changed (new nodes get the next ids, depth first)."""
+        new: list[dict[str, Any]] = []
+        nodes = list(preorder(root))
+        for node in nodes:
+            ident = self._id(node)
+            if ident not in self._described:
+                self._described.add(ident)
+                new.append(_describe(node, ident, self._ids[node.parent.id] if node.parent is not None else None))
+        shape = {self._ids[n.id]: [self._ids[c.id] for c in n.children] for n in nodes if n.children}
+        if shape != self._shape or new:
+            self._write({"event": "Tree", **stamp, "root": self._ids[root.id], "nodes": new,
+                         "children": {str(k): v for k, v in shape.items()}})
+            self._shape = shape
+
     def tick(self, root: py_trees.behaviour.Behaviour, world) -> None:
         from kejia_bt.bt.plan_node import PlanNode
 
         stamp = {"tick": world.tick, "time": world.time}  # not rounded: a replay reads the same clock
-        new: list[dict[str, Any]] = []
-        shape: dict[int, list[int]] = {}
-        for node in preorder(root):
-            known = node.id in self._ids
-            ident = self._id(node)
-            if not known:
-                new.append(_describe(node, ident, self._ids[node.parent.id] if node.parent is not None else None))
-            if node.children:
-                shape[ident] = [self._id(c) for c in node.children]
-        if shape != self._shape or new:
-            self._write({"event": "Tree", **stamp, "root": self._id(root), "nodes": new,
-                         "children": {str(k): v for k, v in shape.items()}})
-            self._shape = shape
+        self._tree_line(root, stamp)
         changed = {}
         for ident, node in self._nodes.items():
             now = (node.status.value, node.feedback_message or "")
