@@ -60,7 +60,7 @@ class Outputs:
             from kejia_bt.viewer.server import ViewerServer
 
             self.server = ViewerServer(port=args.port, live=True, title=f"kejia run {args.tree}")
-        self.recorder = EpisodeRecorder(args.log, header(args, kind, world, goals, constraints, facts), keep=bool(args.btlog or args.view),
+        self.recorder = EpisodeRecorder(args.log, header(args, kind, world, goals, constraints, facts), keep=bool(args.btlog or args.view or args.groot),
                                         camera=kind.camera if args.frames else None, frame_rate=args.frames)
         if self.server is not None:
             self.recorder.listeners.append(self.server.push)
@@ -71,13 +71,11 @@ class Outputs:
         if self.recorder is not None:
             self.recorder.attach(root, executive)
         if self.groot is not None:
-            self.groot.attach(root)
+            self.groot.attach(self.recorder)
 
     def tick(self, root, world) -> None:
         if self.recorder is not None:
             self.recorder.tick(root, world)
-        if self.groot is not None:
-            self.groot.tick(root)
 
     def discard(self) -> None:
         if self.recorder is not None:

@@ -1,0 +1,1 @@
+"""The web viewer of episode records: ``kejia view EPISODE``, ``kejia run ... --view`` (live)."""
