@@ -22,7 +22,9 @@ import argparse
 import ast
 import importlib
 import importlib.util
+import os
 import sys
+import traceback
 from collections.abc import Sequence
 from importlib.metadata import EntryPoint
 from pathlib import Path
@@ -156,7 +158,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader of stdout went away (kejia plan ... | head)
         _quiet_stdout()
         return 1
-    except Exception as exc:  # a bug: still one line, no traceback
+    except Exception as exc:  # a bug: still one line, no traceback (KEJIA_TRACEBACK=1 shows it, for developers)
+        if os.environ.get("KEJIA_TRACEBACK"):
+            traceback.print_exc()
         print(one_line(f"{name}: internal error: {type(exc).__name__}: {exc}"), file=sys.stderr)
         return 1
 
