@@ -8,7 +8,7 @@
   const $ = (id) => document.getElementById(id);
   const M = {
     header: null, nodes: new Map(), shapes: [], ticks: [], times: [], status: [], percept: [], belief: [],
-    events: [], plans: [], frames: [], hist: new Map(), firstShape: null, done: null,
+    events: [], plans: [], frames: [], hist: new Map(), firstShape: null, done: null, lastChildren: new Map(),
   };
   let curStatus = new Map(), curPercept = new Set(), curBelief = new Map(), pending = [];
   let followLive = true, current = -1, playing = null, dirty = false;
@@ -20,7 +20,7 @@
       case "Tree": {
         for (const n of line.nodes) M.nodes.set(n.id, Object.assign({ born: line.tick }, n));
         const children = new Map();
-        for (const [k, v] of Object.entries(line.children)) children.set(Number(k), v);
+        for (const [k, v] of Object.entries(line.children)) { children.set(Number(k), v); M.lastChildren.set(Number(k), v); }
         const shape = { tick: line.tick, root: line.root, children };
         if (!M.firstShape) M.firstShape = shape;
         M.shapes.push(shape);
@@ -127,7 +127,8 @@
         el("span", { class: "ty", text: n.type }), el("span", { class: "nm", text: n.name }),
         fb ? el("span", { class: "fb", text: fb }) : null);
       const wrap = el("div", { class: "subtree" }, row);
-      const kids = shape.children.get(id) || [];
+      // a replaced subtree is no longer in the current shape: its nodes keep the children they had
+      const kids = shape.children.has(id) ? shape.children.get(id) : (M.lastChildren.get(id) || []);
       const box2 = el("div", { class: "children" });
       if (n.type === "Plan") {
         for (const c of everChildren(id)) {
@@ -197,7 +198,7 @@
       const seen = M.percept[at];
       const observed = start === null ? [] : predicted.map(([sign, f]) => {
         const ok = sign === "+" ? seen.has(f) : !seen.has(f);
-        return fl(sign + f, ok ? "ok" : "bad");
+        return fl(sign + f, ok ? "ok" : end !== null ? "bad" : "");  // a running step's effects may be half-done
       });
       const dur = start === null ? "" : ((M.times[end !== null ? end : i] - M.times[start]).toFixed(2) + " s" + (end === null ? " …" : ""));
       body.append(el("tr", { "data-step": String(s.index), "data-action": s.action, "data-status": st },
