@@ -6,8 +6,14 @@ merges each look into it by what perception can tell:
 
 * a place in view is re-read: objects seen there are ``on`` it; an object remembered there but
   not seen is gone, if the spot where it was is in the picture and nothing nearer hides it;
-* the oven's door is re-read when the oven is in view from near enough, its display whenever it
-  is in view (``heating`` while it glows; the heating over, shown "done" or gone dark with the
+* a sighting is weighed by how well the object was seen (its pixels, its distance from the
+  camera, cut off at the picture's edge): one that puts an object somewhere else than a better
+  sighting did is doubted and left out, until the old spot is seen empty or a sighting at
+  least half as good confirms the move (far objects at the edge of the picture, assigned to the
+  wrong place, made the belief flicker while the robot drove); of several detections of one
+  kind, the best counts;
+* the oven's door is re-read when the oven is in view from near enough and well inside the
+  picture, its display whenever it is in view (``heating`` while it glows; the heating over, shown "done" or gone dark with the
   door shut, is the domain's ``wait`` having happened: its effects come from the domain's rules);
 * the cavity in view: what is not seen in it is not in it;
 * the gripper's state from its fingers, the robot's place from the localised pose (proprioception);
@@ -39,6 +45,46 @@ if TYPE_CHECKING:
     from sim.robot.robot import Robot
 
 
+class Sightings:
+    """Where each object was seen best: the sighting the memory holds, and how good it was.
+
+    :meth:`weigh` takes a look's sightings ``(object, fluent, quality, detection)``: of several of
+    one object, the best; one that puts the object elsewhere than the remembered sighting (whose
+    fluent the memory still holds) counts only when at least ``ratio`` as good; else it is
+    doubted (counted in :attr:`doubted`) and left out.
+    """
+
+    def __init__(self, ratio: float = 0.5) -> None:
+        self.ratio = ratio
+        self.held: dict[str, tuple[str, float]] = {}  # object -> (fluent, quality)
+        self.doubted = 0
+
+    def weigh(self, seen, mem: set[str]) -> list[tuple[str, object]]:
+        best: dict[str, tuple[float, str, object]] = {}
+        for obj, fluent, q, det in seen:
+            if obj not in best or q > best[obj][0]:
+                best[obj] = (q, fluent, det)
+        out = []
+        for obj, (q, fluent, det) in best.items():
+            old = self.held.get(obj)
+            if old is not None and old[0] != fluent and old[0] in mem and q < self.ratio * old[1]:
+                self.doubted += 1
+                continue
+            self.held[obj] = (fluent, max(q, old[1]) if old is not None and old[0] == fluent else q)
+            out.append((fluent, det))
+        return out
+
+    def put(self, obj: str, fluent: str, quality: float) -> None:
+        """The robot itself put ``obj`` where ``fluent`` says."""
+        self.held[obj] = (fluent, quality)
+
+    def forget(self, obj: str) -> None:
+        self.held.pop(obj, None)
+
+    def get(self, obj: str) -> tuple[str, float] | None:
+        return self.held.get(obj)
+
+
 class Belief:
     """The robot's memory of the scene, updated by looks of the head camera.
 
@@ -67,6 +113,11 @@ class Belief:
     perceive_period = 0.5
     #: the share of the cavity's floor in view above which what is not seen inside is not inside
     cavity_seen = 0.6
+    #: a sighting elsewhere than the remembered one counts when at least this share as good
+    contradict_ratio = 0.5
+    #: how well the robot knows where it put something down itself (a sighting's quality is
+    #: pixels, less with distance: a cup 1 m away fills ~2,000)
+    put_quality = 4000.0
 
     def __init__(self, robot: Robot, planner: Planner, surfaces: Sequence[PlaceRegion], places: Iterable[str],
                  where_am_i: Callable[[], str], oven_model, prior: WorldState | None = None) -> None:
@@ -87,6 +138,7 @@ class Belief:
         self._looked_at: float | None = None
         self._place_seen_at: dict[str, float] = {}  # world time each place was last in view
         self._search_seen_at: float | None = None
+        self.sightings = Sightings(self.contradict_ratio)
 
     # ---- what the executive and the skills read -----------------------------------------------
     def perceive(self) -> WorldState:
@@ -104,7 +156,6 @@ class Belief:
         percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name)
         self.last_percept = percept
         mem = self.memory
-        seen = {f for f in percept.fluents if f.startswith(("on(", "in("))}
         seen_objects = {d.category for d in percept.detections if d.category}
         for place in percept.seen_places:  # in view and not seen there: gone (unless hidden)
             for obj in self.objects:
@@ -112,9 +163,11 @@ class Belief:
                     mem.discard(f"on({obj},{place})")
         oven = percept.oven
         inside = [d for d in oven.contents if d.category] if oven is not None else []
-        for det in [*percept.detections, *inside]:
-            if det.category:
-                self.positions[det.category] = det.position.copy()
+        accepted = self._weigh(frame, [*percept.detections, *inside], mem)
+        seen = set()
+        for fluent, det in accepted:
+            seen.add(fluent)
+            self.positions[det.category] = det.position.copy()
         mem |= seen
         finished = False
         if oven is not None:
@@ -122,7 +175,7 @@ class Belief:
             v = self.oven_name
             if oven.inside_seen >= self.cavity_seen:  # the cavity in view: what is not seen there is not in it
                 mem -= {f"in({obj},{v})" for obj in self.objects if obj not in seen_objects | {d.category for d in inside}}
-            if oven.door_angle is not None and self._near(frame, oven):
+            if oven.door_angle is not None and self._near(frame, oven) and self._door_in_view(frame, oven):
                 door = {f for f in percept.fluents if f.startswith("door_")}
                 mem -= {f"door_open({v})", f"door_close({v})"}
                 mem |= door
@@ -147,6 +200,7 @@ class Belief:
         ``on(cup,counter)``, ``in(cup,oven)``) and the object is at ``position`` (where to look
         for it next); what that excludes gives way by the domain's constraints."""
         self.memory.add(fluent)
+        self.sightings.put(obj, fluent, self.put_quality)
         self.memory -= {f"inagent({obj})"}
         self.memory.add(f"outagent({obj})")
         self._settle(self.memory, {fluent, f"outagent({obj})"})
@@ -154,6 +208,26 @@ class Belief:
             self.positions[obj] = np.asarray(position, float).copy()
 
     # ---- merging ------------------------------------------------------------------------------
+    def _weigh(self, frame: Frame, detections, mem: set[str]) -> list[tuple[str, object]]:
+        """The sightings of this look that count, as (fluent, detection) (see :class:`Sightings`)."""
+        seen = [(det.category, f"on({det.category},{det.place})" if det.place else f"in({det.category},{self.oven_name})",
+                 self.quality(frame, det), det) for det in detections if det.category]
+        return self.sightings.weigh(seen, mem)
+
+    @staticmethod
+    def quality(frame: Frame, det) -> float:
+        """How well ``det`` was seen: its pixels, less beyond 1.5 m (as 1/range^2), a third at
+        the picture's edge (the object may be cut off)."""
+        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
+        camera = -R.T @ t
+        rng = float(np.linalg.norm(np.asarray(det.position, float) - camera))
+        q = float(det.pixels) * min(1.0, (1.5 / max(rng, 0.1)) ** 2)
+        u, v, depth = frame.project(det.position)
+        h, w = frame.depth.shape
+        if depth <= 0 or not (0.05 * w <= u < 0.95 * w and 0.05 * h <= v < 0.95 * h):
+            q /= 3.0
+        return q
+
     def _settle(self, mem: set[str], seen: set[str]) -> None:
         """Make the memory consistent with the domain, keeping what was just seen (fluents the
         domain does not have, such as a place it does not name, pass through untouched)."""
@@ -187,6 +261,15 @@ class Belief:
         camera_xy = (-R.T @ t)[:2]
         return float(np.linalg.norm(np.asarray(oven.position[:2]) - camera_xy)) <= self.door_read_range
 
+    def _door_in_view(self, frame: Frame, oven: OvenPercept) -> bool:
+        """The oven's front well inside the picture (not at its edge, where the door's angle is
+        read from a sliver of it: a door wide open was read shut so, from beside the cup)."""
+        g = self.oven_model
+        h, w = frame.depth.shape
+        centre = np.array([oven.position[0], oven.position[1], oven.top - g.s.height / 2])
+        u, v, depth = frame.project(centre)
+        return depth > 0 and 0.15 * w <= u < 0.85 * w and 0.1 * h <= v < 0.9 * h
+
     def _proprioceived(self, mem: set[str]) -> set[str]:
         holding = self.robot.holding()
         out = {f"inagent({o})" if holding == o else f"outagent({o})" for o in self.objects}
@@ -202,6 +285,7 @@ class Belief:
             mem.add(f"inagent({obj})" if holding == obj else f"outagent({obj})")
             if holding == obj:
                 mem -= {f"on({obj},{p})" for p in self.places} | {f"in({obj},{self.oven_name})"}
+                self.sightings.forget(obj)
         mem -= {f"robot_at({p})" for p in self.places}
         mem.add(f"robot_at({self.where_am_i()})")
         return mem

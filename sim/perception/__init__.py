@@ -70,6 +70,7 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
             if place is None:
                 continue
             seen.add(place.name)
+            det.place = place.name
             detections.append(det)
             if det.category is not None:
                 fluents.add(f"on({det.category},{place.name})")

@@ -84,6 +84,7 @@ class Detection:
     distance: float  # to the best template (lower is better)
     bottom: float = 0.0  # lowest z of the cluster
     centred: bool = False  # position from the top face (no near-side correction needed)
+    place: str = ""  # the place it stands on ("" inside the oven, or not on a place)
 
 
 @dataclass

@@ -62,6 +62,8 @@ def horizontal_planes(frame: Frame, points: np.ndarray | None = None, min_height
             continue
         areas = stats[1:, cv2.CC_STAT_AREA]
         keep = 1 + np.flatnonzero(areas >= max(min_pixels // 4, 0.05 * areas.max()))
+        if len(keep) == 0:  # only crumbs at this height (a surface seen in slivers between things)
+            continue
         piece = np.isin(labels, keep) if len(keep) > 1 else labels == keep[0]
         # its outline on the floor plan: the convex hull of its points' (x, y); what stands on
         # it lies above that outline (also the parts of tall objects that the picture shows

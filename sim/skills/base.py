@@ -9,18 +9,21 @@ world and works only through it:
   seen, the oven's percept, and ``put(...)`` to say where the hand set something down;
 * ``kitchen`` (:class:`sim.scene.KitchenModel`): places, surfaces, the oven's model, free spots;
 * ``navigation``: the world as a :class:`~kejia_bt.navigation.skill.NavigationWorld`, for the
-  one ``navigate`` skill (an arm skill that failed half-way re-docks onto its place with it).
+  one ``navigate`` skill (an arm skill that failed half-way re-docks onto its place with it, or
+  drives to a better stance: :mod:`sim.skills.stance`);
+* ``attempts``: where each action failed from before in this episode (the next attempt differs).
 
 No skill reaches into the world, the env or the simulator's ground truth.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from kejia_bt.navigation.skill import NavigationWorld
 from kejia_bt.skills.base import Skill
+from sim.skills.stance import Attempts
 
 if TYPE_CHECKING:
     from sim.belief import Belief
@@ -36,6 +39,7 @@ class RobotInterface:
     belief: Belief
     kitchen: KitchenModel
     navigation: NavigationWorld
+    attempts: Attempts = field(default_factory=Attempts)
 
 
 class SimSkill(Skill):
@@ -52,6 +56,7 @@ class SimSkill(Skill):
         self.belief = interface.belief
         self.kitchen = interface.kitchen
         self.navigation = interface.navigation
+        self.attempts = interface.attempts
         self.phase = ""
         self.started = 0.0
 

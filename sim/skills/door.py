@@ -11,8 +11,9 @@ from kejia_bt.skills.base import SkillStatus
 from sim.env.agent import Q_ARM
 from sim.scene import oven_front, oven_to_world
 from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, lerp_pose, look_pose, moved, rotation_of
-from sim.skills.primitives import Arc, Drive, Joints, Line, Reach
-from sim.skills.sequence import ArmSkill, chain_start, home
+from sim.skills.primitives import Arc, Drive, Joints, Line, Pause, Reach
+from sim.skills.reach import Unreachable, chain_start
+from sim.skills.sequence import ArmSkill, home
 
 
 class DoorSkill(ArmSkill):
@@ -73,9 +74,9 @@ class Open(DoorSkill):
         grip = handle_pose(start_angle, GRASP_OFFSET)
         self.robot.ctl.finger = OPEN
         samples = [lerp_pose(pre, grip, k / 8) for k in range(9)] + [pull(k / 20) for k in range(21)]
-        start = chain_start(self.robot, samples)
+        start = chain_start(self.robot, samples, q_from=self.stance_q())
         if start is None:
-            return "no arm motion reaches the handle and follows it round the hinge"
+            return Unreachable("no arm motion reaches the handle and follows it round the hinge")
         end = pull(1.0)
         away = moved(end, -(rotation_of(end) @ np.array([1.0, 0, 0])) * 0.08)
 
@@ -107,8 +108,9 @@ class Open(DoorSkill):
             Line(sweep(0.0), "behind the door", speed=0.06),
             Arc(sweep, self.push_duration, "sweep the door open"),
             Line(moved(sweep(1.0), front * 0.10), "away from the door", speed=0.10, optional=True),
-            *home(self.robot),
+            *home(self.stance_base()),
             Drive(self.step_back, "step in again"),
+            Pause(10, "look at the door", look_at=self.look_target()),
         ]
 
     def finish(self):
@@ -159,8 +161,9 @@ class Close(DoorSkill):
             Arc(sweep, self.duration, "sweep the door shut", optional=True),
             Line(aside, "up the door, over its top", speed=0.05, optional=True),
             Line(moved(aside, front * 0.20), "back off", speed=0.08, optional=True),
-            *home(self.robot),
+            *home(self.stance_base()),
             Drive(self.step_back, "step in again"),
+            Pause(10, "look at the door", look_at=self.look_target()),
         ]
 
     def finish(self):

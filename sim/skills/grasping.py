@@ -36,7 +36,7 @@ class Grasp(ArmSkill):
         pos = self.belief.positions.get(obj)
         if pos is None:
             return f"{obj} not seen"
-        x, y, _ = self.robot.base_pose()
+        x, y, _ = self.stance_base()
         a = np.array([pos[0] - x, pos[1] - y, 0.0])
         a /= np.linalg.norm(a)
         t = TEMPLATES.get(obj)
@@ -58,8 +58,8 @@ class Grasp(ArmSkill):
             Reach(pre, "pre-grasp"),
             Line(at, "approach", speed=0.06, gripper=CLOSED, settle=15),
             Line(lift, "lift", speed=0.08),
-            Line(back, "back off", speed=0.10),
-            Reach(carry_pose(self.robot.base_pose()), "carry"),
+            Line(back, "back off", speed=0.10, optional=True),
+            Reach(carry_pose(self.stance_base()), "carry"),
         ]
 
     def finish(self):
@@ -83,7 +83,7 @@ class Place(ArmSkill):
         region = self.kitchen.surface(place)
         if region is None:
             return f"no place {place} where objects can stand"
-        x, y, yaw = self.robot.base_pose()
+        x, y, yaw = self.stance_base()
         f = heading(yaw)
         oven = self.belief.oven
         oven_xy = oven.position[:2] if oven is not None else self.kitchen.oven_home
@@ -103,7 +103,7 @@ class Place(ArmSkill):
             Reach(moved(at, [0, 0, 0.08]), "above the spot"),
             Line(at, "lower", speed=0.05, gripper=OPEN, settle=10),
             Line(moved(at, -f * 0.15), "back off", speed=0.08),
-            *home(self.robot),
+            *home(self.stance_base()),
         ]
 
     def released(self) -> None:
@@ -153,7 +153,7 @@ class PutIn(_IntoOven):
             Reach(pre, "in front of the oven"),
             Line(at, "into the oven", speed=0.06, gripper=OPEN, settle=10),
             Line(pre, "withdraw", speed=0.08, optional=True),
-            *home(self.robot),
+            *home(self.stance_base()),
         ]
 
     def released(self) -> None:
@@ -187,7 +187,7 @@ class TakeOut(_IntoOven):
             Line(at, "into the oven", speed=0.05, gripper=CLOSED, settle=15),
             Line(moved(at, [0, 0, 0.01]), "lift", speed=0.03),
             Line(pre, "withdraw", speed=0.06),
-            Reach(carry_pose(self.robot.base_pose()), "carry"),
+            Reach(carry_pose(self.stance_base()), "carry"),
         ]
 
     def finish(self):

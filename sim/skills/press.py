@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from kejia_bt.skills.base import SkillStatus
-from sim.env.agent import Q_ARM, TUCK_ARM
+from sim.env.agent import TUCK_ARM
 from sim.scene import oven_front, oven_to_world
 from sim.skills.poses import CLOSED
 from sim.skills.primitives import Approach, Joints, Pause, Reach
@@ -44,11 +44,8 @@ class Press(ArmSkill):
         approach = Approach(button, oven_front(oven), "approach", start=self.standoff, reach=self.finger_reach,
                             speed=self.approach_speed, contact_error=self.contact_error)
         standoff = approach.pose_at(self.standoff)
-        q = self.robot.ik(standoff)
-        if q is None:
-            return "the button is out of the arm's reach from here"
-        return [
-            Joints(q[Q_ARM], "reach", speed=0.8, done_effort=0.02),
+        return [  # (a button out of reach from here: the skill looks for another stance)
+            Reach(standoff, "in front of the button", speed=0.8, chain=False, done_effort=0.02),
             approach,
             Reach(standoff, "back", speed=0.5, from_readings=True, optional=True, done_effort=math.inf),
             Joints(TUCK_ARM, "tuck", speed=0.8, done_effort=math.inf),

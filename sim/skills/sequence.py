@@ -6,6 +6,12 @@ primitives (:mod:`sim.skills.primitives`) from what it saw (:meth:`ArmSkill.scri
 runs them in turn. The arm's tracking error (targets vs joint readings) far above normal means
 the arm is blocked: the skill stops and fails with the primitive it was in.
 
+Where to stand (:mod:`sim.skills.stance`): before it moves, the skill checks that the arm can
+make the whole script from where the base stands (:func:`~sim.skills.reach.reach_check`). When it
+cannot, or when this action already failed from here, it picks another stance round the place
+from which it can, drives there, looks again and plans again; a failure names the move that
+cannot be made and how many stances were tried.
+
 Before running, each free-space :class:`~sim.skills.primitives.Reach` becomes a joint move to a
 configuration from which the lines and arcs that follow stay feasible (:func:`plan_starts`).
 """
@@ -15,7 +21,6 @@ from __future__ import annotations
 import os
 
 import numpy as np
-import sapien
 
 from kejia_bt.navigation.skill import NavigateSkill
 from kejia_bt.skills.base import SkillStatus
@@ -25,6 +30,8 @@ from sim.scene import collision_scene
 from sim.skills.base import SimSkill
 from sim.skills.poses import OPEN, carry_pose
 from sim.skills.primitives import Arc, Joints, Line, Primitive, Reach
+from sim.skills.reach import Unreachable, chain_starts, reach_check
+from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground
 
 
 class ArmSkill(SimSkill):
@@ -43,6 +50,7 @@ class ArmSkill(SimSkill):
     rrt_timeout = 45.0  # s of planning before an RRT move gives up (2-60 s measured here under load)
     look_ticks = 8  # ticks for the head to turn before the look
     redock = True  # drive back onto the place first if the base is off it
+    max_stance_moves = 2  # drives to another stance within one attempt
     put_at: np.ndarray | None = None  # where the skill sets its object down (place, put_in)
 
     def on_start(self) -> None:
@@ -54,6 +62,10 @@ class ArmSkill(SimSkill):
         self.gripped = False
         self.rrt_log: list[tuple[str, float, int]] = []  # (label, planning seconds, path length)
         self.realign: NavigateSkill | None = None
+        self.base: Base | None = None  # the stance a script is being planned for (None: where the base is)
+        self.stance_drive: StanceDrive | None = None
+        self.stance_moves = 0
+        self.stance_note = ""  # how the stance was chosen (for the feedback and a failure's words)
         if self.redock:
             # a skill that failed half-way may have left the base off its place (a step back)
             place = self.navigation_place()
@@ -67,6 +79,65 @@ class ArmSkill(SimSkill):
 
     def navigation_place(self) -> str:
         return self.belief.where_am_i()
+
+    # ---- where to stand -------------------------------------------------------------------------
+    def stance_base(self) -> Base:
+        """The base pose the script is planned for: a candidate stance while one is tested,
+        else where the base stands."""
+        return self.base if self.base is not None else self.robot.base_pose()
+
+    def stance_q(self) -> np.ndarray:
+        """The full joint vector (commanded arm and torso) with the base at :meth:`stance_base`."""
+        q = self.robot.qpos()
+        q[Q_ARM] = self.robot.ctl.arm
+        q[3] = self.robot.ctl.torso
+        q[:3] = self.stance_base()
+        return q
+
+    def stance_target(self):
+        """The point the work is at (a stance may turn towards it); None: the place's own heading."""
+        target = self.look_target()
+        return None if target is None else np.asarray(target, float)[:2]
+
+    def script_for(self, base: Base):
+        """:meth:`script` planned as if the base stood at ``base``."""
+        self.base = base
+        try:
+            return self.script()
+        finally:
+            self.base = None
+
+    def fail(self, why: str) -> SkillStatus:
+        self.attempts.record(self.action, self.robot.base_pose(), why)
+        return super().fail(why)
+
+    def _stance_or_fail(self, plan: list[Primitive] | Unreachable) -> list[Primitive] | str | None:
+        """The script to run from here; None when the base drives to a better stance first;
+        a string when no stance will do."""
+        here = self.robot.base_pose()
+        why = str(plan) if isinstance(plan, Unreachable) else reach_check(self.robot, plan, here)
+        before = self.attempts.failed_from(self.action, here)
+        if why is None and before is None:
+            return plan
+        if self.stance_moves >= self.max_stance_moves:
+            return plan if why is None else f"{why} (after {self.stance_moves} moves to other stances)"
+        assert not isinstance(plan, str) or why is not None
+        place = self.navigation_place()
+        stance, tested = choose_stance(self.script_for, self.robot, self.kitchen.places[place],
+                                       free_ground(self.navigation.navigator, self.kitchen.places[place]),
+                                       target_xy=self.stance_target(), avoid=[here, *self.attempts.tried(self.action)])
+        if stance is None:
+            if why is None and not isinstance(plan, str):  # failed from here before, and no other stance works:
+                return plan  # try again from here, re-sensed
+            return f"{why}, from here or any of {tested} other stances round the {place}"
+        self.stance_moves += 1
+        dx, dy = stance[0] - here[0], stance[1] - here[1]
+        self.stance_note = (f"{'cannot ' + why if why else 'failed from here before'}: to a stance "
+                            f"{np.hypot(dx, dy) * 100:.0f} cm away ({tested} tested)")
+        self.stance_drive = StanceDrive(self.navigation, stance, f"a stance at the {place}")
+        self.stance_drive_started = self.robot.time
+        self.phase = "to a stance"
+        return None
 
     def motion_checker(self):
         """The collision checker of this skill's RRT moves (see :attr:`motion_checking`)."""
@@ -93,7 +164,9 @@ class ArmSkill(SimSkill):
         return None
 
     def script(self) -> list[Primitive] | str:
-        """The primitives from what the look saw, or why there are none."""
+        """The primitives from what the look saw for the base at :meth:`stance_base`, or why
+        there are none (an :class:`~sim.skills.reach.Unreachable` when it is the stance: the
+        runner then looks for another)."""
         raise NotImplementedError
 
     def finish(self) -> SkillStatus:
@@ -110,6 +183,8 @@ class ArmSkill(SimSkill):
     def on_stop(self) -> None:
         if self.realign is not None:
             self.realign.stop()
+        if self.stance_drive is not None:
+            self.stance_drive.stop()
         self.abort()
 
     # ---- the runner -----------------------------------------------------------------------------
@@ -127,12 +202,30 @@ class ArmSkill(SimSkill):
                 return self.fail(f"{self.action}: could not get back onto the place ({why})")
             self._point_head()
             self.wait = self.look_ticks
+        if self.stance_drive is not None:
+            state = self.stance_drive.step()
+            self.feedback = f"{self.action}: {self.stance_note}; {self.stance_drive.feedback}"
+            if state == "running":
+                return SkillStatus.RUNNING
+            self.stance_drive = None
+            self.started += self.robot.time - self.stance_drive_started  # the drive is not the skill's own time
+            if state != "arrived":
+                return self.fail(f"{self.action}: {state}")
+            self.phase = "look"
+            self._point_head()
+            self.wait = self.look_ticks
         if self.wait > 0:
             self.wait -= 1
             return SkillStatus.RUNNING
         if self.phase == "look":
             self.belief.look()
             plan = self.script()
+            if isinstance(plan, str) and not isinstance(plan, Unreachable):
+                self.abort()
+                return self.fail(f"{self.action}: {plan}")
+            plan = self._stance_or_fail(plan)
+            if plan is None:
+                return SkillStatus.RUNNING
             if isinstance(plan, str):
                 self.abort()
                 return self.fail(f"{self.action}: {plan}")
@@ -178,48 +271,6 @@ class ArmSkill(SimSkill):
         self.gripped = False
 
 
-# ---- arm configurations for whole paths ----------------------------------------------------------
-def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, most: int = 4):
-    """Up to ``most`` distinct arm configurations (full qpos) for ``poses[0]`` from which IK can
-    follow every later pose in turn without a jump (within the joint limits), the current
-    arm's seed first: the start of a path (approach, grasp, pull round the hinge) is chosen so
-    the whole path stays feasible."""
-    kin = robot.kinematics
-    q_now = robot.qpos()
-    q_now[Q_ARM] = robot.ctl.arm
-    q_now[3] = robot.ctl.torso
-    rng = np.random.default_rng(0)
-    seeds = [q_now[Q_ARM]] + list(kin.SEEDS)
-    while len(seeds) < tries:
-        lo = np.where(np.isfinite(kin.lower[Q_ARM]), kin.lower[Q_ARM], -np.pi)
-        hi = np.where(np.isfinite(kin.upper[Q_ARM]), kin.upper[Q_ARM], np.pi)
-        seeds.append(rng.uniform(lo, hi))
-    found: list[np.ndarray] = []
-    for arm in seeds:
-        q0 = q_now.copy()
-        q0[Q_ARM] = arm
-        start = kin.solve(poses[0], q0, max_jump=10.0)
-        if start is None or any(np.abs(start[Q_ARM] - f[Q_ARM]).max() < 0.1 for f in found):
-            continue
-        q, ok = start, True
-        for pose in poses[1:]:
-            q = kin.solve(pose, q, max_jump=max_jump)
-            if q is None:
-                ok = False
-                break
-        if ok:
-            found.append(start)
-            if len(found) >= most:
-                break
-    return found
-
-
-def chain_start(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3):
-    """The first of :func:`chain_starts`, or None when no start found does it."""
-    found = chain_starts(robot, poses, tries, max_jump, most=1)
-    return found[0] if found else None
-
-
 def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
     """Turn each chained :class:`Reach` into a :class:`Joints` move to a configuration from which
     the lines and arcs that follow it stay feasible (:func:`chain_starts`)."""
@@ -248,8 +299,8 @@ def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
     return out
 
 
-def home(robot) -> list[Primitive]:
-    """Back to the tuck pose by way of the carry pose (straight joint motion from an arm reaching
-    into the oven would sweep through the door or the counter)."""
-    return [Line(carry_pose(robot.base_pose()), "retract", speed=0.15, optional=True),
+def home(base: tuple[float, float, float]) -> list[Primitive]:
+    """Back to the tuck pose by way of the carry pose for the base at ``base`` (straight joint
+    motion from an arm reaching into the oven would sweep through the door or the counter)."""
+    return [Line(carry_pose(base), "retract", speed=0.15, optional=True),
             Joints(TUCK_ARM, "tuck", avoid=True)]

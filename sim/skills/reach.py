@@ -1,0 +1,149 @@
+"""Can the arm make a script's moves? IK along whole paths, for the base where it stands or elsewhere.
+
+* :func:`chain_starts`: arm configurations for a path's first pose from which IK follows every
+  later pose without a jump (the start of an approach, a grasp, a pull round the hinge);
+* :func:`reach_check`: whether a skill's primitives can all be made with the base at a given
+  pose (:mod:`sim.skills.stance` picks where to stand with it).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sapien
+
+from sim.env.agent import Q_ARM, Q_BASE, Q_TORSO
+from sim.skills.primitives import Approach, Arc, Drive, Joints, Line, Primitive, Reach
+
+
+class Unreachable(str):
+    """Why a script cannot be made from the stance it was planned for (a skill's
+    :meth:`~sim.skills.sequence.ArmSkill.script` returns one: another stance may do)."""
+
+
+def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, most: int = 4,
+                 q_from: np.ndarray | None = None):
+    """Up to ``most`` distinct arm configurations (full qpos) for ``poses[0]`` from which IK can
+    follow every later pose in turn without a jump (within the joint limits), the current
+    arm's seed first: the start of a path (approach, grasp, pull round the hinge) is chosen so
+    the whole path stays feasible. ``q_from``: the full qpos to start from (another base pose:
+    :mod:`sim.skills.stance`), else the commanded arm where the base stands."""
+    kin = robot.kinematics
+    if q_from is not None:
+        q_now = np.asarray(q_from, float).copy()
+    else:
+        q_now = robot.qpos()
+        q_now[Q_ARM] = robot.ctl.arm
+        q_now[3] = robot.ctl.torso
+    rng = np.random.default_rng(0)
+    seeds = [q_now[Q_ARM]] + list(kin.SEEDS)
+    while len(seeds) < tries:
+        lo = np.where(np.isfinite(kin.lower[Q_ARM]), kin.lower[Q_ARM], -np.pi)
+        hi = np.where(np.isfinite(kin.upper[Q_ARM]), kin.upper[Q_ARM], np.pi)
+        seeds.append(rng.uniform(lo, hi))
+    found: list[np.ndarray] = []
+    for arm in seeds:
+        q0 = q_now.copy()
+        q0[Q_ARM] = arm
+        start = kin.solve(poses[0], q0, max_jump=10.0)
+        if start is None or any(np.abs(start[Q_ARM] - f[Q_ARM]).max() < 0.1 for f in found):
+            continue
+        q, ok = start, True
+        for pose in poses[1:]:
+            q = kin.solve(pose, q, max_jump=max_jump)
+            if q is None:
+                ok = False
+                break
+        if ok:
+            found.append(start)
+            if len(found) >= most:
+                break
+    return found
+
+
+def chain_start(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, q_from: np.ndarray | None = None):
+    """The first of :func:`chain_starts`, or None when no start found does it."""
+    found = chain_starts(robot, poses, tries, max_jump, most=1, q_from=q_from)
+    return found[0] if found else None
+
+
+
+def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float], coarse: bool = False) -> str | None:
+    """None when the arm can make every move of ``steps`` with the base at ``base`` (IK for
+    each gripper pose in turn, lines and arcs followed without a jump, the script's own base
+    moves counted in); else the first move it cannot make, in words. Optional moves may fail.
+    ``coarse``: every third pose of a path and fewer IK seeds (a quick screen of many stances)."""
+    kin = robot.kinematics
+    q = robot.qpos()
+    q[Q_ARM] = robot.ctl.arm
+    q[Q_TORSO] = robot.ctl.torso
+    q[Q_BASE] = base
+    last = None
+    for i, step in enumerate(steps):
+        if isinstance(step, Drive):
+            yaw = q[Q_BASE[2]]
+            q[Q_BASE[0]] += step.distance * math.cos(yaw)
+            q[Q_BASE[1]] += step.distance * math.sin(yaw)
+            last = None
+            continue
+        if isinstance(step, Joints):
+            q[Q_ARM] = step.q
+            last = None
+            continue
+        if isinstance(step, Reach):
+            poses = [step.pose]
+            if step.chain:
+                later = _chained_poses(steps[i + 1:], step.pose)
+                poses += later[2::3] + later[-1:] if coarse else later
+            tries = 3 if coarse else 1 + len(kin.SEEDS)
+            found = chain_starts(robot, poses, tries=tries, most=1, q_from=q, max_jump=0.6 if coarse else 0.3) if len(poses) > 1 else []
+            if len(poses) > 1 and not found:
+                return f"no arm motion reaches {step.label or 'a waypoint'} and follows the moves after it"
+            solution = found[0] if found else kin.solve(step.pose, q)
+            if solution is None:
+                if step.optional:
+                    continue
+                return f"no IK solution for {step.label or 'a waypoint'}"
+            q, last = solution, step.pose
+            continue
+        if isinstance(step, (Line, Arc, Approach)):
+            poses = _poses_of(step, last if last is not None else kin.fk(q))
+            for pose in poses[2::3] if coarse else poses:
+                nxt = kin.solve(pose, q, max_jump=0.6 if coarse else 0.3)
+                if nxt is None:
+                    nxt = kin.solve(pose, q)
+                    if nxt is not None and np.abs(nxt[Q_ARM] - q[Q_ARM]).max() > 1.2:
+                        nxt = None
+                if nxt is None:
+                    if step.optional:
+                        break
+                    return f"no IK solution along {step.label or 'a line'}"
+                q = nxt
+            last = poses[-1] if poses else last
+    return None
+
+
+def _chained_poses(rest: list[Primitive], start) -> list:
+    poses, last = [], start
+    for nxt in rest:
+        if isinstance(nxt, Line):
+            poses += nxt.samples_from(last)
+            last = nxt.end()
+        elif isinstance(nxt, Arc):
+            poses += nxt.samples()
+            last = nxt.end()
+        else:
+            break
+    return poses
+
+
+def _poses_of(step: Primitive, last) -> list:
+    if isinstance(step, Line):
+        return step.samples_from(last, n=6)
+    if isinstance(step, Arc):
+        return step.samples(12)
+    assert isinstance(step, Approach)
+    return [step.pose_at(o) for o in np.linspace(step.offset, -step.past, 5)]
+
+

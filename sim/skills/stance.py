@@ -1,0 +1,168 @@
+"""Where to stand: a base pose from which the arm can make a skill's motions.
+
+An arm skill plans its gripper poses for where the base stands. Before it moves, it checks that
+the arm can follow them from there (:func:`reach_check`: IK for every pose in turn, the lines
+and arcs without a jump, the base moves of the script counted in). When it cannot, or when the
+same action already failed from this stance, it looks for another (:func:`choose_stance`):
+base poses sampled round the place (along the furniture, nearer and farther, turned a little),
+free in the navigation map, nearest first, each tested with the skill's own script for that
+base. The base drives there (:class:`StanceDrive`, the navigation stack's own planner and
+controller) and the skill looks again. Stances that failed an action are remembered
+(:class:`Attempts`) so that the next attempt differs.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+
+from kejia_bt.navigation.geometry import Pose2D
+from kejia_bt.navigation.navigator import NavState
+from sim.skills.primitives import Primitive
+from sim.skills.reach import reach_check
+
+Base = tuple[float, float, float]
+
+#: lateral offsets along the furniture, steps nearer (+) or farther (-), and turns tried, in metres/radians
+ALONG = (0.0, 0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4)
+TOWARDS = (0.0, -0.1, 0.08, -0.2)
+TURNS = (0.0, 0.25, -0.25)
+MAX_ALONG = 1.0  # m along the furniture a stance may be from its place
+SAME = (0.04, 0.08)  # m, rad: two stances this close are the same
+
+
+@dataclass
+class Attempts:
+    """Stances from which each action failed in this episode, with why (newest last)."""
+
+    failed: dict[str, list[tuple[Base, str]]] = field(default_factory=lambda: defaultdict(list))
+
+    def record(self, action: str, base: Base, why: str) -> None:
+        self.failed[action].append((base, why))
+
+    def failed_from(self, action: str, base: Base) -> str | None:
+        """Why ``action`` failed from (about) ``base`` before, or None."""
+        for b, why in reversed(self.failed.get(action, [])):
+            if same_stance(b, base):
+                return why
+        return None
+
+    def tried(self, action: str) -> list[Base]:
+        return [b for b, _ in self.failed.get(action, [])]
+
+
+def same_stance(a: Base, b: Base) -> bool:
+    d_yaw = abs((a[2] - b[2] + math.pi) % (2 * math.pi) - math.pi)
+    return math.hypot(a[0] - b[0], a[1] - b[1]) < SAME[0] and d_yaw < SAME[1]
+
+
+# ---- where else to stand ---------------------------------------------------------------------------
+def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
+    """Base poses round ``place`` (facing its furniture), the place itself first, then nearest
+    first to where the work is: along the furniture round the point opposite ``target_xy``
+    (an object far along a counter), nearer and farther, turned a little, and turned to face
+    the target."""
+    c, s = math.cos(place.theta), math.sin(place.theta)
+    centre = 0.0
+    if target_xy is not None:  # the target's offset along the furniture, within reach of the place
+        centre = (target_xy[0] - place.x) * -s + (target_xy[1] - place.y) * c
+        centre = max(-MAX_ALONG, min(MAX_ALONG, centre))
+    out: list[tuple[float, Base]] = [(-1.0, (place.x, place.y, place.theta))]
+    for t in sorted({round(centre + k, 3) for k in ALONG} | set(ALONG)):
+        for d in TOWARDS:
+            x, y = place.x + d * c - t * s, place.y + d * s + t * c
+            turns = list(TURNS)
+            if target_xy is not None:
+                facing = math.atan2(target_xy[1] - y, target_xy[0] - x) - place.theta
+                facing = (facing + math.pi) % (2 * math.pi) - math.pi
+                if abs(facing) < 0.8 and all(abs(facing - u) > 0.08 for u in turns):
+                    turns.append(facing)
+            for u in turns:
+                if t == 0.0 and d == 0.0 and u == 0.0:
+                    continue  # (the place itself, first)
+                cost = abs(t - centre) + 1.5 * abs(d) + 0.25 * abs(u)
+                out.append((cost, (x, y, place.theta + u)))
+    out.sort(key=lambda item: item[0])
+    for _, base in out:
+        yield base
+
+
+def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, place: Pose2D, free: Callable[[float, float], bool],
+                  *, target_xy=None, avoid: list[Base] = (), budget_s: float = 4.0, most: int = 40,
+                  check=None) -> tuple[Base | None, int]:
+    """The nearest stance round ``place`` from which ``script_for(base)``'s moves pass
+    ``check(robot, steps, base)`` (default: :func:`reach_check`, coarse then in full), not
+    near any of ``avoid``, on free ground; and how many were tested. None when none is found
+    within ``budget_s`` of wall time or ``most`` tests."""
+    if check is None:
+        def check(robot, steps, base):
+            return reach_check(robot, steps, base, coarse=True) or reach_check(robot, steps, base)
+    started, tested = time.perf_counter(), 0
+    for base in candidate_stances(place, target_xy):
+        if any(same_stance(base, a) for a in avoid) or not free(base[0], base[1]):
+            continue
+        if tested >= most or time.perf_counter() - started > budget_s:
+            break
+        tested += 1
+        steps = script_for(base)
+        if isinstance(steps, str):  # (unreachable from there too, or nothing to do)
+            continue
+        if check(robot, steps, base) is None:
+            return base, tested
+    return None, tested
+
+
+class StanceDrive:
+    """Drive the base to a stance with the navigation stack (its planner, controller and
+    localiser), the arm folded in first; ``step()`` -> "running", "arrived" or why it failed."""
+
+    def __init__(self, navigation, base: Base, name: str) -> None:
+        self.navigation = navigation
+        self.goal = Pose2D(*base)
+        self.name = name
+        navigation.prepare_to_drive()
+        self.nav = navigation.navigator
+        self.nav.go_to(self.goal, name)
+
+    def step(self) -> str:
+        state = self.nav.step()
+        if state is NavState.SUCCEEDED:
+            return "arrived"
+        if state is NavState.FAILED:
+            return f"could not drive to {self.name}: {self.nav.failure}"
+        if state is NavState.IDLE:
+            return f"the drive to {self.name} was cancelled"
+        return "running"
+
+    @property
+    def feedback(self) -> str:
+        return self.nav.feedback
+
+    def stop(self) -> None:
+        self.nav.cancel()
+
+
+def free_ground(navigator, place: Pose2D, tolerance: float = 0.02) -> Callable[[float, float], bool]:
+    """Whether a base may stand at (x, y): as clear of obstacles in the navigator's planning
+    grid as the place itself (places stand close to furniture), or clear by its radius."""
+    grid = navigator.static_grid
+    radius = navigator.config.cost.robot_radius
+
+    def clearance(x: float, y: float) -> float:
+        cell = grid.cell(x, y)
+        if not grid.inside(cell):
+            return 0.0
+        forbidden = getattr(grid, "forbidden", None)
+        if forbidden is not None and forbidden[cell]:
+            return 0.0
+        return float(grid.clearance[cell])
+
+    needed = min(radius, clearance(place.x, place.y)) - tolerance
+
+    def free(x: float, y: float) -> bool:
+        return clearance(x, y) >= needed
+
+    return free
