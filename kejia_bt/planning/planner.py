@@ -20,6 +20,7 @@ assumption: unsat cores over goals and constraint guards are what the explanatio
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -41,6 +42,7 @@ from kejia_bt.planning.program import (
     parse_text,
     split_instance,
 )
+from kejia_bt.planning.relevance import Relevance
 from kejia_bt.planning.repair import StateRepair
 from kejia_bt.planning.state import WorldState, normalise
 
@@ -66,6 +68,15 @@ MAX_HORIZON = 200
 goal that cannot be reached takes about 12 s to refute at 200 steps)."""
 
 
+_GROUNDING = ("_kept", "_dropped", "_ground_statements", "_log", "_ctl", "_grounded", "_constraints", "_costs",
+              "_stability", "_step_parts", "_values", "_literals", "_query_sym", "_query_at", "_off_from",
+              "_off_known", "_off_sym", "_decoded", "_fluent_sym", "_grounded_fluents", "_grounded_actions",
+              "_fluent_sigs", "_init_sym", "_goal_sym", "_opt_terms")
+"""What a grounding is: the attributes a planner hands to the pool and takes from it."""
+_POOL: dict[tuple, dict] = {}
+_POOL_SIZE = 8
+
+
 class NoFluentsError(DomainError):
     """The domain, with the instance (if any), declares no fluent: there is nothing to plan over."""
 
@@ -88,6 +99,9 @@ class Planner:
             grounded (1: one at a time). Steps past the horizon stay idle, so plans stay shortest;
             fewer, larger ground calls make long plans faster to find (gringo's cost per call
             is large), at the price of idle steps in every later solve (bench/planning.py).
+        relevance: ground only the constants that can matter to the task
+            (:mod:`kejia_bt.planning.relevance`); the grounding widens when a state, goal or
+            constraint needs more. False grounds the whole instance (as before).
 
     Raises:
         DomainError: a file does not parse or ground (the message is located), or grounding does
@@ -104,6 +118,7 @@ class Planner:
         strict: bool = False,
         ground_ahead: int = 1,
         limits: GroundingLimits | None = None,
+        relevance: bool = True,
     ) -> None:
         if ground_ahead < 1:
             raise ValueError(f"ground_ahead must be at least 1, not {ground_ahead}")
@@ -119,18 +134,76 @@ class Planner:
             inst.initial.update(more.initial)
             inst.goals.update(more.goals)
         self._static_statements = [*statements, *inst.static]  # (the state repair grounds them too)
+        self._domain_statements = statements
+        self._instance_static = inst.static
         self.limits = limits or default_limits()
         self._initial_where = dict(inst.initial)
         self._goals_where = dict(inst.goals)
-        files = f"{self.domain_path}{' with ' + str(self.instance_path) if self.instance_path else ''}"
-        source = f"{statements.digest} {getattr(instance_statements, 'digest', '')} {extra}"
-        check_grounding(self._static_statements, _FIRST_PARTS, files, _KEJIA_BASE, self.limits, source)
+        self._files = f"{self.domain_path}{' with ' + str(self.instance_path) if self.instance_path else ''}"
+        self._source = f"{statements.digest} {getattr(instance_statements, 'digest', '')} {extra}"
         self._repair: StateRepair | None = None
+        self._vocabulary: tuple[frozenset[str], frozenset[str], frozenset[str]] | None = None
+        self._relevance = Relevance.shared(statements, inst.static, self._source) if relevance else None
+        if self._relevance is not None and not self._relevance.enabled:
+            self._relevance = None
+        self.rebuilds = 0  # how often a wider set of constants was grounded (statistics)
+        self._build(self._needed(inst.initial, inst.goals, ()) if self._relevance else frozenset())
+        self.warnings: list[str] = list(self._log.warnings)
+        if strict and self.warnings:
+            raise DomainError(self.warnings[0])
+
+        self.initial = WorldState(frozenset(inst.initial))
+        self.goals: tuple[str, ...] = tuple(inst.goals)
+        for fluent, where in [*inst.initial.items(), *inst.goals.items()]:
+            if not self._known(fluent):
+                raise UnknownNameError(
+                    f"{where}: {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
+                )
+
+    # --- what is grounded ----------------------------------------------------------------------
+
+    def _needed(self, state: Iterable[str], goals: Iterable[str], constraints: Iterable[Constraint]) -> frozenset[str]:
+        """The candidate constants that may matter for this state, these goals and constraints."""
+        assert self._relevance is not None
+        rel = self._relevance
+        seeds: set[str] = set()
+        for goal in goals:
+            try:
+                seeds |= rel.constants_of(goal)
+            except RuntimeError:
+                pass  # not a term: the goal check reports it
+        for constraint in constraints:
+            seeds |= set(re.findall(r"\b[a-z_][A-Za-z0-9_']*", constraint.rule))
+        return rel.relevant(state, seeds)
+
+    def _cover(self, needed: frozenset[str]) -> None:
+        """Widen the grounding (a new one over the union) when ``needed`` is not grounded."""
+        if self._relevance is not None and not needed <= self._kept:
+            self.rebuilds += 1
+            self._build(self._kept | needed)
+
+    def _build(self, kept: frozenset[str]) -> None:
+        """Ground the domain with the instance's constants but the candidates not in ``kept``
+        (or take such a grounding from the process's pool: :meth:`close`)."""
+        self._give_back()
+        rel = self._relevance
+        key = (self._source, kept if rel else None, self._ground_ahead, self.limits)
+        self._pool_key = key
+        pooled = _POOL.pop(key, None)
+        if pooled is not None:
+            self.__dict__.update(pooled)
+            return
+        self._kept = kept
+        self._dropped: frozenset[str] = (rel.candidates - kept) if rel else frozenset()
+        static = rel.restrict(self._dropped) if rel else self._instance_static
+        self._ground_statements = [*self._domain_statements, *static]
+        source = self._source + (" kept " + " ".join(sorted(kept)) if rel else "")
+        check_grounding(self._ground_statements, _FIRST_PARTS, self._files, _KEJIA_BASE, self.limits, source)
         self._log = MessageLog()
         self._ctl = clingo.Control(["--models=1"], logger=self._log, message_limit=1000)
         self._ctl.configuration.solve.models = "1"  # type: ignore[union-attr]
         try:
-            add_statements(self._ctl, [*statements, *inst.static])
+            add_statements(self._ctl, self._ground_statements)
             self._ctl.add("base", [], _KEJIA_BASE)
             self._ctl.ground([("base", []), ("check", [clingo.Number(0)])])
         except RuntimeError as exc:
@@ -138,6 +211,9 @@ class Planner:
                               else f"{self.domain_path}: {exc}") from None
         self._grounded = 0
         self._constraints: dict[str, str] = {}  # rule text -> guard atom name
+        self._costs: dict[tuple[str, str | None], str] = {}  # (action, context fluent) -> part name
+        self._stability = False  # the stability part is grounded
+        self._step_parts: list[str] = []  # parts grounded at every step (constraints, costs)
         self._values: dict[clingo.Symbol, bool | None] = {}
         self._literals: dict[clingo.Symbol, int] = {}
         self._query_sym: list[clingo.Symbol] = []
@@ -148,32 +224,113 @@ class Planner:
         self._decoded: dict[clingo.Symbol, tuple[str, int, str]] = {}  # h/occurs symbol -> parts
 
         atoms = self._ctl.symbolic_atoms
-        self.fluents: frozenset[str] = frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature("fluent", 1))
-        self.actions: frozenset[str] = frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature("action", 1))
-        self.observable: frozenset[str] = frozenset(
-            str(a.symbol.arguments[0]) for a in atoms.by_signature("observable", 1)
-        )
-        if not self.fluents:
+        self._fluent_sym = {str(a.symbol.arguments[0]): a.symbol.arguments[0] for a in atoms.by_signature("fluent", 1)}
+        self._grounded_fluents = frozenset(self._fluent_sym)
+        self._grounded_actions = frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature("action", 1))
+        self._fluent_sigs = frozenset((s.name, len(s.arguments)) for s in self._fluent_sym.values()
+                                      if s.type == clingo.SymbolType.Function)
+        if not self._fluent_sym and not self.fluents:
             if self.instance_path:
                 raise NoFluentsError(f"{self.instance_path}:1:1: with this instance, {self.domain_path} declares no "
                                      "fluent/1 (do its fluent(F) rules need objects or places the instance lacks?)")
             raise NoFluentsError(f"{self.domain_path}:1:1: declares no fluent/1 without an instance: give one "
                                  "(its objects and places make the fluents)")
-        self._fluent_sym = {str(a.symbol.arguments[0]): a.symbol.arguments[0] for a in atoms.by_signature("fluent", 1)}
         self._init_sym = {f: clingo.Function("kejia_init", [s]) for f, s in self._fluent_sym.items()}
         self._goal_sym = {f: clingo.Function("kejia_goal", [s]) for f, s in self._fluent_sym.items()}
         self._ground_to(1)
-        self.warnings: list[str] = list(self._log.warnings)
-        if strict and self.warnings:
-            raise DomainError(self.warnings[0])
 
-        self.initial = WorldState(frozenset(inst.initial))
-        self.goals: tuple[str, ...] = tuple(inst.goals)
-        for fluent, where in [*inst.initial.items(), *inst.goals.items()]:
-            if fluent not in self.fluents:
-                raise UnknownNameError(
-                    f"{where}: {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
-                )
+    def close(self) -> None:
+        """Give this planner's grounding to the process's pool, where the next Planner of the same
+        files, options and relevant constants takes it instead of grounding again (grounding paid
+        once across tasks in a long-running process). The planner must not be used after.
+        (Not done on garbage collection: a collected cycle may have freed the Control first.)"""
+        self._give_back()
+
+    def __enter__(self) -> Planner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _give_back(self) -> None:
+        key = self.__dict__.pop("_pool_key", None)
+        if key is None or getattr(self.__dict__.get("_ctl"), "_rep", None) is None:
+            return
+        record = {name: self.__dict__.pop(name) for name in _GROUNDING if name in self.__dict__}
+        if len(_POOL) >= _POOL_SIZE:
+            _POOL.pop(next(iter(_POOL)))
+        _POOL.pop(key, None)
+        _POOL[key] = record
+
+    def _vocab(self) -> tuple[frozenset[str], frozenset[str], frozenset[str]]:
+        """(fluents, actions, observable) of the whole instance: from the grounding when nothing is
+        left out, else from the base part of the whole instance, grounded once on first use."""
+        if self._vocabulary is None:
+            if not getattr(self, "_dropped", None) and hasattr(self, "_ctl"):
+                ctl = self._ctl
+            else:
+                ctl = clingo.Control(["--warn=none"], logger=lambda code, message: None, message_limit=0)
+                add_statements(ctl, self._static_statements)
+                ctl.add("base", [], _KEJIA_BASE)
+                ctl.ground([("base", [])])
+            atoms = ctl.symbolic_atoms
+            self._vocabulary = tuple(frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature(name, 1))
+                                     for name in ("fluent", "action", "observable"))  # type: ignore[assignment]
+        return self._vocabulary  # type: ignore[return-value]
+
+    @property
+    def fluents(self) -> frozenset[str]:
+        """Every fluent the domain declares with the whole instance."""
+        return self._vocab()[0]
+
+    @property
+    def actions(self) -> frozenset[str]:
+        """Every action the domain declares with the whole instance."""
+        return self._vocab()[1]
+
+    @property
+    def observable(self) -> frozenset[str]:
+        """The fluents perception can report."""
+        return self._vocab()[2]
+
+    def _known(self, fluent: str) -> bool:
+        """Whether ``fluent`` is declared (by its predicate alone when it names a constant left out)."""
+        if fluent in self._grounded_fluents:
+            return True
+        if self._dropped:
+            try:
+                symbol = self._relevance.parse(fluent)  # type: ignore[union-attr]
+                names = self._relevance.constants_of(fluent)  # type: ignore[union-attr]
+            except RuntimeError:
+                return False
+            if names & self._dropped and (symbol.name, len(symbol.arguments)) in self._fluent_sigs:
+                return True
+        return fluent in self.fluents
+
+    def _project(self, state: WorldState) -> tuple[WorldState, frozenset[str]]:
+        """``state`` split into the part the grounding holds and the fluents of constants left out
+        (which no plan changes). Fluents of constants left out are checked by their predicate."""
+        if not self._dropped:
+            return state, frozenset()
+        rel = self._relevance
+        assert rel is not None
+        frozen = set()
+        for fluent in state.fluents:
+            if fluent in self._grounded_fluents:
+                continue
+            try:
+                names = rel.constants_of(fluent)
+            except RuntimeError:
+                continue
+            if names & self._dropped:
+                symbol = rel.parse(fluent)
+                if (symbol.name, len(symbol.arguments)) not in self._fluent_sigs:
+                    raise UnknownNameError(f"state fluent {fluent} is not a fluent of {self.domain_path}"
+                                           f"{close_matches(fluent, self._grounded_fluents)}")
+                frozen.add(fluent)
+        if not frozen:
+            return state, frozenset()
+        return WorldState(state.fluents - frozen), frozenset(frozen)
 
     # --- grounding ---------------------------------------------------------------------------
 
@@ -184,7 +341,7 @@ class Planner:
         parts: list[tuple[str, Sequence[clingo.Symbol]]] = []
         for k in range(self._grounded + 1, horizon + 1):
             parts += [("step", [clingo.Number(k)]), ("check", [clingo.Number(k)])]
-            parts += [(guard, [clingo.Number(k)]) for guard in self._constraints.values()]
+            parts += [(name, [clingo.Number(k)]) for name in self._step_parts]
         if parts:
             start = time.perf_counter()
             try:
@@ -208,7 +365,7 @@ class Planner:
             statements = constraint_statements(constraint, name)
             loc = statements[0].location
             header = ast.Program(loc, name, [ast.Id(loc, "t")])
-            verdict = probe([*self._static_statements, header, *statements],
+            verdict = probe([*self._ground_statements, header, *statements],
                             f"{_KEJIA_BASE}\n#program {name}_base.\n#external {name}.",
                             [*_FIRST_PARTS, (f"{name}_base", []), (name, [clingo.Number(1)])], self.limits)
             if verdict:
@@ -229,6 +386,7 @@ class Planner:
                 raise GroundingLimitError(f"{constraint_where(constraint)}: grounding it took {took:.1f} s, more than "
                                           f"the limit of {self.limits.time_s:g} s")
             self._constraints[rule] = name
+            self._step_parts.append(name)
         return clingo.Function(name)
 
     def _set(self, symbol: clingo.Symbol, value: bool | None) -> None:
@@ -247,7 +405,14 @@ class Planner:
         Raises:
             UnknownNameError: naming the fluent, the domain and close matches.
         """
-        return [self._declared(text, self.fluents, what, "a fluent") for text in fluents]
+        out = []
+        for text in fluents:
+            try:
+                name = normalise(text)
+            except ValueError:
+                name = text
+            out.append(name if name in self._grounded_fluents else self._declared(text, self.fluents, what, "a fluent"))
+        return out
 
     def _declared(self, text: str, universe: frozenset[str], what: str, kind: str) -> str:
         """The canonical text of ``text`` if the domain declares it in ``universe``.
@@ -264,7 +429,10 @@ class Planner:
         return name
 
     def _set_state(self, state: WorldState) -> None:
-        for fluent in state.fluents - self.fluents:
+        for fluent in state.fluents - self._grounded_fluents:
+            if self._dropped and fluent in self.fluents:  # (a fluent that needs a constant left out)
+                self._cover(self._relevance.candidates)  # type: ignore[union-attr]
+                return self._set_state(state)
             raise UnknownNameError(
                 f"state fluent {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
             )
@@ -365,6 +533,10 @@ class Planner:
         state = self.initial if state is None else state
         goal_list = self.check_fluents(self.goals if goals is None else goals, "goal")
         cons = [c if isinstance(c, Constraint) else Constraint(c) for c in constraints]
+        if self._relevance is not None:
+            self._cover(self._needed(state.fluents, goal_list, cons))
+        full_state = state
+        state, frozen = self._project(state)
         guards = {self._guard(c): c for c in cons}
         self._set_state(state)
         for fluent, symbol in self._goal_sym.items():
@@ -383,11 +555,11 @@ class Planner:
             return self._timeout(0, start)
         if not result.satisfiable:
             found = self._inconsistent(state, start)
-            if state == self.initial:
+            if full_state == self.initial:
                 raise self._instance_inconsistent(found)
             return found
         if all(g in state.fluents for g in goal_list):
-            return Plan(state, (), tuple(goal_list), tuple(cons), time.perf_counter() - start)
+            return Plan(full_state, (), tuple(goal_list), tuple(cons), time.perf_counter() - start)
         for k in range(1, horizon + 1):
             if deadline is not None and time.perf_counter() > deadline:
                 return self._timeout(k - 1, start)
@@ -397,7 +569,7 @@ class Planner:
             if result is None:
                 return self._timeout(k, start)
             if result.satisfiable:
-                return self._extract(state, symbols or [], k, tuple(goal_list), tuple(cons), start)
+                return self._extract(frozen, symbols or [], k, tuple(goal_list), tuple(cons), start)
         names = {**{s: f"goal {g}" for s, g in goal_syms.items()},
                  **{s: f'constraint "{clip(c.name, 200)}"' for s, c in guards.items()}}
         minimal = self._shrink(assumptions, deadline)
@@ -471,8 +643,8 @@ class Planner:
             self._decoded[symbol] = parts
         return parts
 
-    def _extract(self, state, symbols, k, goals, constraints, start) -> Plan:
-        fluents: list[set[str]] = [set() for _ in range(k + 1)]
+    def _extract(self, frozen, symbols, k, goals, constraints, start) -> Plan:
+        fluents: list[set[str]] = [set(frozen) for _ in range(k + 1)]
         actions: dict[int, str] = {}
         for sym in symbols:
             name, t, text = self._decode(sym)
@@ -499,6 +671,9 @@ class Planner:
         Raises:
             UnknownNameError: an action the domain does not declare.
         """
+        if self._relevance is not None:
+            self._cover(self._relevance.relevant(state.fluents, self._relevance.constants_of(action) if action else ()))
+        state, frozen = self._project(state)
         self._ground_to(1)
         self._set_state(state)
         for symbol in self._goal_sym.values():
@@ -508,7 +683,9 @@ class Planner:
         self._set_horizon(1 if action else 0, query=False)
         assumptions: list[tuple[clingo.Symbol, bool]] = []
         if action is not None:
-            wanted = self._declared(action, self.actions, "action", "an action")
+            wanted = normalise(action) if _is_term(action) else action
+            if wanted not in self._grounded_actions:
+                wanted = self._declared(action, self.actions, "action", "an action")
             for atom in self._ctl.symbolic_atoms.by_signature("occurs", 2):
                 if atom.symbol.arguments[1] == clingo.Number(1):
                     assumptions.append((atom.symbol, str(atom.symbol.arguments[0]) == wanted))
@@ -517,7 +694,7 @@ class Planner:
             return None
         # Step 1 is live for an action; for none it is idle (kejia_off(1)) and inertia alone acts.
         decoded = (self._decode(s) for s in symbols or [])
-        return WorldState(frozenset(text for name, step, text in decoded if name == "h" and step == 1))
+        return WorldState(frozenset(text for name, step, text in decoded if name == "h" and step == 1) | frozen)
 
 
     def consistent(self, state: WorldState) -> bool:
@@ -535,8 +712,21 @@ class Planner:
     def static(self, name: str, arity: int) -> list[tuple[str, ...]]:
         """The arguments of the domain's and the instance's static atoms ``name/arity``
         (``static("food", 2)`` -> ``[("corn", "cup")]``)."""
+        if self._dropped and name in ("fluent", "action", "observable"):
+            return sorted((f,) for f in self._vocab()[("fluent", "action", "observable").index(name)]) if arity == 1 else []
+        if self._relevance is not None and name not in ("fluent", "action", "observable"):
+            atoms = self._relevance.static_atoms().get((name, arity), [])
+            return sorted(tuple(str(a) for a in symbol.arguments) for symbol in atoms)
         return sorted(tuple(str(a) for a in atom.symbol.arguments)
                       for atom in self._ctl.symbolic_atoms.by_signature(name, arity))
+
+
+def _is_term(text: str) -> bool:
+    try:
+        normalise(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _explain(horizon: int, words: list[str]) -> str:

@@ -184,6 +184,7 @@ def test_a_change_that_does_not_matter_corrects_the_belief_without_interrupting(
     so the belief is corrected and navigate goes on (no replan, no restart); moving the cup
     instead matters and replans."""
     from kejia_bt.events import BeliefUpdated, StepStarted
+    from kejia_bt.planning import Planner
 
     root = load_tree(TREE)
     node = next(n for n in root.iterate() if type(n).__name__ == "PlanNode")
@@ -198,10 +199,15 @@ def test_a_change_that_does_not_matter_corrects_the_belief_without_interrupting(
         ("navigate(counter)", frozenset({"on(pen,table)"}), frozenset({"on(pen,counter)"}))]
     assert len(updates) == 1  # the later steps were told too
     starts = [e.action for e in result.events if isinstance(e, StepStarted)]
-    assert starts.count("navigate(counter)") == 2  # there and back again: never restarted
+    planned = next(e for e in result.events if type(e).__name__ == "PlanMade").actions
+    assert starts.count("navigate(counter)") == planned.count("navigate(counter)")  # never restarted
 
+    held = "inagent(cup)" in next(s for s in Planner(node.domain, node.instance).plan().steps
+                                  if s.action == "navigate(counter)").before.fluents
+    change = ('add = ["on(cup,table)", "outagent(cup)"]\nremove = ["inagent(cup)"]\n' if held  # (the shortest plan
+              else 'add = ["on(cup,counter)"]\nremove = ["on(cup,table)"]\n')  # chosen may carry it or not)
     path.write_text('[[disturbance]]\nsay = "a person moves the cup"\nduring = "navigate(counter)"\nafter_ticks = 1\n'
-                    'add = ["on(cup,counter)"]\nremove = ["on(cup,table)"]\n')
+                    + change)
     root = load_tree(TREE)
     node = next(n for n in root.iterate() if type(n).__name__ == "PlanNode")
     world = SymbolicWorld(node.domain, node.instance, scenario=load_scenario(path), ticks_per_action=4)
