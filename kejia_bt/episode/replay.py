@@ -200,7 +200,8 @@ def _say(decision: tuple | None) -> str:
         return "nothing"
     kind, *values = decision
     fields = DECISIONS[kind]
-    return kind + " " + ", ".join(f"{f}={_show(v)}" for f, v in zip(fields, values, strict=False) if v not in ("", (), None))
+    return kind + " " + ", ".join(f"{f}={_show(v)}" for f, v in zip(fields, values, strict=False)
+                                  if v not in ("", (), None) and f != "node")  # (the node is named apart)
 
 
 def _show(value: Any) -> str:
@@ -213,18 +214,34 @@ def compare(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]]) -> D
     rep_status, rep_dec, order2 = _per_tick(replayed)
     rank = {path: i for i, path in enumerate(order + [p for p in order2 if p not in order])}
     for tick in sorted(set(rec_status) | set(rep_status) | set(rec_dec) | set(rep_dec)):
+        # within a tick, a differing decision (a plan, a conflict) says more than the statuses it causes
+        da, db = rec_dec.get(tick, []), rep_dec.get(tick, [])
+        if da != db:
+            i = next(i for i in range(max(len(da), len(db))) if i >= len(da) or i >= len(db) or da[i] != db[i])
+            x, y = (da[i] if i < len(da) else None), (db[i] if i < len(db) else None)
+            return Divergence(tick, _decision_node(x, y, order), _say(x), _say(y))
         a, b = rec_status.get(tick, {}), rep_status.get(tick, {})
         differing = [p for p in set(a) | set(b) if a.get(p) != b.get(p)]
         if differing:
             path = min(differing, key=lambda p: rank.get(p, len(rank)))
             return Divergence(tick, path, a.get(path, "no change"), b.get(path, "no change"))
-        da, db = rec_dec.get(tick, []), rep_dec.get(tick, [])
-        if da != db:
-            i = next(i for i in range(max(len(da), len(db))) if i >= len(da) or i >= len(db) or da[i] != db[i])
-            x, y = (da[i] if i < len(da) else None), (db[i] if i < len(db) else None)
-            node = next((str(d[1]) for d in (x, y) if d is not None and DECISIONS[d[0]][0] == "node"), "")
-            return Divergence(tick, node, _say(x), _say(y))
     return None
+
+
+def _decision_node(x: tuple | None, y: tuple | None, paths: list[str]) -> str:
+    """The path of the node a decision is about: the plan node (by name), or its step's guard."""
+    d = x if x is not None else y
+    if d is None or DECISIONS[d[0]][0] != "node":
+        return ""
+    fields = dict(zip(DECISIONS[d[0]], d[1:], strict=False))
+    name = str(fields["node"])
+    plan = next((p for p in paths if p == name or p.endswith("/" + name)), name)
+    if "step" in fields and "action" in fields:
+        guard = f"{int(fields['step']):02d} {fields['action']}"
+        found = [p for p in paths if p.startswith(plan + "/") and p.endswith("/" + guard)]
+        if found:
+            return found[-1]
+    return plan
 
 
 # --- replaying ----------------------------------------------------------------------------------
