@@ -39,7 +39,6 @@ from pathlib import Path
 from typing import IO, Any
 
 import py_trees
-from py_trees.common import Status
 
 from kejia_bt.errors import KejiaError, clip
 from kejia_bt.events import Done, Event, PlanMade
@@ -81,7 +80,7 @@ def node_type(node: py_trees.behaviour.Behaviour) -> tuple[str, str]:
         return ("Fallback" if node.memory else "ReactiveFallback"), "Control"
     if isinstance(node, c.Parallel):
         return "Parallel", "Control"
-    named = {d.Retry: "RetryUntilSuccessful", d.Inverter: "Inverter", d.FailureIsSuccess: "ForceSuccess",
+    named: dict[type, str] = {d.Retry: "RetryUntilSuccessful", d.Inverter: "Inverter", d.FailureIsSuccess: "ForceSuccess",
              d.SuccessIsFailure: "ForceFailure", b.Success: "AlwaysSuccess", b.Failure: "AlwaysFailure",
              b.Running: "AlwaysRunning"}
     for cls, tag in named.items():
@@ -106,7 +105,8 @@ def _describe(node: py_trees.behaviour.Behaviour, ident: int, parent: int | None
     if tag == "Timeout" and hasattr(node, "duration"):
         out["msec"] = round(node.duration * 1000)
     if tag == "Plan":
-        out.update(domain=str(node.domain), instance=str(node.instance or ""), goal=";".join(node.goals))
+        plan: Any = node
+        out.update(domain=str(plan.domain), instance=str(plan.instance or ""), goal=";".join(plan.goals))
     return out
 
 
@@ -253,6 +253,7 @@ class EpisodeRecorder:
     def _plan_line(self, event: PlanMade) -> None:
         from kejia_bt.bt.plan_node import PlanNode
 
+        assert self.root is not None
         node = next((n for n in self.root.iterate() if isinstance(n, PlanNode) and n.name == event.node), None)
         if node is None or node.plan is None:
             return
@@ -329,6 +330,8 @@ class EpisodeRecorder:
     def _frame(self, stamp: dict[str, Any]) -> None:
         import cv2
 
+        if self.camera is None:
+            return
         picture = self.camera(self.world)
         if picture is None:
             return

@@ -97,7 +97,7 @@ class ReplayWorld:
                 self._disturbances[line["tick"]].append(Disturbance(
                     line["tick"], line["time"], line.get("say", ""), frozenset(line.get("added", ())),
                     frozenset(line.get("removed", ()))))
-        self._last = frozenset()
+        self._last: frozenset[str] = frozenset()
         self._read_at = -1
         self._read_index = 0
         self._step_index: dict[int, int] = defaultdict(int)
