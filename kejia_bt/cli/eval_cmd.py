@@ -14,7 +14,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from kejia_bt.errors import KejiaError
+from kejia_bt.errors import KejiaError, one_line
 from kejia_bt.inputs import whole_number
 
 
@@ -27,6 +27,8 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=whole_number(1, 4096), metavar="N",
                    help="workers of the shared pool (default: one per core)")
     p.add_argument("--retry", action="store_true", help="run again the episodes recorded as crashed or hung")
+    p.add_argument("--run", action="append", metavar="NAME", dest="runs",
+                   help="only the suite's [[run]] of this name (repeatable)")
     p.add_argument("--limit", type=whole_number(1, 1_000_000), metavar="N",
                    help="run only the first N episodes of the suite (a quick look)")
     p.set_defaults(func=run)
@@ -52,6 +54,13 @@ def run(args) -> int:
     from kejia_bt.eval.suite import load_suite
 
     suite = load_suite(args.suite)
+    if args.runs:
+        names = [r.name for r in suite.runs]
+        for name in args.runs:
+            if name not in names:
+                raise KejiaError(f"--run {one_line(name, 60)}: {args.suite} has no run of that name "
+                                 f"(runs: {', '.join(names)})")
+        suite.runs[:] = [r for r in suite.runs if r.name in args.runs]
     _check_inputs(suite)
     try:
         import ray  # noqa: F401

@@ -36,6 +36,10 @@ from kejia_bt.eval.suite import Episode, Limits, Suite
 GRACE_S = 10.0
 """Seconds past an episode's wall-clock limit before the driver kills its worker."""
 
+STARTUP_S = 120.0
+"""Seconds a new worker may take to start (imports, a cluster's working_dir) before its first
+episode's clock runs on the driver (the worker times its episodes itself)."""
+
 EXCLUDES = [".venv/", ".git/", "**/__pycache__/", "*.mp4", "bench/results/", ".hypothesis/", ".pytest_cache/",
             ".mypy_cache/", ".ruff_cache/", "*.egg-info/"]
 """What is not shipped to a cluster with the working folder."""
@@ -201,16 +205,27 @@ def evaluate(suite: Suite, options: Options) -> list[dict]:
             own.setdefault(e.pool, deque()).append(e)
     sizes = {run.name: run.workers or 1 for run in suite.runs}
     remote = options.address is not None
-    _start_ray(ray, options, root, len(shared) + sum(min(sizes[p], len(q)) for p, q in own.items()))
-    cpus = int(ray.cluster_resources().get("CPU", 1))
-    shared_size = min(len(shared), options.workers or max(1, cpus - sum(min(sizes[p], len(q)) for p, q in own.items())))
+    started_ray = not ray.is_initialized()  # a caller's own Ray session (a test's) is used and left running
+    dedicated = sum(min(sizes[p], len(q)) for p, q in own.items())
+    if started_ray and not remote:
+        shared_size = min(len(shared), options.workers or os.cpu_count() or 1)
+        _start_ray(ray, options, root, cpus=shared_size + dedicated)
+    else:
+        if started_ray:
+            _start_ray(ray, options, root)
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        shared_size = min(len(shared), options.workers or max(1, cpus - dedicated))
     pools = [_Pool("", shared_size, shared)] if shared else []
     pools += [_Pool(name, min(sizes[name], len(q)), q) for name, q in own.items()]
     Actor = ray.remote(num_cpus=1, max_concurrency=2, max_restarts=0)(_Worker)
     worker_root = None if remote else str(root)
 
+    fresh: set = set()  # actors that have not answered yet: their start-up is not the episode's time
+
     def spawn():
-        return Actor.remote(worker_root)
+        actor = Actor.remote(worker_root)
+        fresh.add(actor)
+        return actor
 
     for pool in pools:
         pool.idle = [spawn() for _ in range(pool.size)]
@@ -240,6 +255,9 @@ def evaluate(suite: Suite, options: Options) -> list[dict]:
                         actor = pool.idle.pop()
                         ref = actor.run.remote(episode, _scenario_text(episode, root, remote))
                         busy[ref] = (actor, episode, time.monotonic(), pool)
+                        if actor in fresh:
+                            fresh.discard(actor)
+                            busy[ref] = (actor, episode, time.monotonic() + STARTUP_S, pool)
                 ready, _ = ray.wait(list(busy), num_returns=1, timeout=0.5)
                 for ref in ready:
                     actor, episode, started, pool = busy.pop(ref)
@@ -270,12 +288,17 @@ def evaluate(suite: Suite, options: Options) -> list[dict]:
         for actor, *_ in busy.values():
             _kill(ray, actor)
         progress.close()
-        ray.shutdown()
+        if started_ray:
+            ray.shutdown()
         print(f"kejia eval: interrupted: {progress.done} of {len(episodes)} episodes are recorded in "
               f"{results_path}; the same command goes on from there", file=stream)
         raise
     progress.close()
-    ray.shutdown()
+    for pool in pools:
+        for actor in pool.idle:
+            _kill(ray, actor)
+    if started_ray:
+        ray.shutdown()
     return [records[e.id] for e in episodes if e.id in records]
 
 
@@ -297,7 +320,7 @@ def _kill(ray, actor) -> None:
         pass
 
 
-def _start_ray(ray, options: Options, root: Path, wanted: int) -> None:
+def _start_ray(ray, options: Options, root: Path, cpus: int | None = None) -> None:
     import logging
 
     common = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.ERROR,
@@ -305,8 +328,7 @@ def _start_ray(ray, options: Options, root: Path, wanted: int) -> None:
     os.environ.setdefault("RAY_DEDUP_LOGS", "0")
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     if options.address is None:
-        cpus = options.workers or os.cpu_count() or 1
-        ray.init(num_cpus=max(cpus, 1), **common)
+        ray.init(num_cpus=max(cpus or 1, 1), **common)
         return
     runtime_env = {"working_dir": str(root), "excludes": EXCLUDES + [str(options.out.resolve().relative_to(root)) + "/"
                                                                        if options.out.resolve().is_relative_to(root) else ""]}
