@@ -9,7 +9,7 @@ import socket
 import pytest
 
 from kejia_bt.cli import main
-from tests.viewer.conftest import record
+from .conftest import record
 
 
 def refused(capsys, argv, *, where: str) -> str:

@@ -12,7 +12,7 @@ import pytest
 
 from kejia_bt.cli import main
 from kejia_bt.episode.record import load_episode
-from tests.viewer.conftest import SCENARIO3, TREE
+from .conftest import SCENARIO3, TREE
 
 
 def read_btlog(data: bytes) -> tuple[str, int, list[tuple[int, int, int]]]:

@@ -9,7 +9,7 @@ import jsonschema
 import pytest
 
 from kejia_bt.episode.record import SCHEMA_PATH, load_episode
-from tests.viewer.conftest import ROOT, SCENARIO3, record
+from .conftest import ROOT, SCENARIO3, record
 
 
 def test_the_schema_is_a_valid_json_schema():
