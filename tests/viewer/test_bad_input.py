@@ -93,7 +93,7 @@ def test_a_busy_port(capsys, good):
 
 
 def test_run_view_on_a_busy_port_runs_nothing(capsys, tmp_path):
-    from tests.viewer.conftest import TREE
+    from .conftest import TREE
 
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
