@@ -28,10 +28,11 @@ Base = tuple[float, float, float]
 
 #: lateral offsets along the furniture, steps nearer (+) or farther (-), and turns tried, in metres/radians
 ALONG = (0.0, 0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4)
-TOWARDS = (0.0, -0.1, 0.08, -0.2)
+TOWARDS = (0.0, -0.1, 0.08, -0.2, -0.3)
 TURNS = (0.0, 0.25, -0.25)
 MAX_ALONG = 1.0  # m along the furniture a stance may be from its place
 SAME = (0.04, 0.08)  # m, rad: two stances this close are the same
+SLACK = 0.04  # m: a chosen stance must also work this much farther back
 
 
 @dataclass
@@ -83,15 +84,19 @@ def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
             for u in turns:
                 if t == 0.0 and d == 0.0 and u == 0.0:
                     continue  # (the place itself, first)
-                cost = abs(t - centre) + 1.5 * abs(d) + 0.25 * abs(u)
+                cost = abs(t - centre) + abs(d) + 0.25 * abs(u)
                 out.append((cost, (x, y, place.theta + u)))
     out.sort(key=lambda item: item[0])
+    seen: set[tuple[float, float, float]] = set()
     for _, base in out:
-        yield base
+        key = (round(base[0], 3), round(base[1], 3), round(base[2], 3))
+        if key not in seen:
+            seen.add(key)
+            yield (float(base[0]), float(base[1]), float(base[2]))
 
 
 def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, place: Pose2D, free: Callable[[float, float], bool],
-                  *, target_xy=None, avoid: list[Base] = (), budget_s: float = 4.0, most: int = 40,
+                  *, target_xy=None, avoid: list[Base] = (), budget_s: float = 5.0, most: int = 100,
                   check=None) -> tuple[Base | None, int]:
     """The nearest stance round ``place`` from which ``script_for(base)``'s moves pass
     ``check(robot, steps, base)`` (default: :func:`reach_check`, coarse then in full), not
@@ -110,9 +115,20 @@ def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, pl
         steps = script_for(base)
         if isinstance(steps, str):  # (unreachable from there too, or nothing to do)
             continue
-        if check(robot, steps, base) is None:
+        if check(robot, steps, base) is not None:
+            continue
+        # with room to spare: the base stops a centimetre or two off, the next look moves the
+        # target as much; a stance that works only to the millimetre fails on arrival
+        if all(not isinstance(steps := script_for(b), str) and check(robot, steps, b) is None
+               for b in _nudged(base)):
             return base, tested
     return None, tested
+
+
+def _nudged(base: Base) -> list[Base]:
+    """``base`` moved :data:`SLACK` back and forth along its heading."""
+    c, s = math.cos(base[2]), math.sin(base[2])
+    return [(base[0] - k * c, base[1] - k * s, base[2]) for k in (SLACK, -SLACK)]
 
 
 class StanceDrive:

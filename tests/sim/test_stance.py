@@ -48,7 +48,8 @@ def test_choose_stance_takes_the_nearest_that_passes_on_free_ground_and_not_trie
 
     stance, tested = choose_stance(lambda base: ["a move"], None, PLACE, free, check=check)
     assert stance is not None and stance[0] == pytest.approx(PLACE.x + 0.2) and stance[1] == pytest.approx(PLACE.y)
-    assert tested == len(checked) and all(free(b[0], b[1]) for b in checked)
+    assert tested == len(checked) - 2  # the one taken is checked nudged back and forth too
+    assert all(free(b[0], b[1]) for b in checked[:-2])
     # that stance failed before: the next attempt differs
     again, _ = choose_stance(lambda base: ["a move"], None, PLACE, free, check=check, avoid=[stance])
     assert again is not None and not same_stance(again, stance)
