@@ -100,6 +100,15 @@ class _Pull:
     carriers: tuple[tuple[str, int, int], ...] = ()  # derived atoms about the owner (positive)
 
 
+def _plain(symbol: clingo.Symbol) -> object:
+    """An argument as plain Python: a constant's name, a number, else the term's text."""
+    if symbol.type == clingo.SymbolType.Function and not symbol.arguments and symbol.name:
+        return symbol.name
+    if symbol.type == clingo.SymbolType.Number:
+        return symbol.number
+    return "#" + str(symbol)
+
+
 def _term(node: ast.AST) -> object:
     """A pattern argument: a variable's name, a ground symbol, or None (anything else)."""
     if node.ast_type == ast.ASTType.Variable:
@@ -339,6 +348,9 @@ class Relevance:
         self._static = static
         self._parsed: dict[str, clingo.Symbol] = {}
         self._consts: dict[str, frozenset[str]] = {}
+        self._terms: dict[str, tuple] = {}
+        self._owner_domains: dict[_Pull, frozenset[str]] = {}
+        self._values: dict[tuple[str, int, int], frozenset[str]] = {}
         if facts is None:
             self.enabled = False
             return
@@ -398,28 +410,40 @@ class Relevance:
             found = self._consts[text] = frozenset(constants(self.parse(text), set()))
         return found
 
+    def _term(self, text: str) -> tuple:
+        """A fluent as plain Python, cached: ``(name, (arg, ...), owner constants, other constants)``
+        with each argument a constant's name, a number, or the text of a compound term."""
+        found = self._terms.get(text)
+        if found is None:
+            symbol = self.parse(text)
+            if symbol.type != clingo.SymbolType.Function:
+                found = ("", (), frozenset(), frozenset())
+            else:
+                args = tuple(_plain(a) for a in symbol.arguments)
+                owner = frozenset(constants(symbol.arguments[0], set())) if symbol.arguments else frozenset()
+                found = (symbol.name, args, owner, self.constants_of(text) - owner)
+            self._terms[text] = found
+        return found
+
     # --- the analysis ----------------------------------------------------------------------------
 
     def relevant(self, state: Iterable[str], seeds: Iterable[str]) -> frozenset[str]:
         """The candidates that may matter from ``state`` (fluent texts) for a task whose goals and
         constraints name the constants ``seeds`` (the other constants always matter)."""
         cand = self.candidates
-        fluents = list(state)
+        by_name: dict[tuple[str, int], list[tuple]] = {}
+        owned: dict[str, list[frozenset[str]]] = {}
+        held: set[str] = set()
+        for text in state:
+            term = self._term(text)
+            held.add(text)
+            by_name.setdefault((term[0], len(term[1])), []).append(term)
+            if term[3] & cand:  # ownership: the other constants of a fluent about a constant that matters
+                for o in term[2]:
+                    owned.setdefault(o, []).append(term[3])
         chosen = set(seeds) & cand
         for pull in self._pulls:
-            chosen |= self._pulled(pull, fluents) & cand
-        # ownership: the other constants of a fluent about a constant that matters
-        owned: dict[str, list[frozenset[str]]] = {}
-        for text in fluents:
-            symbol = self.parse(text)
-            if symbol.type != clingo.SymbolType.Function or not symbol.arguments:
-                continue
-            owner = symbol.arguments[0]
-            owners = constants(owner, set())
-            rest = self.constants_of(text) - owners
-            if rest & cand:
-                for o in owners:
-                    owned.setdefault(o, []).append(rest)
+            chosen |= self._pulled(pull, by_name, held)
         frontier = list(chosen | (set(owned) - cand))
         seen = set(frontier)
         while frontier:
@@ -433,37 +457,59 @@ class Relevance:
                             chosen.add(d)
         return frozenset(chosen)
 
-    def _pulled(self, pull: _Pull, fluents: list[str]) -> set[str]:
-        out: set[str] = set()
+    def _pulled(self, pull: _Pull, by_name: dict, held: set[str]) -> set[str]:
         domain = self._owner_domain(pull)
+        if not domain:
+            return set()
+        pattern = pull.pattern
+        want = tuple(a if isinstance(a, str) else (None if a is None else _plain(a)) for a in pattern.args)
         if pull.positive:
-            for text in fluents:
-                symbol = self.parse(text)
-                binding = pull.pattern.match(symbol)
-                if binding is not None and pull.owner in binding:
-                    constants(binding[pull.owner], out)
-            return out & domain
+            out: set[str] = set()
+            for term in by_name.get((pattern.name, len(want)), ()):
+                binding: dict[str, object] = {}
+                for w, got in zip(want, term[1], strict=True):
+                    if w is None:
+                        continue
+                    if isinstance(w, str) and w[:1].isupper() or w == "_":
+                        if w != "_" and binding.setdefault(w, got) != got:
+                            break
+                    elif w != got:
+                        break
+                else:
+                    value = binding.get(pull.owner)
+                    if isinstance(value, str) and value in domain:
+                        out.add(value)
+            return out
         if pull.extra_vars:
-            return domain  # the literal is true for some binding of its other variables: all of them
-        held = set(fluents)
+            return set(domain)  # the literal is true for some binding of its other variables: all of them
+        if any(w is None or (isinstance(w, str) and w != pull.owner and (w[:1].isupper() or w[:1] in "_#"))
+               for w in want):
+            return set(domain)
+        parts = [None if w == pull.owner else str(w) for w in want]
+        out = set()
         for c in domain:
-            args = [clingo.Function(c) if a == pull.owner else a for a in pull.pattern.args]
-            if any(isinstance(a, str) or a is None for a in args):
-                out.add(c)
-                continue
-            if str(clingo.Function(pull.pattern.name, args)) not in held:  # type: ignore[arg-type]
+            text = f"{pattern.name}({','.join(c if p is None else p for p in parts)})"
+            if text not in held:
                 out.add(c)
         return out
 
-    def _owner_domain(self, pull: _Pull) -> set[str]:
+    def _owner_domain(self, pull: _Pull) -> frozenset[str]:
         """The candidates the owner of ``pull`` can be, by the static and derived atoms about it."""
-        domain = self._bound(pull.types, pull.carriers, set())
-        return set(self.candidates) if domain is None else set(domain & self.candidates)
+        found = self._owner_domains.get(pull)
+        if found is None:
+            domain = self._bound(pull.types, pull.carriers, set())
+            found = self._owner_domains[pull] = self.candidates if domain is None else domain & self.candidates
+        return found
 
     def _static_values(self, name: str, arity: int, pos: int) -> frozenset[str]:
-        atoms = self.static_atoms()
-        return frozenset(a.arguments[pos].name for a in atoms.get((name, arity), ())
-                         if a.arguments[pos].type == clingo.SymbolType.Function and not a.arguments[pos].arguments)
+        key = (name, arity, pos)
+        found = self._values.get(key)
+        if found is None:
+            atoms = self.static_atoms()
+            found = self._values[key] = frozenset(
+                a.arguments[pos].name for a in atoms.get((name, arity), ())
+                if a.arguments[pos].type == clingo.SymbolType.Function and not a.arguments[pos].arguments)
+        return found
 
     def _bound(self, static: tuple, carried: tuple, visiting: set) -> frozenset[str] | None:
         """What a variable can be given positive atoms about it (None: anything)."""
