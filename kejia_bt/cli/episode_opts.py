@@ -59,7 +59,11 @@ class Outputs:
         if args.view:
             from kejia_bt.viewer.server import ViewerServer
 
-            self.server = ViewerServer(port=args.port, live=True, title=f"kejia run {args.tree}")
+            try:
+                self.server = ViewerServer(port=args.port, live=True, title=f"kejia run {args.tree}")
+            except KejiaError:
+                self.close_viewers()
+                raise
         self.recorder = EpisodeRecorder(args.log, header(args, kind, world, goals, constraints, facts), keep=bool(args.btlog or args.view or args.groot),
                                         camera=kind.camera if args.frames else None, frame_rate=args.frames)
         if self.server is not None:
