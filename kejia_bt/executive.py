@@ -11,6 +11,7 @@ Time is the world's clock; wall time is measured only for latency statistics.
 from __future__ import annotations
 
 import re
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -39,6 +40,7 @@ from kejia_bt.events import (
 )
 from kejia_bt.planning.plan import Constraint, Plan
 from kejia_bt.planning.planner import Planner
+from kejia_bt.planning.relevance import constants_of
 from kejia_bt.planning.state import WorldState
 from kejia_bt.world import World
 
@@ -79,12 +81,19 @@ class Executive(GuardHost, PlanHost):
         facts: fluents the user said hold: each plan node's prior state is the consistent state
             nearest to its instance's in which they hold (by the domain's state constraints,
             :meth:`Planner.nearest_consistent`: "the cup is on the counter" takes it off the table).
+        learn_costs: feed each skill's measured success rate in this world back to the planner
+            as action costs (:meth:`costs`): among the shortest plans (or within ``cost_slack``
+            more steps), a replan prefers the ways that have worked.
+        cost_slack: how many steps longer than the shortest a cheaper plan may be.
+        stable_plans: a replan prefers, among equally good plans, the one closest to the plan
+            it replaces.
     """
 
     def __init__(self, world: World, *, max_replans: int = 10, time_limit: float | None = None,
                  max_ticks: int = 100_000, extra_constraints: tuple[Constraint, ...] = (),
                  extra_goals: tuple[str, ...] = (), facts: tuple[str, ...] = (), strict: bool = False,
-                 planners: dict | None = None) -> None:
+                 planners: dict | None = None, learn_costs: bool = True, cost_slack: int = 0,
+                 stable_plans: bool = False) -> None:
         self.world = world
         self.max_replans = max_replans
         self.time_limit = time_limit
@@ -107,6 +116,10 @@ class Executive(GuardHost, PlanHost):
         # is information, and the same action failing the same way twice in a row ends the run
         self._failed_as: dict[str, str] = {}
         self.current_plans: dict[str, Plan] = {}
+        self.learn_costs, self.cost_slack, self.stable_plans = learn_costs, cost_slack, stable_plans
+        # (action, a fluent that held before it that relates it to something else, or None) ->
+        # [successes, failures] of its skill in this world
+        self.skill_record: dict[tuple[str, str | None], list[int]] = {}
         # reads (and clears) the replan requests the guards post under each plan node's key
         self.blackboard = py_trees.blackboard.Client(name="executive")
 
@@ -128,6 +141,10 @@ class Executive(GuardHost, PlanHost):
             self.emit(StepStarted(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action))
             return
         self.emit(StepFinished(**self._stamp(), node=name, step=guard.step.index, action=guard.step.action, status=status.value))
+        failed = guard.request is not None and guard.request.kind == ReplanKind.ACTION_FAILED
+        if status == Status.SUCCESS or (status == Status.FAILURE and failed):
+            for key in _contexts(guard.step.action, guard.step.before):
+                self.skill_record.setdefault(key, [0, 0])[status != Status.SUCCESS] += 1
         if status == Status.SUCCESS:
             self._failed_as.pop(guard.step.action, None)
             if node is not None:
@@ -189,11 +206,29 @@ class Executive(GuardHost, PlanHost):
                              f"{node.instance or '(none)'} no goal(F). fact")
         return goals
 
-    def _plan(self, node: PlanNode, state: WorldState) -> Plan | None:
+    def costs(self) -> dict[tuple[str, str | None], int]:
+        """Each recorded action's cost from its skill's success rate in this world: 0 while it
+        has not failed, 2 after one failure, 4 after two (``4 log2((n+2)/(s+1)) - 4`` for s
+        successes in n tries, at most 15): a grasp that failed twice from the table costs more
+        than the same grasp from the counter."""
+        out = {}
+        for key, (ok, bad) in self.skill_record.items():
+            cost = min(15, max(0, round(4 * math.log2((ok + bad + 2) / (ok + 1))) - 4))
+            if cost:
+                out[key] = cost
+        return out
+
+    def _plan(self, node: PlanNode, state: WorldState, replacing: Plan | None = None) -> Plan | None:
         planner = self.planner(node)
+        prefs: dict = {}
+        if isinstance(planner, Planner):
+            if self.learn_costs and self.skill_record:
+                prefs.update(costs=self.costs(), slack=self.cost_slack)
+            if self.stable_plans and replacing is not None:
+                prefs["stable"] = replacing.actions
         try:
             result = planner.plan(state, self._goals(node, planner), (*node.constraints, *self.extra_constraints),
-                                  horizon=node.horizon)
+                                  horizon=node.horizon, **prefs)
         except UnknownNameError as exc:  # a goal of the tree's node: located there
             if not node.origin:
                 raise
@@ -256,7 +291,7 @@ class Executive(GuardHost, PlanHost):
         planner = self.planner(node)
         belief = merge(node.belief or self.prior(node), self.world.perceive(), planner.observable)
         start = time.perf_counter()
-        plan = self._plan(node, belief)
+        plan = self._plan(node, belief, replacing=node.plan)
         if plan is None:
             node.failed_for_good = True
             return False
@@ -329,6 +364,16 @@ def failure_way(reason: str) -> str:
     """How a skill failed, for telling a repeated failure from a new one: its reason with the
     numbers masked ("the arm is blocked (0.31 rad)" and "(0.28 rad)" are the same way)."""
     return re.sub(r"[-+]?\d+(?:\.\d+)?", "#", reason.strip().lower())
+
+
+def _contexts(action: str, before: WorldState) -> list[tuple[str, str | None]]:
+    """The keys a skill's outcome is recorded under: the action with each fluent that held before
+    it and relates one of its arguments to something else (``grasp(cup)`` with ``on(cup,table)``),
+    or the action alone when none does."""
+    mine = constants_of(action)
+    keys: list[tuple[str, str | None]] = [(action, f) for f in sorted(before.fluents)
+                                          if (names := constants_of(f)) & mine and names - mine]
+    return keys or [(action, None)]
 
 
 def _plan_node_of(node: py_trees.behaviour.Behaviour) -> PlanNode | None:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import clingo
@@ -62,6 +62,9 @@ goal(F) :- kejia_goal(F).
 _FIRST_PARTS = [("base", []), ("check", [clingo.Number(0)]), ("step", [clingo.Number(1)]), ("check", [clingo.Number(1)])]
 """What a new planner grounds (the probe grounds the same first, in a child process)."""
 
+MAX_COST = 15
+"""The largest cost of one action (four bits of externals per costed action)."""
+
 DEFAULT_HORIZON = 30
 MAX_HORIZON = 200
 """The most steps a plan may have: the search costs about the square of the horizon (a kitchen
@@ -71,7 +74,7 @@ goal that cannot be reached takes about 12 s to refute at 200 steps)."""
 _GROUNDING = ("_kept", "_dropped", "_ground_statements", "_log", "_ctl", "_grounded", "_constraints", "_costs",
               "_stability", "_step_parts", "_values", "_literals", "_query_sym", "_query_at", "_off_from",
               "_off_known", "_off_sym", "_decoded", "_fluent_sym", "_grounded_fluents", "_grounded_actions",
-              "_fluent_sigs", "_init_sym", "_goal_sym", "_opt_terms")
+              "_fluent_sigs", "_init_sym", "_goal_sym", "_preferences")
 """What a grounding is: the attributes a planner hands to the pool and takes from it."""
 _POOL: dict[tuple, dict] = {}
 _POOL_SIZE = 8
@@ -213,6 +216,7 @@ class Planner:
         self._constraints: dict[str, str] = {}  # rule text -> guard atom name
         self._costs: dict[tuple[str, str | None], str] = {}  # (action, context fluent) -> part name
         self._stability = False  # the stability part is grounded
+        self._preferences = False  # a #minimize is grounded (solves that only test set opt-mode=ignore)
         self._step_parts: list[str] = []  # parts grounded at every step (constraints, costs)
         self._values: dict[clingo.Symbol, bool | None] = {}
         self._literals: dict[clingo.Symbol, int] = {}
@@ -460,14 +464,92 @@ class Planner:
         self._off_known = self._grounded
         self._off_from = k + 1
 
+    # --- preferences: action costs and plan stability -------------------------------------------
+
+    def _cost_part(self, action: str, context: str | None) -> str | None:
+        """The part that charges ``action`` (when ``context`` holds before it), grounded on first use;
+        None when the action (or the context) is not grounded (it cannot occur, or the context
+        is about something left out)."""
+        key = (action, context)
+        name = self._costs.get(key)
+        if name is None:
+            if action not in self._grounded_actions or (context is not None and context not in self._grounded_fluents):
+                return None
+            name = f"kejia_c{len(self._costs)}"
+            when = f", h({context},t-1)" if context is not None else ""
+            self._ctl.add(f"{name}_base", [], f"#external {name}_w(1;2;4;8).")
+            self._ctl.add(name, ["t"], f"#minimize {{ W@3,{name},t,W : occurs({action},t){when}, {name}_w(W) }}.")
+            self._ctl.ground([(f"{name}_base", []), *((name, [clingo.Number(k)]) for k in range(1, self._grounded + 1))])
+            self._costs[key] = name
+            self._step_parts.append(name)
+        return name
+
+    def _set_length(self, on: bool) -> None:
+        """Count the steps (below the costs, above stability) while a longer horizon is searched
+        for a cheaper plan (``slack``)."""
+        if on and "kejia_len" not in self._step_parts:
+            self._ctl.add("kejia_len_on", [], "#external kejia_len.")
+            self._ctl.add("kejia_len", ["t"], "#minimize { 1@2,t : occurs(A,t), kejia_len }.")
+            self._ctl.ground([("kejia_len_on", []), *(("kejia_len", [clingo.Number(k)]) for k in range(1, self._grounded + 1))])
+            self._step_parts.append("kejia_len")
+        if "kejia_len" in self._step_parts:
+            self._set(clingo.Function("kejia_len"), on)
+
+    def _set_preferences(self, costs: Mapping[str | tuple[str, str | None], int], stable: Iterable[str] | None) -> bool:
+        """Set the cost weights and the plan to stay close to; whether this call optimises."""
+        wanted: dict[str, int] = {}
+        for key, cost in costs.items():
+            action, context = (key, None) if isinstance(key, str) else key
+            if isinstance(cost, bool) or not isinstance(cost, int) or not 0 <= cost <= MAX_COST:
+                raise ValueError(f"the cost of {action} must be a whole number from 0 to {MAX_COST}, not {cost!r}")
+            try:
+                action = normalise(action)
+                context = normalise(context) if context is not None else None
+            except ValueError:
+                raise UnknownNameError(f"cost of {action!r}: not a ground ASP term") from None
+            name = self._cost_part(action, context) if cost else self._costs.get((action, context))
+            if name is not None:
+                wanted[name] = wanted.get(name, 0) + cost
+        active = False
+        for name in self._costs.values():
+            weight = min(MAX_COST, wanted.get(name, 0))
+            active = active or weight > 0
+            for bit in (1, 2, 4, 8):
+                self._set(clingo.Function(f"{name}_w", [clingo.Number(bit)]), bool(weight & bit))
+        previous = set(stable) if stable is not None else None
+        if previous is not None and not self._stability:
+            self._ctl.add("kejia_stab_base", [], "#external kejia_prev(A) : action(A).")
+            self._ctl.add("kejia_stab", ["t"], "#minimize { 1@1,A,t : occurs(A,t), not kejia_prev(A), kejia_stable }.")
+            self._ctl.add("kejia_stab_on", [], "#external kejia_stable.")
+            self._ctl.ground([("kejia_stab_base", []), ("kejia_stab_on", []),
+                              *(("kejia_stab", [clingo.Number(k)]) for k in range(1, self._grounded + 1))])
+            self._stability = True
+            self._step_parts.append("kejia_stab")
+        if self._stability:
+            self._set(clingo.Function("kejia_stable"), previous is not None)
+            for action in self._grounded_actions:
+                symbol = clingo.Function("kejia_prev", [self._relevance.parse(action) if self._relevance
+                                                        else clingo.parse_term(action)])
+                self._set(symbol, previous is not None and action in previous)
+        self._preferences = bool(self._costs) or self._stability
+        return active or previous is not None
+
     # --- solving -----------------------------------------------------------------------------
 
-    def _solve(self, assumptions: list[tuple[clingo.Symbol, bool]], deadline: float | None):
-        """One solve call. Returns ``(result, shown symbols or None, core literals)``."""
+    def _solve(self, assumptions: list[tuple[clingo.Symbol, bool]], deadline: float | None, optimise: bool = False):
+        """One solve call. Returns ``(result, shown symbols or None, core literals)``; with
+        ``optimise``, the symbols of the best model found (the optimum, unless the deadline came)."""
         found: list[Sequence[clingo.Symbol]] = []
+        conf = self._ctl.configuration.solve  # type: ignore[union-attr]
+        if self._preferences or optimise:
+            conf.opt_mode = "opt" if optimise else "ignore"  # type: ignore[union-attr]
+            conf.models = "0" if optimise else "1"  # type: ignore[union-attr]
 
         def on_model(model: clingo.Model) -> None:
-            found.append(model.symbols(shown=True))
+            if optimise and found:
+                found[0] = model.symbols(shown=True)
+            else:
+                found.append(model.symbols(shown=True))
 
         core: list[int] = []
 
@@ -485,6 +567,8 @@ class Planner:
                 while not handle.wait(max(0.0, deadline - time.perf_counter())):
                     if time.perf_counter() >= deadline:
                         handle.cancel()
+                        if optimise and found:  # the best plan found so far
+                            return handle.get(), found[0], []
                         return None, None, []
                 result = handle.get()
         return result, (found[0] if found else None), core
@@ -501,6 +585,9 @@ class Planner:
         *,
         horizon: int = DEFAULT_HORIZON,
         timeout: float | None = None,
+        costs: Mapping[str | tuple[str, str | None], int] | None = None,
+        stable: Iterable[str] | None = None,
+        slack: int = 0,
     ) -> Plan | NoPlan:
         """The shortest plan from ``state`` (the instance's by default) to ``goals``.
 
@@ -511,6 +598,17 @@ class Planner:
             horizon: the largest number of steps to try (0 to :data:`MAX_HORIZON`).
             timeout: seconds for the whole search (grounding checked between steps; the solver
                 is cancelled mid-search), or None for no limit.
+            costs: action costs, optimised after the shortest length is found (among the shortest
+                plans, the cheapest): ``{"grasp(cup)": 4}`` for every occurrence of the action, or
+                ``{("grasp(cup)", "on(cup,table)"): 8}`` when that fluent holds before it (the
+                same action from another place costs nothing). Whole numbers 0 to
+                :data:`MAX_COST` (a ``#minimize`` over ``occurs``, grounded for each costed
+                action the first time it is given).
+            stable: the actions of the plan being replaced: among equally short and cheap
+                plans, the one with the fewest actions not in it (plan stability).
+            slack: with costs, plans up to ``slack`` steps longer than the shortest may be chosen
+                when they cost less (the cheapest, then the shortest of those); 0: the shortest
+                length first, always.
 
         Returns:
             A :class:`Plan`, or a :class:`NoPlan` whose status is NO_PLAN (with a minimal set of
@@ -524,6 +622,8 @@ class Planner:
                 is a NoPlan).
             ValueError: a horizon out of range, a timeout that is not a positive number.
         """
+        if isinstance(slack, bool) or not isinstance(slack, int) or not 0 <= slack <= MAX_HORIZON:
+            raise ValueError(f"slack must be a whole number of steps from 0 to {MAX_HORIZON}, not {slack!r}")
         if isinstance(horizon, bool) or not isinstance(horizon, int) or not 0 <= horizon <= MAX_HORIZON:
             raise ValueError(f"horizon must be a whole number from 0 to {MAX_HORIZON}, not {horizon!r}")
         if timeout is not None and not (timeout > 0 and timeout != float("inf")):
@@ -547,6 +647,8 @@ class Planner:
         goal_syms = {self._goal_sym[g]: g for g in goal_list}
         assumptions = [(s, True) for s in [*goal_syms, *guards]]
 
+        optimise = self._set_preferences(costs or {}, stable)
+
         # k = 0 checks the state against the integrity rules and the goals in one call.
         self._ground_to(1)
         self._set_horizon(0, query=False)
@@ -569,6 +671,17 @@ class Planner:
             if result is None:
                 return self._timeout(k, start)
             if result.satisfiable:
+                if optimise:  # the cheapest (then the most stable) of the plans of this length
+                    if slack > 0 and costs:
+                        k = min(k + slack, MAX_HORIZON)
+                        self._ground_to(k)
+                        self._set_horizon(k, query=True)
+                        self._set_length(True)
+                    try:
+                        _, best, _ = self._solve(assumptions, deadline, optimise=True)
+                    finally:
+                        self._set_length(False)
+                    symbols = best or symbols
                 return self._extract(frozen, symbols or [], k, tuple(goal_list), tuple(cons), start)
         names = {**{s: f"goal {g}" for s, g in goal_syms.items()},
                  **{s: f'constraint "{clip(c.name, 200)}"' for s, c in guards.items()}}
@@ -655,8 +768,9 @@ class Planner:
             else:
                 actions[t] = text
         states = [WorldState(frozenset(f)) for f in fluents]
-        steps = tuple(
-            PlanStep(i, actions[i], states[i - 1], states[i]) for i in range(1, k + 1) if i in actions
+        steps = tuple(  # (a plan searched with slack may idle between steps: numbered 1, 2, ...)
+            PlanStep(n, actions[i], states[i - 1], states[i])
+            for n, i in enumerate((i for i in range(1, k + 1) if i in actions), start=1)
         )
         return Plan(states[0], steps, goals, constraints, time.perf_counter() - start)
 

@@ -66,6 +66,24 @@ def constants(symbol: clingo.Symbol, out: set[str]) -> set[str]:
     return out
 
 
+_TEXT_CONSTANTS: dict[str, frozenset[str]] = {}
+
+
+def constants_of(text: str) -> frozenset[str]:
+    """The constants of a fluent's or action's text (``on(cup,table)``: cup and table), cached;
+    none for a text that is not a term."""
+    found = _TEXT_CONSTANTS.get(text)
+    if found is None:
+        try:
+            found = frozenset(constants(clingo.parse_term(text), set()))
+        except RuntimeError:
+            found = frozenset()
+        if len(_TEXT_CONSTANTS) > 100_000:
+            _TEXT_CONSTANTS.clear()
+        _TEXT_CONSTANTS[text] = found
+    return found
+
+
 @dataclass(frozen=True)
 class _Pattern:
     """A fluent term with variables: ``in(X,V)``. ``args`` hold variable names (str) or symbols."""
