@@ -356,6 +356,10 @@ class Executive(GuardHost, PlanHost):
         finally:
             if root.status == Status.RUNNING:
                 root.stop(Status.INVALID)  # cancels the running skill
+            for key, planner in list(self._planners.items()):  # their groundings serve the next task
+                if isinstance(planner, Planner):
+                    planner.close()
+                    del self._planners[key]
         self.emit(Done(**self._stamp(), outcome=outcome, reason=reason, replans=self.replans))
         return RunResult(outcome, reason, self.ticks, self.replans, list(self.events))
 
