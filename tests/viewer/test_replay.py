@@ -97,3 +97,15 @@ def test_a_changed_tree_diverges_at_its_first_plan(symbolic_runs, tmp_path, caps
 def test_compare_of_a_record_with_itself_is_none(symbolic_runs):
     lines = load_episode(symbolic_runs / "scenario1_cup_moved.jsonl").lines
     assert compare(lines, lines) is None
+
+
+@pytest.mark.slow
+def test_a_spoken_commands_constraints_are_replayed(tmp_path, capsys):
+    pytest.importorskip("nltk")
+    log = record(tmp_path, None, "--say", "heat the popcorn, but don't put the cup on the counter", "--yes")
+    header = load_episode(log).header
+    assert header["options"]["constraints"] == [{"rule": ":- occurs(place(cup,counter),t).",
+                                                 "label": "don't put the cup on the counter"}]
+    capsys.readouterr()
+    assert main(["replay", str(log)]) == 0
+    assert capsys.readouterr().out.startswith("same ")
