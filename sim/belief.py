@@ -13,7 +13,8 @@ merges each look into it by what perception can tell:
   wrong place, made the belief flicker while the robot drove); of several detections of one
   kind, the best counts;
 * the oven's door is re-read when the oven is in view from near enough and well inside the
-  picture, its display whenever it is in view (``heating`` while it glows; the heating over, shown "done" or gone dark with the
+  picture, a change believed when two looks in a row read it (one oblique look from the
+  driving robot read a shut door open), its display whenever it is in view (``heating`` while it glows; the heating over, shown "done" or gone dark with the
   door shut, is the domain's ``wait`` having happened: its effects come from the domain's rules);
 * the cavity in view: what is not seen in it is not in it;
 * the gripper's state from its fingers, the robot's place from the localised pose (proprioception);
@@ -139,6 +140,7 @@ class Belief:
         self._place_seen_at: dict[str, float] = {}  # world time each place was last in view
         self._search_seen_at: float | None = None
         self.sightings = Sightings(self.contradict_ratio)
+        self._door_pending: set[str] = set()  # a door state read once against the memory
 
     # ---- what the executive and the skills read -----------------------------------------------
     def perceive(self) -> WorldState:
@@ -177,9 +179,13 @@ class Belief:
                 mem -= {f"in({obj},{v})" for obj in self.objects if obj not in seen_objects | {d.category for d in inside}}
             if oven.door_angle is not None and self._near(frame, oven) and self._door_in_view(frame, oven):
                 door = {f for f in percept.fluents if f.startswith("door_")}
-                mem -= {f"door_open({v})", f"door_close({v})"}
-                mem |= door
-                seen |= door
+                if door <= mem or door == self._door_pending:  # as believed, or read so twice in a row
+                    mem -= {f"door_open({v})", f"door_close({v})"}
+                    mem |= door
+                    seen |= door
+                    self._door_pending = set()
+                else:  # a door that changed is believed when the next look reads it so too
+                    self._door_pending = door
             if oven.display is not None:
                 was_heating = f"heating({v})" in mem
                 mem.discard(f"heating({v})")
@@ -263,12 +269,20 @@ class Belief:
 
     def _door_in_view(self, frame: Frame, oven: OvenPercept) -> bool:
         """The oven's front well inside the picture (not at its edge, where the door's angle is
-        read from a sliver of it: a door wide open was read shut so, from beside the cup)."""
+        read from a sliver of it: a door wide open was read shut so, from beside the cup), and
+        the hand not in front of it."""
         g = self.oven_model
         h, w = frame.depth.shape
         centre = np.array([oven.position[0], oven.position[1], oven.top - g.s.height / 2])
         u, v, depth = frame.project(centre)
-        return depth > 0 and 0.15 * w <= u < 0.85 * w and 0.1 * h <= v < 0.9 * h
+        if not (depth > 0 and 0.15 * w <= u < 0.85 * w and 0.1 * h <= v < 0.9 * h):
+            return False
+        # the hand (holding a cup up, reaching) between the camera and the oven's front hides
+        # part of the door: its angle is then fitted to what is left, and read open when shut
+        hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
+        hu, hv, hdepth = frame.project(hand)
+        near = abs(hu - u) < 0.3 * w and abs(hv - v) < 0.35 * h
+        return not (0 < hdepth < depth and near)
 
     def _proprioceived(self, mem: set[str]) -> set[str]:
         holding = self.robot.holding()

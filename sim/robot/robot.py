@@ -182,6 +182,15 @@ class Robot:
                      intrinsic=params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
                      extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64), time=self.time)
 
+    def hand_frame(self) -> Frame:
+        """The gripper camera's RGB-D picture now, with its extrinsic where the hand is (FK of
+        the joint readings: the camera rides on the wrist)."""
+        obs, params = capture(self._env, HAND_CAMERA, depth=True)
+        return Frame(rgb=obs["rgb"][0].cpu().numpy(),
+                     depth=obs["depth"][0, ..., 0].cpu().numpy().astype(np.float32) / 1000.0,
+                     intrinsic=params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
+                     extrinsic=params["extrinsic_cv"][0].cpu().numpy().astype(np.float64), time=self.time)
+
     def hand_image(self, size: int | None = None) -> np.ndarray:
         """The gripper camera's RGB picture (optionally resized to ``size`` x ``size``). At the
         small camera's size (64) the small camera renders it, mounted where the main one is now."""

@@ -55,7 +55,7 @@ class Grasp(ArmSkill):
         back = moved(lift, -a * 0.12)
         self.robot.ctl.finger = OPEN
         return [
-            Reach(pre, "pre-grasp"),
+            Reach(pre, "pre-grasp", avoid=True),
             Line(at, "approach", speed=0.06, gripper=CLOSED, settle=15),
             Line(lift, "lift", speed=0.08),
             Line(back, "back off", speed=0.10, optional=True),
@@ -100,7 +100,7 @@ class Place(ArmSkill):
         fwd = pitched(f, SIDE_PITCH)
         at = look_pose(np.array([target[0], target[1], z]) - fwd * GRASP_OFFSET, fwd)
         return [
-            Reach(moved(at, [0, 0, 0.08]), "above the spot"),
+            Reach(moved(at, [0, 0, 0.08]), "above the spot", avoid=True),
             Line(at, "lower", speed=0.05, gripper=OPEN, settle=10),
             Line(moved(at, -f * 0.15), "back off", speed=0.08),
             *home(self.stance_base()),
@@ -150,7 +150,7 @@ class PutIn(_IntoOven):
         at = look_pose(target, fwd)
         pre = look_pose(target + front * 0.32, fwd)
         return [
-            Reach(pre, "in front of the oven"),
+            Reach(pre, "in front of the oven", avoid=True),
             Line(at, "into the oven", speed=0.06, gripper=OPEN, settle=10),
             Line(pre, "withdraw", speed=0.08, optional=True),
             *home(self.stance_base()),
@@ -183,7 +183,7 @@ class TakeOut(_IntoOven):
         pre = look_pose(target + front * 0.32, fwd)
         self.robot.ctl.finger = OPEN
         return [
-            Reach(pre, "in front of the oven"),
+            Reach(pre, "in front of the oven", avoid=True),
             Line(at, "into the oven", speed=0.05, gripper=CLOSED, settle=15),
             Line(moved(at, [0, 0, 0.01]), "lift", speed=0.03),
             Line(pre, "withdraw", speed=0.06),

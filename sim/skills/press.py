@@ -45,7 +45,7 @@ class Press(ArmSkill):
                             speed=self.approach_speed, contact_error=self.contact_error)
         standoff = approach.pose_at(self.standoff)
         return [  # (a button out of reach from here: the skill looks for another stance)
-            Reach(standoff, "in front of the button", speed=0.8, chain=False, done_effort=0.02),
+            Reach(standoff, "in front of the button", speed=0.8, chain=False, done_effort=0.02, avoid=True),
             approach,
             Reach(standoff, "back", speed=0.5, from_readings=True, optional=True, done_effort=math.inf),
             Joints(TUCK_ARM, "tuck", speed=0.8, done_effort=math.inf),

@@ -94,12 +94,12 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
         if isinstance(step, Reach):
             poses = [step.pose]
             if step.chain:
-                later = _chained_poses(steps[i + 1:], step.pose)
+                later = chained_poses(steps[i + 1:], step.pose)
                 poses += later[2::3] + later[-1:] if coarse else later
             tries = 3 if coarse else 1 + len(kin.SEEDS)
             found = chain_starts(robot, poses, tries=tries, most=1, q_from=q, max_jump=0.6 if coarse else 0.3) if len(poses) > 1 else []
-            if len(poses) > 1 and not found:
-                return f"no arm motion reaches {step.label or 'a waypoint'} and follows the moves after it"
+            # no start that follows the whole chain without a jump: the lines after it may still
+            # re-solve on the way (as they do when they run), which the line checks below try
             solution = found[0] if found else kin.solve(step.pose, q)
             if solution is None:
                 if step.optional:
@@ -124,9 +124,13 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
     return None
 
 
-def _chained_poses(rest: list[Primitive], start) -> list:
+def chained_poses(rest: list[Primitive], start) -> list:
+    """The gripper poses of the lines and arcs that follow a reach to ``start`` (up to the
+    first other move or optional line: one that may stop where IK does)."""
     poses, last = [], start
     for nxt in rest:
+        if nxt.optional:
+            break
         if isinstance(nxt, Line):
             poses += nxt.samples_from(last)
             last = nxt.end()

@@ -28,9 +28,10 @@ from sim.env.agent import Q_ARM, TUCK_ARM
 from sim.perception import TEMPLATES
 from sim.scene import collision_scene
 from sim.skills.base import SimSkill
+from sim.skills.manipulate import Manipulate
 from sim.skills.poses import OPEN, carry_pose
-from sim.skills.primitives import Arc, Joints, Line, Primitive, Reach
-from sim.skills.reach import Unreachable, chain_starts, reach_check
+from sim.skills.primitives import Joints, Line, Primitive, Reach
+from sim.skills.reach import Unreachable, chain_starts, chained_poses, reach_check
 from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground
 
 
@@ -139,11 +140,13 @@ class ArmSkill(SimSkill):
         self.phase = "to a stance"
         return None
 
-    def motion_checker(self):
-        """The collision checker of this skill's RRT moves (see :attr:`motion_checking`)."""
+    def motion_checker(self, margin: float | None = None):
+        """The collision checker of this skill's RRT moves (see :attr:`motion_checking`), the
+        scene kept ``margin`` away (default: :attr:`model_margin`; Algorithm 2 inflates it by
+        the perception error)."""
         robot = self.robot
         if self.motion_checking != "model":
-            return robot.collision_checker(margin=self.rrt_margin)
+            return robot.collision_checker(margin=self.rrt_margin if margin is None else margin)
         held = robot.holding()
         scene = collision_scene(self.kitchen, self.belief.oven, self.belief.positions, robot.base_pose(),
                                 skip=[held] if held else [])
@@ -151,7 +154,7 @@ class ArmSkill(SimSkill):
         if held:
             t = TEMPLATES.get(held)
             radius = float(np.hypot(t.length / 2, t.height / 2)) if t else 0.06
-        return robot.collision_model(scene, margin=self.model_margin, held_radius=radius)
+        return robot.collision_model(scene, margin=self.model_margin if margin is None else margin, held_radius=radius)
 
     def _point_head(self) -> None:
         target = self.look_target()
@@ -174,6 +177,21 @@ class ArmSkill(SimSkill):
 
     def released(self) -> None:
         """The hand let go of what it held (the robot knows where it put it: see :meth:`put`)."""
+
+    def end_to_end(self, target) -> None:
+        """Algorithm 2 handed over near ``target`` (:mod:`sim.skills.manipulate`): the
+        end-to-end layer closes the last centimetres. Until it exists (issue 12), the skill's own
+        closing moves (the approach lines after the reach) run from where the hand stopped."""
+
+    def sees_with_gripper(self, point) -> bool:
+        """Whether the gripper camera sees ``point`` (in its picture, nothing nearer in front)."""
+        frame = self.robot.hand_frame()
+        u, v, depth = frame.project(point)
+        h, w = frame.depth.shape
+        if depth <= 0 or not (0 <= u < w and 0 <= v < h):
+            return False
+        measured = float(frame.depth[int(v), int(u)])
+        return measured <= 0 or measured > depth - 0.03
 
     def abort(self) -> None:
         """Leave the arm safe: hold still where it is (a scripted retreat could hit things)."""
@@ -272,30 +290,33 @@ class ArmSkill(SimSkill):
 
 
 def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
-    """Turn each chained :class:`Reach` into a :class:`Joints` move to a configuration from which
-    the lines and arcs that follow it stay feasible (:func:`chain_starts`)."""
+    """Turn each chained :class:`Reach` into a joint move to a configuration from which the
+    lines and arcs that follow it stay feasible (:func:`chain_starts`; an optional line ends
+    the chain: it may stop where IK does). A reach that goes round the scene (``avoid``) becomes
+    Algorithm 2's :class:`~sim.skills.manipulate.Manipulate` to those configurations."""
     out = list(steps)
+    robot = skill.robot
     for i, step in enumerate(steps):
-        if not isinstance(step, Reach) or not step.chain:
+        if not isinstance(step, Reach):
             continue
-        poses, last = [step.pose], step.pose
-        for nxt in steps[i + 1:]:
-            if isinstance(nxt, Line):
-                poses += nxt.samples_from(last)
-                last = nxt.end()
-            elif isinstance(nxt, Arc):
-                poses += nxt.samples()
-                last = nxt.end()
-            else:
-                break
-        if len(poses) == 1:
+        poses = [step.pose] + (chained_poses(steps[i + 1:], step.pose) if step.chain else [])
+        if len(poses) == 1 and not step.avoid:
             continue
         # no random seeds: sane arms; an RRT move gets several goals (any will do: RRT is far
         # more reliable with several, shared/FACTS.md)
-        starts = chain_starts(skill.robot, poses, tries=1 + len(skill.robot.kinematics.SEEDS), most=4 if step.avoid else 1)
-        if starts:
-            out[i] = Joints(starts[0][Q_ARM], step.label, gripper=step.gripper, settle=step.settle, avoid=step.avoid,
-                            alternatives=tuple(s[Q_ARM] for s in starts[1:]))
+        if len(poses) > 1:
+            starts = chain_starts(robot, poses, tries=1 + len(robot.kinematics.SEEDS), most=4 if step.avoid else 1)
+        else:
+            q = robot.ik(step.pose, q_init=robot.commanded_qpos())
+            starts = [q] if q is not None else []
+        if not starts:
+            continue  # (the reach itself then says it has no IK solution)
+        goals = [s[Q_ARM] for s in starts]
+        options = {"gripper": step.gripper, "settle": step.settle, "optional": step.optional}
+        if step.avoid:
+            out[i] = Manipulate(goals, step.pose.p, step.label, **options)
+        else:
+            out[i] = Joints(goals[0], step.label, **options)
     return out
 
 

@@ -96,20 +96,21 @@ def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
 
 
 def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, place: Pose2D, free: Callable[[float, float], bool],
-                  *, target_xy=None, avoid: list[Base] = (), budget_s: float = 5.0, most: int = 100,
+                  *, target_xy=None, avoid: list[Base] = (), budget_s: float = 6.0, most: int = 100,
                   check=None) -> tuple[Base | None, int]:
     """The nearest stance round ``place`` from which ``script_for(base)``'s moves pass
     ``check(robot, steps, base)`` (default: :func:`reach_check`, coarse then in full), not
     near any of ``avoid``, on free ground; and how many were tested. None when none is found
-    within ``budget_s`` of wall time or ``most`` tests."""
+    within ``budget_s`` of this process's CPU time (not wall time: other work on the machine
+    must not change the answer) or ``most`` tests."""
     if check is None:
         def check(robot, steps, base):
             return reach_check(robot, steps, base, coarse=True) or reach_check(robot, steps, base)
-    started, tested = time.perf_counter(), 0
+    started, tested = time.process_time(), 0
     for base in candidate_stances(place, target_xy):
         if any(same_stance(base, a) for a in avoid) or not free(base[0], base[1]):
             continue
-        if tested >= most or time.perf_counter() - started > budget_s:
+        if tested >= most or time.process_time() - started > budget_s:
             break
         tested += 1
         steps = script_for(base)
