@@ -96,14 +96,14 @@ def node_type(node: py_trees.behaviour.Behaviour) -> tuple[str, str]:
 def _describe(node: py_trees.behaviour.Behaviour, ident: int, parent: int | None) -> dict[str, Any]:
     tag, kind = node_type(node)
     out: dict[str, Any] = {"id": ident, "parent": parent, "name": node.name, "type": tag, "kind": kind}
-    step = getattr(node, "step", None)
+    step, action, duration = (getattr(node, name, None) for name in ("step", "action", "duration"))
     if step is not None and hasattr(step, "index"):
         out["step"] = step.index
         out["action"] = step.action
-    elif isinstance(getattr(node, "action", None), str):
-        out["action"] = node.action
-    if tag == "Timeout" and hasattr(node, "duration"):
-        out["msec"] = round(node.duration * 1000)
+    elif isinstance(action, str):
+        out["action"] = action
+    if tag == "Timeout" and isinstance(duration, (int, float)):
+        out["msec"] = round(duration * 1000)
     if tag == "Plan":
         plan: Any = node
         out.update(domain=str(plan.domain), instance=str(plan.instance or ""), goal=";".join(plan.goals))

@@ -14,9 +14,10 @@ Wall-clock quantities (latencies) are not compared.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -280,8 +281,37 @@ def _tree_path(episode: Episode, tree: str | None) -> Path:
     return path
 
 
+@contextlib.contextmanager
+def fresh_planners() -> Iterator[None]:
+    """Plan as a new process would: with no grounding pooled by earlier planners.
+
+    The planner keeps a process-wide pool of groundings (``kejia_bt.planning.planner._POOL``),
+    and a pooled grounding (a wider one, say) may break ties between equally short plans
+    otherwise than a fresh one: a record made by ``kejia run`` (a new process) is replayed as
+    such. The pool is set aside meanwhile and put back after."""
+    from kejia_bt.planning import planner as module
+
+    pool = getattr(module, "_POOL", None)
+    if not isinstance(pool, dict):
+        yield
+        return
+    saved = dict(pool)
+    pool.clear()
+    try:
+        yield
+    finally:
+        pool.clear()
+        pool.update(saved)
+
+
 def replay(episode: Episode, *, tree: str | None = None) -> ReplayResult:
-    """Run the episode's tree against a :class:`ReplayWorld` of it and compare the decisions."""
+    """Run the episode's tree against a :class:`ReplayWorld` of it and compare the decisions
+    (with a fresh planner: :func:`fresh_planners`)."""
+    with fresh_planners():
+        return _replay(episode, tree)
+
+
+def _replay(episode: Episode, tree: str | None) -> ReplayResult:
     from kejia_bt.executive import Executive
     from kejia_bt.planning.plan import Constraint
     from kejia_bt.trees import load_tree

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from kejia_bt.cli import main
+from kejia_bt.episode.replay import fresh_planners
 
 ROOT = Path(__file__).resolve().parents[2]
 TREE = ROOT / "trees" / "popcorn.xml"
@@ -25,7 +26,8 @@ def record(tmp: Path, scenario: Path | None = SCENARIO3, *extra: str, name: str 
     argv = ["run", str(TREE), "--log", str(log), *extra]
     if scenario is not None:
         argv += ["--scenario", str(scenario)]
-    assert main(argv) in (0, 1)
+    with fresh_planners():  # as kejia run in a new process
+        assert main(argv) in (0, 1)
     return log
 
 

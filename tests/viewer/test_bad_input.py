@@ -9,6 +9,7 @@ import socket
 import pytest
 
 from kejia_bt.cli import main
+
 from .conftest import record
 
 

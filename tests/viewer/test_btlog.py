@@ -12,6 +12,7 @@ import pytest
 
 from kejia_bt.cli import main
 from kejia_bt.episode.record import load_episode
+
 from .conftest import SCENARIO3, TREE
 
 

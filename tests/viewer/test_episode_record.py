@@ -9,6 +9,7 @@ import jsonschema
 import pytest
 
 from kejia_bt.episode.record import SCHEMA_PATH, load_episode
+
 from .conftest import ROOT, SCENARIO3, record
 
 

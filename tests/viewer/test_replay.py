@@ -12,6 +12,7 @@ import pytest
 from kejia_bt.cli import main
 from kejia_bt.episode.record import load_episode
 from kejia_bt.episode.replay import compare, replay
+
 from .conftest import ROOT, SCENARIOS, record
 
 SIM_EPISODES = ROOT / "docs" / "episodes"

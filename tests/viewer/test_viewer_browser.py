@@ -16,6 +16,7 @@ import pytest
 
 from kejia_bt.episode.record import load_episode
 from kejia_bt.viewer.server import ViewerServer, export_html
+
 from .conftest import ROOT, SCENARIO3, TREE
 
 STATUS_OF = """(path) => { const n = [...document.querySelectorAll('.node')].find((e) => e.dataset.path === path);
