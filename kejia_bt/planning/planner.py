@@ -183,7 +183,7 @@ class Planner:
         """Widen the grounding (a new one over the union) when ``needed`` is not grounded."""
         if self._relevance is not None and not needed <= self._kept:
             self.rebuilds += 1
-            self._build(self._kept | needed)
+            self._build(needed)  # (not the union: the grounding for the old task waits in the pool)
 
     def _build(self, kept: frozenset[str]) -> None:
         """Ground the domain with the instance's constants but the candidates not in ``kept``
@@ -191,6 +191,10 @@ class Planner:
         self._give_back()
         rel = self._relevance
         key = (self._source, kept if rel else None, self._ground_ahead, self.limits)
+        if rel:  # the smallest pooled grounding that holds every constant needed serves as well
+            wider = [k for k in _POOL if k[0] == key[0] and k[2:] == key[2:] and k[1] is not None and kept <= k[1]]
+            if wider:
+                key = min(wider, key=lambda k: len(k[1]))
         self._pool_key = key
         pooled = _POOL.pop(key, None)
         if pooled is not None:
