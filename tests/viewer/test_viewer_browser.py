@@ -162,3 +162,25 @@ def test_a_screenshot(browser, served, tmp_path):
     time.sleep(0.2)
     shot = page.screenshot(tmp_path / "viewer.png").read_bytes()
     assert shot[:8] == b"\x89PNG\r\n\x1a\n" and len(shot) > 20_000
+
+
+def test_kejia_view_serves_the_page_and_the_record_until_interrupted(scenario3_episode):
+    import signal
+    import urllib.request
+
+    kejia = str(Path(sys.executable).with_name("kejia"))
+    proc = subprocess.Popen([kejia, "view", str(scenario3_episode), "--port", "0"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stderr.readline()
+        assert line.startswith("viewer: http://127.0.0.1:"), line
+        url = line.split()[1]
+        page = urllib.request.urlopen(url, timeout=10).read().decode()
+        assert "<script>" in page and "https://" not in page and "http://" not in page
+        lines = json.loads(urllib.request.urlopen(url + "episode.json", timeout=10).read())
+        assert lines == load_episode(scenario3_episode).lines
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=20)
+        proc.stderr.close()
+    assert proc.returncode == 0
