@@ -130,9 +130,9 @@ class Planner:
         self.instance_path = Path(instance) if instance else None
         statements = parse_file(self.domain_path)
         instance_statements = parse_file(self.instance_path) if self.instance_path else None
-        inst = split_instance(instance_statements) if instance_statements is not None else Instance()
+        inst = _split(instance_statements, instance_statements.digest) if instance_statements is not None else Instance()
         if extra.strip():
-            more = split_instance(parse_text(extra, "<extra>"))
+            more = _split(None, extra)
             inst.static += more.static
             inst.initial.update(more.initial)
             inst.goals.update(more.goals)
@@ -837,6 +837,21 @@ class Planner:
             return sorted(tuple(str(a) for a in symbol.arguments) for symbol in atoms)
         return sorted(tuple(str(a) for a in atom.symbol.arguments)
                       for atom in self._ctl.symbolic_atoms.by_signature(name, arity))
+
+
+_SPLITS: dict[str, Instance] = {}
+
+
+def _split(statements, key: str) -> Instance:
+    """:func:`split_instance` of an instance file's statements (``key``: its digest) or of extra
+    text (``statements`` None, ``key`` the text), once per process; a copy each time."""
+    found = _SPLITS.get(key)
+    if found is None:
+        found = split_instance(statements if statements is not None else parse_text(key, "<extra>"))
+        if len(_SPLITS) > 64:
+            _SPLITS.clear()
+        _SPLITS[key] = found
+    return Instance(list(found.static), dict(found.initial), dict(found.goals))
 
 
 def _is_term(text: str) -> bool:

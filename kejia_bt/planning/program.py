@@ -148,8 +148,11 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> State
         data = path.read_bytes()
     except OSError as exc:
         raise DomainError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
-    text = decode(data, str(path), DomainError)
     digest = hashlib.sha256(data).hexdigest()
+    cached = _PARSED.get((str(path), digest))
+    if cached is not None:  # (a file without includes, read before in this process)
+        return cached
+    text = decode(data, str(path), DomainError)
     includes = scan(text, str(path))
     files = [inc for inc in includes if not inc.builtin]
     for inc in includes:
@@ -164,11 +167,11 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> State
             strays = {s.location.begin.filename for s in statements} - {where}
             if strays:
                 raise DomainError(f"{path}: clingo read {sorted(strays)[0]} as well, which was not asked for")
-        return _statements(statements, digest)
+        return _remember(path, digest, _statements(statements, digest))
     statements = [_located_at(s, where) for s in _parse(
         lambda cb, log: ast.parse_string(_blank(text, files), cb, logger=log), where)]
     if not files:
-        return _statements(statements, digest)
+        return _remember(path, digest, _statements(statements, digest))
     seen = _included if _included is not None else set()
     seen.add(path.resolve())
     out: list[ast.AST] = []
@@ -191,6 +194,18 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> State
         out.append(pending)
         pending = next(rest, None)
     return _statements(out, hashlib.sha256(" ".join(digests).encode()).hexdigest())
+
+
+_PARSED: dict[tuple[str, str], Statements] = {}
+"""Files without includes parsed in this process, by path and digest (statements are not changed
+in place by their readers: the planner and the checks build new lists)."""
+
+
+def _remember(path: Path, digest: str, statements: Statements) -> Statements:
+    if len(_PARSED) > 256:
+        _PARSED.clear()
+    _PARSED[(str(path), digest)] = statements
+    return statements
 
 
 def _included_file(path: Path, inc: Include, seen: set[Path]) -> Statements:

@@ -367,6 +367,7 @@ class Relevance:
         self._parsed: dict[str, clingo.Symbol] = {}
         self._consts: dict[str, frozenset[str]] = {}
         self._terms: dict[str, tuple] = {}
+        self._static_consts: list[frozenset[str]] | None = None
         self._owner_domains: dict[_Pull, frozenset[str]] = {}
         self._values: dict[tuple[str, int, int], frozenset[str]] = {}
         if facts is None:
@@ -564,13 +565,9 @@ class Relevance:
         """The instance's static statements without those that name a constant in ``dropped``."""
         if not dropped:
             return list(self._static)
-        out = []
-        for stm in self._static:
-            found: set[str] = set()
-            _constants_of_ast(stm, found)
-            if not found & dropped:
-                out.append(stm)
-        return out
+        if self._static_consts is None:
+            self._static_consts = [frozenset(_constants_of_ast(stm, set())) for stm in self._static]
+        return [stm for stm, found in zip(self._static, self._static_consts, strict=True) if not found & dropped]
 
 
 def _signatures(node: object, out: set[tuple[str, int]]) -> set[tuple[str, int]]:
