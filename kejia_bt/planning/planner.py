@@ -16,6 +16,15 @@ planner adds to the domain is small::
 ``kejia_off(t)`` idles the steps past the horizon being tried (the grounding only grows), and
 each user constraint gets a guard atom so that it can be switched off or taken as an
 assumption: unsat cores over goals and constraint guards are what the explanations are made of.
+
+Only the constants that can matter are grounded (:mod:`kejia_bt.planning.relevance`): each plan
+call asks which are needed for its state, goals and constraints and grounds again, for exactly
+those, when the grounding lacks one; the fluents of the others are carried through the plan's
+states unchanged. Groundings outlive planners: :meth:`Planner.close` leaves one in a pool of the
+process, where the next planner of the same files and options (the next task, the next episode
+of an evaluation worker) takes it instead of grounding. Action costs and plan stability are
+``#minimize`` statements in parts grounded the first time they are asked for (their weights are
+externals), optimised at the shortest horizon (or within ``slack`` more steps).
 """
 
 from __future__ import annotations
