@@ -10,7 +10,7 @@ needs it, then runs the one skill until it ends:
 * ``open(oven)``: at the counter, the door shut;
 * ``close(oven)``: at the counter, the door open (a person left it at 80 degrees);
 * ``grasp(cup)``: where the cup stands (table or counter);
-* ``place(cup,counter)``: after that grasp, at the counter (the grasp must have succeeded);
+* ``place(cup,counter)``: after that grasp, driven to the counter (both must have succeeded);
 * ``put_in(cup,oven)``: the cup grasped on the counter (a person put it there), the door open;
 * ``take_out(cup,oven)``: the cup in the oven (a person put it in), the door open;
 * ``press(button)``: the cup in the oven, the door shut.
@@ -112,7 +112,9 @@ def episode(env, seed: int, skill: str) -> dict:
             if skill == "place":
                 if outcome != "success":
                     return {"seed": seed, "skill": skill, "outcome": "skipped", "reason": f"the grasp before it: {why}"}
-                at(world, "counter")
+                outcome, why, _ = run_skill(world, "navigate(counter)")  # (a teleport drops what the hand holds)
+                if outcome != "success":
+                    return {"seed": seed, "skill": skill, "outcome": "skipped", "reason": f"the drive before it: {why}"}
         elif skill == "put_in":
             people.move_object("cup", place="counter")
             people.set_door(math.radians(80))
@@ -134,7 +136,7 @@ def episode(env, seed: int, skill: str) -> dict:
         if outcome == "success" and not real:
             outcome, why = "false success", "the skill said it succeeded; the simulator disagrees"
         return {"seed": seed, "skill": skill, "outcome": outcome, "reason": why, "world_s": round(world_s, 2),
-                "wall_s": round(time.perf_counter() - wall, 2), "true_effect": real}
+                "wall_s": round(time.perf_counter() - wall, 2), "true_effect": bool(real)}
     except Exception as exc:  # a crash is a result too
         return {"seed": seed, "skill": skill, "outcome": "crash", "reason": f"{type(exc).__name__}: {exc}"}
     finally:

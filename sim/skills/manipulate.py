@@ -78,12 +78,15 @@ def decide(path: list[np.ndarray], free, hand_at, target, in_range: float, step:
     """Steps 2-4 of Algorithm 2 for ``path`` (arm configurations): ``free(qs)`` says which of
     many configurations the inflated model lets through; ``hand_at(q)`` is the gripper's
     position (FK); ``in_range`` the distance from ``target`` within which a blocked reach hands
-    over to the end-to-end layer."""
+    over to the end-to-end layer. A path that starts in contact is judged from where it gets free."""
     dense = densify(path, step)
     ok = np.asarray(free(np.array(dense)), bool)
-    if ok.all():
+    # an arm that starts in contact (it just let go of a cup, a push left it against the door)
+    # moves off it first: blocked means blocked after it got free
+    off = int(np.argmax(ok)) if ok.any() else len(ok)
+    if off < len(ok) and ok[off:].all():
         return Decision("execute", dense)
-    k = int(np.argmin(ok))  # the first blocked state
+    k = off + int(np.argmin(ok[off:])) if off < len(ok) else 0  # the first blocked state after that
     prefix = dense[:max(1, k)]  # up to the blocking point (the start when the first move is blocked)
     gap = float(np.linalg.norm(np.asarray(hand_at(prefix[-1])) - np.asarray(target, float)))
     return Decision("end_to_end" if gap <= in_range else "sense_again", prefix, gap)
@@ -95,6 +98,9 @@ class Manipulate(Primitive):
 
     kind = "manipulate"
     look_ticks = 8
+    #: s of planning before a reach gives up: over the collision model RRT-Connect finds such
+    #: reaches in 0.01-1 s (bench/results/manipulation.md); one not found in this will not be
+    planning_limit = 8.0
 
     def __init__(self, goals, target, label: str = "", *, in_range: float = 0.08, retry_limit: int = 3,
                  estimate: ErrorEstimate = ErrorEstimate(), **options) -> None:
@@ -128,10 +134,18 @@ class Manipulate(Primitive):
             if planner.failure:
                 return f"no arm motion {self.label}: {planner.failure}"
             if not planner.step(skill.rrt_budget):
-                if planner.planning_s > skill.rrt_timeout:
-                    return f"no collision-free path {self.label} in {skill.rrt_timeout:.0f} s of planning"
-                skill.feedback = f"{skill.action}: planning {self.label} ({planner.planning_s:.1f} s)"
-                return False
+                if planner.planning_s > self.planning_limit:
+                    if planner.escaping and planner.goals:
+                        # the arm starts touching the model (a held cup against the oven's front):
+                        # the model cannot tell a way off; the straight move, felt for contact, can
+                        self.log.append("from a start in contact: the straight move")
+                        planner.path = [np.asarray(planner.start, float), planner.goals[0]]
+                    else:
+                        return (f"no collision-free path {self.label} in {self.planning_limit:.0f} s of planning "
+                                f"({len(planner.goals)} free goal configurations)")
+                else:
+                    skill.feedback = f"{skill.action}: planning {self.label} ({planner.planning_s:.1f} s)"
+                    return False
             assert planner.path is not None
             inflated = skill.motion_checker(margin=self.error)
             kin = robot.kinematics

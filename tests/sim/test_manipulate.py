@@ -173,3 +173,11 @@ def test_blocked_far_every_time_it_fails_after_its_retries_saying_where(monkeypa
     prim, skill, done = run_manipulate(monkeypatch, lambda m: 0.3, retry_limit=3)
     assert isinstance(done, str) and "blocked" in done and "after 3 tries" in done
     assert prim.retry == 3 and len(skill.robot.looks) == 2
+
+
+def test_a_path_that_starts_in_contact_is_judged_from_where_it_gets_free():
+    in_contact_then_free = lambda qs: np.array([q[0] > 0.1 for q in qs])  # noqa: E731
+    assert decide(PATH, in_contact_then_free, hand_at, TARGET, in_range=0.08).kind == "execute"
+    then_blocked = lambda qs: np.array([0.1 < q[0] < 0.5 for q in qs])  # noqa: E731
+    d = decide(PATH, then_blocked, hand_at, TARGET, in_range=0.08)
+    assert d.kind == "sense_again" and 0.4 < d.path[-1][0] < 0.5
