@@ -788,7 +788,8 @@ def bench_scale(sizes: list[int], reps: int, budget: float, full_max: int) -> di
             p.plan()
             replans = sample(lambda p=p: p.plan(p.initial), reps, budget, at_least=5)
             moved_state = p.initial.with_changes(["on(o1,table)"], ["on(o1,p1)"])  # a person moves a thing
-            handed_state = p.initial.with_changes(["inagent(o2)"], ["on(o2,p2)", "outagent(o2)"])  # hands one over
+            o = f"o{min(2, n)}"
+            handed_state = p.initial.with_changes([f"inagent({o})"], [f"on({o},p{min(2, n)})", f"outagent({o})"])  # hands one
             moved = sample(lambda p=p: lengths.__setitem__("moved", len(p.plan(moved_state))), reps, budget, at_least=3)
             widen: list[tuple[float, float]] = []
             for _ in range(max(2, reps // 3)):
