@@ -109,6 +109,14 @@ class Joints(Primitive):
             return ctl.arm_settled() and robot.arm_effort_error() < 0.05
         if self._path is None:
             if not planner.step(skill.rrt_budget):
+                if planner.planning_s > skill.rrt_timeout and planner.escaping and not self._straight:
+                    # the arm starts touching the model (it just let go of a cup on the counter)
+                    # and no way off was found: the straight move, felt for contact
+                    self._straight = True
+                    ctl.arm_to(self.q, speed=0.8)
+                    skill.feedback = f"{skill.action}: {self.label} (straight: no way off a contact found)"
+                    planner.failure = "started in contact"
+                    return False
                 if planner.planning_s > skill.rrt_timeout:
                     return f"no collision-free path {self.label or ''} in {skill.rrt_timeout:.0f} s of planning"
                 skill.feedback = f"{skill.action}: planning a path {self.label} ({planner.planning_s:.1f} s)"

@@ -48,7 +48,7 @@ class ArmSkill(SimSkill):
     #: (sim.robot.collision_model), or "physx", the simulator's live scene (its ground truth)
     motion_checking = os.environ.get("KEJIA_ARM_CHECKER", "model")
     rrt_budget = 0.05  # s of planning per tick
-    rrt_timeout = 45.0  # s of planning before an RRT move gives up (2-60 s measured here under load)
+    rrt_timeout = 10.0  # s of planning before an RRT move gives up (over the collision model 0.01-1 s)
     look_ticks = 8  # ticks for the head to turn before the look
     redock = True  # drive back onto the place first if the base is off it
     max_stance_moves = 2  # drives to another stance within one attempt
