@@ -45,6 +45,30 @@ def rss_mb() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+def trimmed_rss_mb() -> tuple[float, float]:
+    """Resident memory before and after handing the allocator's free pages back to the system
+    (glibc's ``malloc_trim``; elsewhere both are the same): what the process holds, not what its
+    heap happens to have kept (the soak measures growth with the second)."""
+    raw = rss_mb()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        return raw, raw
+    return raw, rss_mb()
+
+
+def fresh_planners() -> None:
+    """Empty the process's pool of groundings (``kejia_bt.planning.planner._POOL``): the next
+    planners ground afresh, as in a new ``kejia run`` process. A pooled grounding may break ties
+    between equally short plans otherwise, and then an episode (and a generated case's
+    ``during`` triggers) would not replay alone as it ran here."""
+    from kejia_bt.planning import planner as module
+
+    pool = getattr(module, "_POOL", None)
+    if isinstance(pool, dict):
+        pool.clear()
+
+
 def _raise_in(thread_id: int, exc: type[BaseException]) -> None:
     ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread_id), ctypes.py_object(exc))
 
@@ -123,7 +147,7 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
                     "group": episode.group, "pid": os.getpid(), "host": os.uname().nodename if hasattr(os, "uname") else "",
                     "started": time.time()}
     gc.collect()
-    before = rss_mb()
+    before = trimmed_rss_mb()[1]
     watch = _Watch(threading.get_ident(), episode.limits.episode_s, episode.limits.memory_mb)
     temp: Path | None = None
     world = None
@@ -160,7 +184,8 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
             py_trees.blackboard.Blackboard.clear()
             root = load_tree(episode.tree)
             world, seeded = _make_world(world_kind(episode.world), root, scenario, episode.limits.ticks_per_action,
-                                        episode.seed)
+                                        episode.seed)  # (its physics may take a pooled grounding: no plans)
+            fresh_planners()  # the executive's planners ground afresh
             record["seed_applied"] = seeded
             executive = Executive(world, max_replans=episode.limits.max_replans, time_limit=episode.limits.time_limit)
             if hasattr(world, "listeners"):
@@ -195,7 +220,7 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
     wall = time.perf_counter() - start
     py_trees.blackboard.Blackboard.clear()
     gc.collect()
-    after = rss_mb()
+    untrimmed, after = trimmed_rss_mb()
     record.update({
         "status": status, "outcome": outcome, "reason": reason,
         "replans": result.replans if result else None, "ticks": result.ticks if result else None,
@@ -203,6 +228,7 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
         "wall_s": round(wall, 4),
         "events": _summary(result.events) if result else {},
         "memory": {"before_mb": round(before, 1), "peak_mb": round(watch.peak, 1), "after_mb": round(after, 1),
+                   "after_untrimmed_mb": round(untrimmed, 1),
                    "growth_mb": round(after - before, 1), "warmup": first},
     })
     if status == "ok" and not first and after - before > episode.limits.leak_mb:

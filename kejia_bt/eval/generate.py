@@ -268,10 +268,13 @@ class Generator:
         from kejia_bt.trees import load_tree
         from kejia_bt.worlds.symbolic import SymbolicWorld
 
+        from kejia_bt.eval.episode import fresh_planners
+
         py_trees.blackboard.Blackboard.clear()
         root = load_tree(self.tree)
         world = SymbolicWorld(self.domain, self.instance, scenario=scenario, ticks_per_action=TICKS,
                               planner=self.world_planner)
+        fresh_planners()  # the executive must plan as the case's replay will, in a new process
         if isinstance(scenario, _Generating):
             scenario.world = world
         executive = Executive(world, max_replans=self.max_replans, time_limit=self.time_limit)

@@ -90,8 +90,8 @@ def write_report(records: list[dict], out: Path, *, title: str, command: str) ->
     growth = memory_growth(records)
     md = [f"# {title}", "", f"`{command}`", "", table(records), ""]
     if growth:
-        md += ["Memory of each long-lived worker (resident MB after each episode; early = median of episodes "
-               "2-11, late = median of the last 10):", "",
+        md += ["Memory of each long-lived worker (resident MB after each episode, once the allocator's free "
+               "pages are handed back (malloc_trim); early = median of episodes 2-11, late = median of the last 10):", "",
                "| run | pid | episodes | first MB | early MB | late MB | last MB | growth (early -> late) |",
                "|---|---|---|---|---|---|---|---|"]
         for g in growth:

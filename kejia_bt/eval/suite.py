@@ -109,6 +109,7 @@ class Suite:
         found: list[Episode] = []
         for run in self.runs:
             pool = run.name if run.workers else ""
+            per_tree: list[list[Episode]] = []
             for tree in run.trees:
                 stem = Path(tree).stem
                 cases: list[tuple[str | None, str, tuple | None]] = [
@@ -119,14 +120,19 @@ class Suite:
                         file = out / "scenarios" / run.name / stem / f"gen{g.seed}-{i:04d}.toml"
                         cases.append((_relative(file, root), f"gen{g.seed}-{i:04d}",
                                       (tree, g.seed, i, *g.per_episode)))
+                mine: list[Episode] = []
                 for world in run.worlds:
                     for scenario, name, generated in cases:
                         group = f"{run.name}: {stem} {world} " + (f"generated (seed {generated[1]})" if generated else name)
                         for seed in run.seeds:
                             for rep in range(run.repeat):
                                 eid = f"{run.name}/{stem}/{world}/{name}/s{seed}" + (f"/r{rep}" if run.repeat > 1 else "")
-                                found.append(Episode(eid, run.name, tree, world, scenario, seed, rep, run.limits,
-                                                     pool, generated, group))
+                                mine.append(Episode(eid, run.name, tree, world, scenario, seed, rep, run.limits,
+                                                    pool, generated, group))
+                per_tree.append(mine)
+            # the trees' episodes take turns (a long-lived worker meets every domain early on)
+            for i in range(max((len(m) for m in per_tree), default=0)):
+                found.extend(m[i] for m in per_tree if i < len(m))
         return found
 
 
