@@ -8,8 +8,8 @@ merges each look into it by what perception can tell:
   not seen is gone, if the spot where it was is in the picture and nothing nearer hides it;
 * a sighting is weighed by how well the object was seen (its pixels, its distance from the
   camera, cut off at the picture's edge): one that puts an object somewhere else than a better
-  sighting did is doubted and left out, until the old spot is seen empty or a sighting at
-  least half as good confirms the move (far objects at the edge of the picture, assigned to the
+  sighting did is doubted and left out, until the old spot is seen empty or a better sighting
+  confirms the move (far objects at the edge of the picture, assigned to the
   wrong place, made the belief flicker while the robot drove); of several detections of one
   kind, the best counts;
 * the oven's door is re-read when the oven is in view from near enough and well inside the
@@ -55,7 +55,7 @@ class Sightings:
     doubted (counted in :attr:`doubted`) and left out.
     """
 
-    def __init__(self, ratio: float = 0.5) -> None:
+    def __init__(self, ratio: float = 1.2) -> None:
         self.ratio = ratio
         self.held: dict[str, tuple[str, float]] = {}  # object -> (fluent, quality)
         self.doubted = 0
@@ -114,8 +114,10 @@ class Belief:
     perceive_period = 0.5
     #: the share of the cavity's floor in view above which what is not seen inside is not inside
     cavity_seen = 0.6
-    #: a sighting elsewhere than the remembered one counts when at least this share as good
-    contradict_ratio = 0.5
+    #: a sighting elsewhere than the remembered one counts when at least this share as good (above
+    #: 1: better; at 0.5 a distractor on the table taken for the bottle and the bottle itself far
+    #: on the counter took turns in the belief)
+    contradict_ratio = 1.2
     #: how well the robot knows where it put something down itself (a sighting's quality is
     #: pixels, less with distance: a cup 1 m away fills ~2,000)
     put_quality = 4000.0

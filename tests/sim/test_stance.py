@@ -97,6 +97,14 @@ def test_a_remembered_place_seen_empty_lets_a_poor_sighting_elsewhere_count():
     assert [f for f, _ in s.weigh([("pen", "on(pen,counter)", 100.0, None)], set())] == ["on(pen,counter)"]
 
 
+def test_by_default_a_sighting_elsewhere_must_be_better_than_the_remembered_one():
+    s = Sightings()
+    s.weigh([("bottle", "on(bottle,counter)", 600.0, None)], set())
+    mem = {"on(bottle,counter)"}
+    assert s.weigh([("bottle", "on(bottle,table)", 600.0, None)], mem) == []  # as good: not enough
+    assert s.weigh([("bottle", "on(bottle,table)", 800.0, None)], mem) != []
+
+
 def test_where_the_robot_put_something_is_held_against_poor_sightings():
     s = Sightings()
     s.put("cup", "in(cup,oven)", 4000.0)
