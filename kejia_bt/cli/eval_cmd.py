@@ -83,6 +83,7 @@ def run(args) -> int:
           f"{s['crash']} crashed, {s['hang']} hung, {s['leak']} leaked")
     for g in s["memory_growth"]:
         print(f"memory of worker {g['pid']} ({g['run']}, {g['episodes']} episodes): "
-              f"{g['early_mb']:.1f} -> {g['late_mb']:.1f} MB ({g['growth_pct']:+.2f} %)")
+              f"{g['early_mb']:.1f} -> {g['late_mb']:.1f} MB ({g['growth_pct']:+.2f} %; second half "
+              f"{g['second_half_pct']:+.2f} %)")
     print(f"wrote {report}" + (f" and {picture}" if picture else ""))
     return 0 if s["correct"] == s["episodes"] else 1

@@ -51,8 +51,11 @@ def memory_growth(records: list[dict], window: int = 10) -> list[dict]:
             continue
         after = [r["memory"]["after_mb"] for r in rows]
         early, late = statistics.median(after[1:window + 1]), statistics.median(after[-window:])
+        half = len(after) // 2
+        middle = statistics.median(after[max(1, half - window):half])
         out.append({"run": run, "pid": pid, "episodes": len(rows), "first_mb": after[0], "early_mb": early,
-                    "late_mb": late, "last_mb": after[-1], "growth_pct": 100 * (late - early) / early,
+                    "middle_mb": middle, "late_mb": late, "last_mb": after[-1],
+                    "growth_pct": 100 * (late - early) / early, "second_half_pct": 100 * (late - middle) / middle,
                     "growth_first_last_pct": 100 * (after[-1] - after[1]) / after[1]})
     return out
 
@@ -91,12 +94,15 @@ def write_report(records: list[dict], out: Path, *, title: str, command: str) ->
     md = [f"# {title}", "", f"`{command}`", "", table(records), ""]
     if growth:
         md += ["Memory of each long-lived worker (resident MB after each episode, once the allocator's free "
-               "pages are handed back (malloc_trim); early = median of episodes 2-11, late = median of the last 10):", "",
-               "| run | pid | episodes | first MB | early MB | late MB | last MB | growth (early -> late) |",
-               "|---|---|---|---|---|---|---|---|"]
+               "pages are handed back (malloc_trim); early = median of episodes 2-11, middle = median of the 10 "
+               "before the halfway point, late = median of the last 10):", "",
+               "| run | pid | episodes | first MB | early MB | middle MB | late MB | last MB | growth early -> late "
+               "| growth middle -> late (second half) |",
+               "|---|---|---|---|---|---|---|---|---|---|"]
         for g in growth:
             md.append(f"| {g['run']} | {g['pid']} | {g['episodes']} | {g['first_mb']:.1f} | {g['early_mb']:.1f} | "
-                      f"{g['late_mb']:.1f} | {g['last_mb']:.1f} | {g['growth_pct']:+.2f} % |")
+                      f"{g['middle_mb']:.1f} | {g['late_mb']:.1f} | {g['last_mb']:.1f} | {g['growth_pct']:+.2f} % | "
+                      f"{g['second_half_pct']:+.2f} % |")
         md.append("")
     wrong = [r for r in records if not r.get("correct")]
     if wrong:
@@ -104,9 +110,8 @@ def write_report(records: list[dict], out: Path, *, title: str, command: str) ->
         for r in wrong[:20]:
             expected = r.get("expected", {}).get("outcome", "success")
             md.append(f"- `{r['id']}`: {r.get('status')} / {r.get('outcome')} (expected {expected}): "
-                      f"{(r.get('reason') or '')[:200]}" + (f" — replay: `kejia run {r['tree']} --world {r['world']} "
-                                                           f"--seed {r['seed']} --scenario {r['scenario']}`"
-                                                           if r.get("scenario") else ""))
+                      f"{(r.get('reason') or '')[:200]} — replay: `kejia run {r['tree']} --world {r['world']} "
+                      f"--seed {r['seed']}" + (f" --scenario {r['scenario']}" if r.get("scenario") else "") + "`")
         md.append("")
     picture = _plot(records, out / "report.png", title)
     if picture:
