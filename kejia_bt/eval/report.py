@@ -43,9 +43,10 @@ def memory_growth(records: list[dict], window: int = 10) -> list[dict]:
     by_worker: dict[tuple, list[dict]] = defaultdict(list)
     for r in records:
         if r.get("memory", {}).get("after_mb") is not None and r.get("pid") is not None:
-            by_worker[(r["run"], r.get("host", ""), r["pid"])].append(r)
+            by_worker[(r.get("host", ""), r["pid"])].append(r)
     out = []
-    for (run, host, pid), rows in sorted(by_worker.items()):
+    for (host, pid), rows in sorted(by_worker.items()):
+        run = ", ".join(sorted({r["run"] for r in rows}))
         rows.sort(key=lambda r: (r.get("worker_episode", 0), r.get("started", 0)))
         if len(rows) < 2 * window + 1:
             continue
@@ -158,6 +159,9 @@ def _plot(records: list[dict], path: Path, title: str) -> Path | None:
     fig, axes = plt.subplots(1, 3, figsize=(15, height), sharey=True)
     y = list(range(len(names)))
     axes[0].barh(y, rates, xerr=[lows, highs], color="#4c72b0", capsize=3)
+    correct = [100 * sum(bool(r.get("correct")) for r in rs) / len(rs) for rs in rows]
+    axes[0].plot(correct, y, "D", color="black", markersize=5, label="scored correct %")
+    axes[0].legend(fontsize=8, loc="lower left")
     axes[0].set_xlim(0, 105)
     axes[0].set_xlabel("success % (95 % Wilson CI)")
     axes[0].set_yticks(y, [n if len(n) < 60 else n[:57] + "..." for n in names], fontsize=8)
