@@ -108,8 +108,8 @@ def episode(env, seed: int, skill: str) -> dict:
             counter = world.kitchen.surface("counter")
             on_counter = counter.x[0] <= cup[0] <= counter.x[1] and counter.y[0] <= cup[1] <= counter.y[1]
             at(world, "counter" if on_counter else "table")
-            outcome, why, _ = run_skill(world, "grasp(cup)")
-            if skill == "place":
+            if skill == "place":  # (grasp itself is measured below)
+                outcome, why, _ = run_skill(world, "grasp(cup)")
                 if outcome != "success":
                     return {"seed": seed, "skill": skill, "outcome": "skipped", "reason": f"the grasp before it: {why}"}
                 outcome, why, _ = run_skill(world, "navigate(counter)")  # (a teleport drops what the hand holds)
