@@ -159,7 +159,6 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
         try:
             scenario = episode.scenario
             if episode.generated is not None and scenario_text is None:
-                from kejia_bt.eval.generate import Generator
 
                 tree, gseed, index, low, high = episode.generated
                 generator = _generator(tree, gseed, (low, high), episode.limits)

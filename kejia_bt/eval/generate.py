@@ -264,11 +264,10 @@ class Generator:
         self._nominal: int | None = None
 
     def _run(self, scenario: Scenario):
+        from kejia_bt.eval.episode import fresh_planners
         from kejia_bt.executive import Executive
         from kejia_bt.trees import load_tree
         from kejia_bt.worlds.symbolic import SymbolicWorld
-
-        from kejia_bt.eval.episode import fresh_planners
 
         py_trees.blackboard.Blackboard.clear()
         root = load_tree(self.tree)

@@ -45,7 +45,7 @@ def memory_growth(records: list[dict], window: int = 10) -> list[dict]:
         if r.get("memory", {}).get("after_mb") is not None and r.get("pid") is not None:
             by_worker[(r.get("host", ""), r["pid"])].append(r)
     out = []
-    for (host, pid), rows in sorted(by_worker.items()):
+    for (_host, pid), rows in sorted(by_worker.items()):
         run = ", ".join(sorted({r["run"] for r in rows}))
         rows.sort(key=lambda r: (r.get("worker_episode", 0), r.get("started", 0)))
         if len(rows) < 2 * window + 1:
