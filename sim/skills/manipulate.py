@@ -2,8 +2,9 @@
 inflated by the current perception error, executed whole, up to its blocking point, or sensed
 again from closer.
 
-1. plan a path with RRT-Connect over the robot's collision model of what it perceived (its
-   small fixed margin); no path: fail;
+1. plan a path with RRT-Connect over the robot's collision model of what it perceived: first
+   keeping the error's margin (such a path is valid as planned), else with the model's own
+   small margin; no path: fail;
 2. check the path with the model inflated by the *error estimate* (:class:`ErrorEstimate`: it
    grows with the camera's rotation error and the distance to the target, and shrinks when the
    gripper and the target are seen together);
@@ -101,6 +102,7 @@ class Manipulate(Primitive):
     #: s of planning before a reach gives up: over the collision model RRT-Connect finds such
     #: reaches in 0.01-1 s (bench/results/manipulation.md); one not found in this will not be
     planning_limit = 8.0
+    inflated_limit = 1.5  # s of looking for a path that keeps the error's margin before planning over the model
 
     def __init__(self, goals, target, label: str = "", *, in_range: float = 0.08, retry_limit: int = 3,
                  estimate: ErrorEstimate = ErrorEstimate(), **options) -> None:
@@ -116,6 +118,7 @@ class Manipulate(Primitive):
         self._planner: ArmMotionPlanner | None = None
         self._k = 0
         self._sensing = 0  # ticks left for the head to turn before the look again
+        self._inflated_try = False  # the planner now searching keeps the error's margin
 
     def advance(self, skill: ArmSkill) -> Progress:
         robot, ctl = skill.robot, skill.robot.ctl
@@ -128,13 +131,19 @@ class Manipulate(Primitive):
                 self.error = self._sense_again(skill)
             return False
         if self.decision is None:
-            if self._planner is None:
-                self._planner = ArmMotionPlanner(skill.motion_checker(), ctl.arm_goal.copy(), self.goals)
+            if self._planner is None:  # first a path that keeps the error's margin: valid as planned
+                self._inflated_try = True
+                self._planner = ArmMotionPlanner(skill.motion_checker(margin=max(self.error, skill.model_margin)),
+                                                 ctl.arm_goal.copy(), self.goals)
             planner = self._planner
+            if self._inflated_try and (planner.failure or planner.planning_s > self.inflated_limit):
+                # none with that margin: plan over the model itself and see where it is blocked
+                self._inflated_try = False
+                self._planner = planner = ArmMotionPlanner(skill.motion_checker(), ctl.arm_goal.copy(), self.goals)
             if planner.failure:
                 return f"no arm motion {self.label}: {planner.failure}"
             if not planner.step(skill.rrt_budget):
-                if planner.planning_s > self.planning_limit:
+                if planner.planning_s > self.planning_limit and not self._inflated_try:
                     if planner.escaping and planner.goals:
                         # the arm starts touching the model (a held cup against the oven's front):
                         # the model cannot tell a way off; the straight move, felt for contact, can

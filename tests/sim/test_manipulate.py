@@ -108,7 +108,7 @@ class FakeRobot:
 
 
 class FakeSkill:
-    rrt_budget, rrt_timeout = 0.05, 10.0
+    rrt_budget, rrt_timeout, model_margin = 0.05, 10.0, 0.01
 
     def __init__(self, blocked_from):
         self.robot = FakeRobot()
@@ -120,7 +120,7 @@ class FakeSkill:
     def motion_checker(self, margin=None):
         self.margins.append(margin)
         edge = self.blocked_from(margin) if margin is not None else 99.0
-        return types.SimpleNamespace(free=lambda qs: np.array([q[0] < edge for q in qs]))
+        return types.SimpleNamespace(free=lambda qs: np.array([q[0] < edge for q in qs]), margin=margin)
 
     def end_to_end(self, target):
         self.handed.append(np.asarray(target))
@@ -130,8 +130,13 @@ class FakeSkill:
 
 
 class ScriptedPlanner:
+    refuse_above = None  # a margin above which no path is found
+
     def __init__(self, checker, start, goals):
-        self.failure, self.planning_s = "", 0.0
+        self.failure, self.planning_s, self.escaping = "", 0.0, False
+        margin = getattr(checker, "margin", None)
+        if self.refuse_above is not None and margin is not None and margin > self.refuse_above:
+            self.failure = "every goal configuration collides with the scene"
         self.path = [np.asarray(start, float), np.asarray(goals[0], float)]
 
     def step(self, budget):
@@ -158,8 +163,9 @@ def test_blocked_far_it_senses_again_from_closer_and_the_smaller_error_lets_it_t
     prim, skill, done = run_manipulate(monkeypatch, lambda m: 0.5 if m > 0.02 else 99.0,
                                        estimate=ErrorEstimate(rotation=math.radians(2.0)))
     assert done is True and prim.retry == 1 and not prim.handed_over
-    inflated = [m for m in skill.margins if m is not None]  # (None: the planner's own model)
-    assert len(inflated) == 2 and inflated[0] > 0.02 > inflated[1]  # the second look shrank the error
+    # each round: the planner keeping the error's margin, then the check of its path with the error
+    checked = skill.margins[1::2]
+    assert len(checked) == 2 and checked[0] > 0.02 > checked[1]  # the second look shrank the error
     assert len(skill.robot.looks) == 1 and skill.robot.ctl.arm[0] == pytest.approx(1.0)
 
 
@@ -181,3 +187,10 @@ def test_a_path_that_starts_in_contact_is_judged_from_where_it_gets_free():
     then_blocked = lambda qs: np.array([0.1 < q[0] < 0.5 for q in qs])  # noqa: E731
     d = decide(PATH, then_blocked, hand_at, TARGET, in_range=0.08)
     assert d.kind == "sense_again" and 0.4 < d.path[-1][0] < 0.5
+
+
+def test_no_path_keeping_the_error_s_margin_it_plans_over_the_model_and_checks_that(monkeypatch):
+    monkeypatch.setattr(ScriptedPlanner, "refuse_above", 0.011)
+    prim, skill, done = run_manipulate(monkeypatch, lambda m: 0.96, in_range=0.08)
+    assert done is True and prim.handed_over  # planned over the model, blocked near the target
+    assert skill.margins[0] > 0.011 and skill.margins[1] is None  # the inflated try, then the model
