@@ -156,20 +156,10 @@ def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float 
     if len(cand) < 20:
         return None
     theta = np.arctan2(cand[:, 0], cand[:, 1])
-    # the door is a plane through the hinge: its points share one angle. Other things in front
-    # of the face (the handle standing proud, a cup or the robot's own hand held there) lie at
-    # larger angles: the door is the lowest of the angles many points share, not a quantile of
-    # all (a held cup in front of a shut door read it open). Minus the angle the door's
-    # thickness makes at that distance.
-    width = math.radians(2.0)
-    bins = np.floor((theta + 0.1) / width).astype(int)
-    bins = np.clip(bins, 0, None)
-    counts = np.bincount(bins)
-    substantial = np.flatnonzero(counts >= max(8, 0.3 * counts.max()))
-    k = int(substantial[0])
-    near = np.abs(bins - k) <= 1
-    th = float(np.median(theta[near]))
-    r = float(np.median(np.linalg.norm(cand[near], axis=1)))
+    # the handle stands proud of the door: use the lower quantile (the door's own surface),
+    # minus the angle the door's thickness makes at that distance
+    th = float(np.percentile(theta, 30))
+    r = float(np.median(np.linalg.norm(cand, axis=1)))
     return max(0.0, th - math.atan2(s.door_thickness, r))
 
 
