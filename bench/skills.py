@@ -187,14 +187,19 @@ def main(argv=None) -> int:
 
     from sim.env import ENV_ID
 
-    env = gym.make(ENV_ID, obs_mode="none").unwrapped
     seeds = range(args.first_seed, args.first_seed + args.kitchens)
     rows: list[dict] = []
     started = time.perf_counter()
     total = len(seeds) * len(skills)
     for skill in skills:
         for seed in seeds:
-            row = episode(env, seed, skill)
+            # a fresh kitchen each time (~5 s): one skill's end state (an arm left out, a door
+            # ajar) must not be the next one's start
+            env = gym.make(ENV_ID, obs_mode="none")
+            try:
+                row = episode(env.unwrapped, seed, skill)
+            finally:
+                env.close()
             rows.append(row)
             done = len(rows)
             eta = (time.perf_counter() - started) / done * (total - done)
