@@ -1093,7 +1093,9 @@ def report(data: dict) -> str:
         "A*+LM-cut's, whose status is SOLVED_OPTIMALLY; lama-first's status is SOLVED_SATISFICING, its lengths "
         "are marked where they exceed the optimum. Cross-checks per k: both FD plans replayed through "
         "kitchen.lp's own transition function (`Planner.apply`) reach the goals, and the ASP plan is VALID for "
-        "unified-planning's sequential plan validator on the PDDL encoding: "
+        "unified-planning's sequential plan validator on the PDDL encoding (lama-first's plans press the button of an "
+        "empty oven, which the PDDL allows and kitchen.lp's rule \"the oven heats only with food inside\" does not: "
+        "they fail the replay, which stops the run only for the optimal plans): "
         + "; ".join(f"k={k}: {'all valid' if all(v.values()) else v}" for k, v in kc["cross_check"].items())
         + ".",
         "",
