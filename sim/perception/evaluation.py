@@ -289,8 +289,9 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
     ox, oy = L.oven_xy
     place_robot(world, "counter", scene, [ox, oy, L.counter_size[2] + 0.15])
     t = time.perf_counter()
+    world.look()  # (the belief takes a changed door when two looks in a row read it, as the skills look)
     state = world.look()
-    looks.append(time.perf_counter() - t)
+    looks.append((time.perf_counter() - t) / 2)
     count_visible()
     score_detections()
 
