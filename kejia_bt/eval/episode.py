@@ -240,20 +240,12 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
     return record
 
 
-_generators: dict = {}
-
-
 def _generator(tree: str, seed: int, per_episode: tuple[int, int], limits):
-    """The generator of a tree's cases, kept per process (its planners are grounded once)."""
+    """A fresh generator for one case (see :class:`~kejia_bt.eval.generate.Generator`)."""
     from kejia_bt.eval.generate import Generator
 
-    key = (tree, seed, per_episode, limits.max_replans, limits.time_limit)
-    if key not in _generators:
-        if len(_generators) > 16:
-            _generators.clear()
-        _generators[key] = Generator(tree, seed=seed, per_episode=per_episode, max_replans=limits.max_replans,
-                                     time_limit=limits.time_limit)
-    return _generators[key]
+    return Generator(tree, seed=seed, per_episode=per_episode, max_replans=limits.max_replans,
+                     time_limit=limits.time_limit)
 
 
 def main() -> None:  # pragma: no cover - a manual check: python -m kejia_bt.eval.episode TREE [SCENARIO]

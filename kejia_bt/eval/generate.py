@@ -236,6 +236,9 @@ def _text(case_index: int, seed: int, tree: str, domain: str, events: list[Event
     return "\n".join(lines) + "\n"
 
 
+_NOMINAL: dict[tuple, int] = {}
+
+
 class Generator:
     """Makes the generated cases of one tree (its first ``<Plan>`` node's task).
 
@@ -244,6 +247,11 @@ class Generator:
         seed: the generator's seed (case ``i`` depends on ``seed`` and ``i`` only).
         per_episode: the fewest and most disturbances a case has (changes and failures).
         max_replans, time_limit: the executive's limits in the generating run (as in the episodes).
+
+    Its planners (the world's physics, the state repair, the planner that judges) keep what
+    their solvers learned from call to call: make a generator per case (it costs a few ms) so
+    that a case depends on its seed and index alone, never on the cases made before it in the
+    process, and a long-lived worker's memory does not grow with them.
     """
 
     def __init__(self, tree: str | Path, *, seed: int = 0, per_episode: tuple[int, int] = (1, 3),
@@ -261,7 +269,6 @@ class Generator:
         self.goals = tuple(node.goals or self.oracle.goals)
         self.constraints = tuple(node.constraints)
         self.horizon = node.horizon
-        self._nominal: int | None = None
 
     def _run(self, scenario: Scenario):
         from kejia_bt.eval.episode import fresh_planners
@@ -283,11 +290,13 @@ class Generator:
             world.close()
 
     def nominal_ticks(self) -> int:
-        """Ticks of the undisturbed run (the span the disturbances' moments are drawn from)."""
-        if self._nominal is None:
+        """Ticks of the undisturbed run (the span the disturbances' moments are drawn from; one
+        run per tree and limits in a process)."""
+        key = (self.tree, self.max_replans, self.time_limit)
+        if key not in _NOMINAL:
             result, world = self._run(Scenario(ticks={"default": TICKS}))
-            self._nominal = max(2, world.tick)
-        return self._nominal
+            _NOMINAL[key] = max(2, world.tick)
+        return _NOMINAL[key]
 
     def case(self, index: int) -> Case:
         """Case ``index``: the scenario file's text and the planner's expected outcome."""

@@ -321,6 +321,17 @@ def _kill(ray, actor) -> None:
 
 
 def _start_ray(ray, options: Options, root: Path, cpus: int | None = None) -> None:
+    """Start (or join) Ray; one that cannot be had is a one-line error (``--address``, exit 2)."""
+    try:
+        _init_ray(ray, options, root, cpus)
+    except Exception as exc:  # noqa: BLE001 - Ray's own errors: no cluster there, a bad address, ...
+        from kejia_bt.errors import KejiaError
+
+        where = f"--address {options.address}" if options.address else "a local Ray"
+        raise KejiaError(f"{where}: Ray does not start: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}") from None
+
+
+def _init_ray(ray, options: Options, root: Path, cpus: int | None) -> None:
     import logging
 
     common = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.ERROR,
@@ -328,7 +339,8 @@ def _start_ray(ray, options: Options, root: Path, cpus: int | None = None) -> No
     os.environ.setdefault("RAY_DEDUP_LOGS", "0")
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     if options.address is None:
-        ray.init(num_cpus=max(cpus or 1, 1), **common)
+        # "local": a new cluster of this process's own, even where `ray start` left an address behind
+        ray.init(address="local", num_cpus=max(cpus or 1, 1), **common)
         return
     runtime_env = {"working_dir": str(root), "excludes": EXCLUDES + [str(options.out.resolve().relative_to(root)) + "/"
                                                                        if options.out.resolve().is_relative_to(root) else ""]}
