@@ -86,6 +86,8 @@ _GROUNDING = ("_kept", "_dropped", "_ground_statements", "_log", "_ctl", "_groun
               "_fluent_sigs", "_init_sym", "_goal_sym", "_preferences")
 """What a grounding is: the attributes a planner hands to the pool and takes from it."""
 _POOL: dict[tuple, dict] = {}
+_CONSISTENT: dict[str, bool] = {}  # whether an instance's own initial state is consistent, by the files' digests
+_VOCABULARIES: dict[str, tuple[frozenset[str], frozenset[str], frozenset[str]]] = {}  # by the files' digests
 _POOL_SIZE = 8
 
 
@@ -160,6 +162,12 @@ class Planner:
             self._relevance = None
         self.rebuilds = 0  # how often a wider set of constants was grounded (statistics)
         self._build(self._needed(inst.initial, inst.goals, ()) if self._relevance else frozenset())
+        if self._dropped and self._project(WorldState(frozenset(inst.initial)))[1]:
+            verdict = _CONSISTENT.get(self._source)
+            if verdict is None:
+                verdict = _CONSISTENT[self._source] = self._relevance.consistent(inst.initial)  # type: ignore[union-attr]
+            if not verdict:  # (a fault about a thing left out: ground it all, so that it is found and located)
+                self._build(self._relevance.candidates)  # type: ignore[union-attr]
         self.warnings: list[str] = list(self._log.warnings)
         if strict and self.warnings:
             raise DomainError(self.warnings[0])
@@ -283,6 +291,8 @@ class Planner:
         """(fluents, actions, observable) of the whole instance: from the grounding when nothing is
         left out, else from the base part of the whole instance, grounded once on first use."""
         if self._vocabulary is None:
+            self._vocabulary = _VOCABULARIES.get(self._source)
+        if self._vocabulary is None:
             if not getattr(self, "_dropped", None) and hasattr(self, "_ctl"):
                 ctl = self._ctl
             else:
@@ -293,6 +303,9 @@ class Planner:
             atoms = ctl.symbolic_atoms
             self._vocabulary = tuple(frozenset(str(a.symbol.arguments[0]) for a in atoms.by_signature(name, 1))
                                      for name in ("fluent", "action", "observable"))  # type: ignore[assignment]
+            if len(_VOCABULARIES) > 64:
+                _VOCABULARIES.clear()
+            _VOCABULARIES[self._source] = self._vocabulary  # type: ignore[assignment]
         return self._vocabulary  # type: ignore[return-value]
 
     @property
@@ -338,6 +351,11 @@ class Planner:
             try:
                 names = rel.constants_of(fluent)
             except RuntimeError:
+                continue
+            if not names & self._dropped:
+                if fluent in self.fluents:  # (declared only with a thing left out: ground them all)
+                    self._cover(rel.candidates)
+                    return self._project(state)
                 continue
             if names & self._dropped:
                 symbol = rel.parse(fluent)
@@ -447,9 +465,6 @@ class Planner:
 
     def _set_state(self, state: WorldState) -> None:
         for fluent in state.fluents - self._grounded_fluents:
-            if self._dropped and fluent in self.fluents:  # (a fluent that needs a constant left out)
-                self._cover(self._relevance.candidates)  # type: ignore[union-attr]
-                return self._set_state(state)
             raise UnknownNameError(
                 f"state fluent {fluent} is not a fluent of {self.domain_path}{close_matches(fluent, self.fluents)}"
             )

@@ -150,8 +150,8 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> State
         raise DomainError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
     digest = hashlib.sha256(data).hexdigest()
     cached = _PARSED.get((str(path), digest))
-    if cached is not None:  # (a file without includes, read before in this process)
-        return cached
+    if cached is not None:  # (a file without includes, read before in this process; a copy: callers
+        return _statements(cached, digest)  # may extend the list they get)
     text = decode(data, str(path), DomainError)
     includes = scan(text, str(path))
     files = [inc for inc in includes if not inc.builtin]
@@ -197,14 +197,14 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> State
 
 
 _PARSED: dict[tuple[str, str], Statements] = {}
-"""Files without includes parsed in this process, by path and digest (statements are not changed
-in place by their readers: the planner and the checks build new lists)."""
+"""Files without includes parsed in this process, by path and digest (the AST nodes are shared;
+each caller gets its own list)."""
 
 
 def _remember(path: Path, digest: str, statements: Statements) -> Statements:
     if len(_PARSED) > 256:
         _PARSED.clear()
-    _PARSED[(str(path), digest)] = statements
+    _PARSED[(str(path), digest)] = _statements(statements, digest)
     return statements
 
 

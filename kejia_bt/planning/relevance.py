@@ -416,6 +416,24 @@ class Relevance:
             self._static_atoms = atoms
         return self._static_atoms
 
+    def consistent(self, state: Iterable[str]) -> bool:
+        """Whether ``state`` (fluent texts) breaks no state constraint (``check(0)``) with every
+        constant grounded: a cheap test, the state given as facts and the vocabulary left out, so
+        that a thing left out of the planner's grounding cannot hide a fault in an instance."""
+        ctl = clingo.Control(["--warn=none"], logger=lambda code, message: None, message_limit=0)
+        part = "base"
+        kept = []
+        for stm in self._domain:
+            if stm.ast_type == ast.ASTType.Program:
+                part = stm.name
+            if part == "base" and stm.ast_type == ast.ASTType.Rule and _head_name(stm) in VOCABULARY:
+                continue
+            kept.append(stm)
+        add_statements(ctl, [*kept, *self._static])
+        ctl.add("kejia_state", [], " ".join(f"h({f},0)." for f in state))
+        ctl.ground([("base", []), ("kejia_state", []), ("check", [clingo.Number(0)])])
+        return bool(ctl.solve().satisfiable)
+
     def parse(self, text: str) -> clingo.Symbol:
         symbol = self._parsed.get(text)
         if symbol is None:

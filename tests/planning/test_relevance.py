@@ -121,3 +121,15 @@ def test_groundings_are_paid_once_across_planners_in_a_process():
     second = Planner(KITCHEN, POPCORN)
     assert second._ctl is ctl  # taken from the pool, not grounded again
     assert len(second.plan()) == 9  # type: ignore[arg-type]
+
+
+def test_an_instance_fault_about_a_thing_left_out_is_still_located(tmp_path):
+    from kejia_bt.planning.planner import InconsistentInstanceError
+
+    instance = tmp_path / "pen_twice.lp"
+    instance.write_text("place(table). place(counter).\noven(oven). located(oven,counter). button(button,oven).\n"
+                        "object(cup). food(corn,cup). object(pen).\nh(robot_at(table),0). h(on(cup,table),0). "
+                        "h(outagent(cup),0).\nh(on(pen,table),0). h(on(pen,counter),0). h(outagent(pen),0).\n"
+                        "h(door_close(oven),0).\ngoal(cooked(corn)).\n")
+    with pytest.raises(InconsistentInstanceError, match=r"pen_twice\.lp:5:1: .*on\(pen,counter\), on\(pen,table\)"):
+        Planner(KITCHEN, instance).plan()
