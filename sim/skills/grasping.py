@@ -7,6 +7,8 @@ where the object was put (``Belief.put``), so a hidden cup is not searched for.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from kejia_bt.skills.base import SkillStatus
@@ -119,6 +121,17 @@ class Place(ArmSkill):
 class _IntoOven(ArmSkill):
     """Shared by put_in and take_out: the oven is where the head looks, the cavity's centre."""
 
+    #: m in front of the cavity the hand starts its straight move in, and how far it stands off
+    #: to the side away from the hinge (an open door swings out on the hinge's side: a door read
+    #: 6 degrees short of its 80 put the gripper in it, in the model)
+    standoff = 0.32
+    aside = 0.05
+
+    def pre_pose(self, target, front, fwd):
+        oven = self.belief.oven
+        away = np.array([-math.sin(oven.yaw), math.cos(oven.yaw), 0.0])  # the oven's local +y: from the hinge
+        return look_pose(target + front * self.standoff + away * self.aside, fwd)
+
     def look_target(self):
         return self.kitchen.oven_look_point(self.belief.oven)
 
@@ -148,7 +161,7 @@ class PutIn(_IntoOven):
         target = oven_to_world(oven, self.kitchen.oven, centre) - fwd * GRASP_OFFSET
         self.put_at = oven_to_world(oven, self.kitchen.oven, centre)
         at = look_pose(target, fwd)
-        pre = look_pose(target + front * 0.32, fwd)
+        pre = self.pre_pose(target, front, fwd)
         return [
             Reach(pre, "in front of the oven", avoid=True),
             Line(at, "into the oven", speed=0.06, gripper=OPEN, settle=10),
@@ -180,7 +193,7 @@ class TakeOut(_IntoOven):
         fwd = pitched(-front, SIDE_PITCH)
         target = oven_to_world(oven, self.kitchen.oven, self.cavity_point(obj, lift=0.0)) - fwd * GRASP_OFFSET
         at = look_pose(target, fwd)
-        pre = look_pose(target + front * 0.32, fwd)
+        pre = self.pre_pose(target, front, fwd)
         self.robot.ctl.finger = OPEN
         return [
             Reach(pre, "in front of the oven", avoid=True),

@@ -69,11 +69,14 @@ def chain_start(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: floa
 
 
 
-def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float], coarse: bool = False) -> str | None:
+def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float], coarse: bool = False,
+                free=None) -> str | None:
     """None when the arm can make every move of ``steps`` with the base at ``base`` (IK for
     each gripper pose in turn, lines and arcs followed without a jump, the script's own base
     moves counted in); else the first move it cannot make, in words. Optional moves may fail.
-    ``coarse``: every third pose of a path and fewer IK seeds (a quick screen of many stances)."""
+    ``coarse``: every third pose of a path and fewer IK seeds (a quick screen of many stances).
+    ``free(q_arm)``: whether a configuration is clear of the scene model; a reach that goes round
+    the scene (``avoid``) needs a goal configuration it calls free."""
     kin = robot.kinematics
     q = robot.qpos()
     q[Q_ARM] = robot.ctl.arm
@@ -97,7 +100,18 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
                 later = chained_poses(steps[i + 1:], step.pose)
                 poses += later[2::3] + later[-1:] if coarse else later
             tries = 3 if coarse else 1 + len(kin.SEEDS)
-            found = chain_starts(robot, poses, tries=tries, most=1, q_from=q, max_jump=0.6 if coarse else 0.3) if len(poses) > 1 else []
+            most = 4 if (step.avoid and free is not None) else 1
+            found = chain_starts(robot, poses, tries=tries, most=most, q_from=q, max_jump=0.6 if coarse else 0.3) if len(poses) > 1 else []
+            if step.avoid and free is not None:
+                if not found:
+                    one = kin.solve(step.pose, q)
+                    found = [one] if one is not None else []
+                clear = [f for f in found if free(f[Q_ARM])]
+                if found and not clear:
+                    if step.optional:
+                        continue
+                    return f"every arm configuration for {step.label or 'a waypoint'} collides with the scene"
+                found = clear
             # no start that follows the whole chain without a jump: the lines after it may still
             # re-solve on the way (as they do when they run), which the line checks below try
             solution = found[0] if found else kin.solve(step.pose, q)

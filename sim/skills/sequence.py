@@ -95,6 +95,14 @@ class ArmSkill(SimSkill):
         q[:3] = self.stance_base()
         return q
 
+    def _free_at(self, base: Base):
+        """Whether an arm configuration is clear of the scene model with the base at ``base``
+        (for the goals of the reaches that go round the scene)."""
+        if self.motion_checking != "model":
+            return None
+        checker = self.motion_checker(base=base)
+        return checker.is_free
+
     def stance_target(self):
         """The point the work is at (a stance may turn towards it); None: the place's own heading."""
         target = self.look_target()
@@ -116,7 +124,7 @@ class ArmSkill(SimSkill):
         """The script to run from here; None when the base drives to a better stance first;
         a string when no stance will do."""
         here = self.robot.base_pose()
-        why = str(plan) if isinstance(plan, Unreachable) else reach_check(self.robot, plan, here)
+        why = str(plan) if isinstance(plan, Unreachable) else reach_check(self.robot, plan, here, free=self._free_at(here))
         before = self.attempts.failed_from(self.action, here)
         if why is None and before is None:
             return plan
@@ -124,9 +132,16 @@ class ArmSkill(SimSkill):
             return plan if why is None else f"{why} (after {self.stance_moves} moves to other stances)"
         assert not isinstance(plan, str) or why is not None
         place = self.navigation_place()
-        stance, tested = choose_stance(self.script_for, self.robot, self.kitchen.places[place],
+        robot = self.robot
+
+        def check(_robot, steps, base):
+            free = self._free_at(base)
+            return reach_check(robot, steps, base, coarse=True, free=free) or reach_check(robot, steps, base, free=free)
+
+        stance, tested = choose_stance(self.script_for, robot, self.kitchen.places[place],
                                        free_ground(self.navigation.navigator, self.kitchen.places[place]),
-                                       target_xy=self.stance_target(), avoid=[here, *self.attempts.tried(self.action)])
+                                       target_xy=self.stance_target(), avoid=[here, *self.attempts.tried(self.action)],
+                                       check=check)
         if stance is None:
             if why is None and not isinstance(plan, str):  # failed from here before, and no other stance works:
                 return plan  # try again from here, re-sensed
@@ -140,16 +155,16 @@ class ArmSkill(SimSkill):
         self.phase = "to a stance"
         return None
 
-    def motion_checker(self, margin: float | None = None):
+    def motion_checker(self, margin: float | None = None, base: Base | None = None):
         """The collision checker of this skill's RRT moves (see :attr:`motion_checking`), the
         scene kept ``margin`` away (default: :attr:`model_margin`; Algorithm 2 inflates it by
-        the perception error)."""
+        the perception error), for the base at ``base`` (default: where it stands)."""
         robot = self.robot
         if self.motion_checking != "model":
             return robot.collision_checker(margin=self.rrt_margin if margin is None else margin)
         held = robot.holding()
-        scene = collision_scene(self.kitchen, self.belief.oven, self.belief.positions, robot.base_pose(),
-                                skip=[held] if held else [])
+        scene = collision_scene(self.kitchen, self.belief.oven, self.belief.positions,
+                                robot.base_pose() if base is None else base, skip=[held] if held else [])
         radius = None
         if held:
             t = TEMPLATES.get(held)
