@@ -72,6 +72,9 @@ def test_the_large_household_loses_no_shortest_plan():
 
 
 def test_a_replan_widens_the_grounding_when_an_irrelevant_object_starts_to_matter():
+    from kejia_bt.planning import planner as planner_module
+
+    planner_module._POOL.clear()  # (a pooled grounding another test widened would keep the bottle)
     planner = Planner(KITCHEN, POPCORN)
     assert {"bottle", "pen"} <= planner._dropped
     first = planner.plan()
