@@ -147,6 +147,7 @@ class PutIn(_IntoOven):
     """``put_in(O,V)``: carry the held object straight into the oven's cavity, let go, withdraw."""
 
     name = "put_in"
+    aside = 0.0  # (with the cup held, 5 cm aside left the line into the oven out of reach at its end)
 
     def script(self):
         obj = self.args[0]
