@@ -141,7 +141,8 @@ class Planner:
         self.instance_path = Path(instance) if instance else None
         statements = parse_file(self.domain_path)
         instance_statements = parse_file(self.instance_path) if self.instance_path else None
-        inst = _split(instance_statements, instance_statements.digest) if instance_statements is not None else Instance()
+        inst = (_split(instance_statements, f"{self.instance_path} {instance_statements.digest}")
+                if instance_statements is not None else Instance())
         if extra.strip():
             more = _split(None, extra)
             inst.static += more.static
@@ -155,17 +156,19 @@ class Planner:
         self._goals_where = dict(inst.goals)
         self._files = f"{self.domain_path}{' with ' + str(self.instance_path) if self.instance_path else ''}"
         self._source = f"{statements.digest} {getattr(instance_statements, 'digest', '')} {extra}"
+        # what is kept per process goes by the files' paths too: messages name where things are
+        self._key = f"{self.domain_path.resolve()}|{self.instance_path.resolve() if self.instance_path else ''}|{self._source}"
         self._repair: StateRepair | None = None
         self._vocabulary: tuple[frozenset[str], frozenset[str], frozenset[str]] | None = None
-        self._relevance = Relevance.shared(statements, inst.static, self._source) if relevance else None
+        self._relevance = Relevance.shared(statements, inst.static, self._key) if relevance else None
         if self._relevance is not None and not self._relevance.enabled:
             self._relevance = None
         self.rebuilds = 0  # how often a wider set of constants was grounded (statistics)
         self._build(self._needed(inst.initial, inst.goals, ()) if self._relevance else frozenset())
         if self._dropped and self._project(WorldState(frozenset(inst.initial)))[1]:
-            verdict = _CONSISTENT.get(self._source)
+            verdict = _CONSISTENT.get(self._key)
             if verdict is None:
-                verdict = _CONSISTENT[self._source] = self._relevance.consistent(inst.initial)  # type: ignore[union-attr]
+                verdict = _CONSISTENT[self._key] = self._relevance.consistent(inst.initial)  # type: ignore[union-attr]
             if not verdict:  # (a fault about a thing left out: ground it all, so that it is found and located)
                 self._build(self._relevance.candidates)  # type: ignore[union-attr]
         self.warnings: list[str] = list(self._log.warnings)
@@ -207,7 +210,7 @@ class Planner:
         (or take such a grounding from the process's pool: :meth:`close`)."""
         self._give_back()
         rel = self._relevance
-        key = (self._source, kept if rel else None, self._ground_ahead, self.limits)
+        key = (self._key, kept if rel else None, self._ground_ahead, self.limits)
         if rel:  # the smallest pooled grounding that holds every constant needed serves as well
             wider = [k for k in _POOL if k[0] == key[0] and k[2:] == key[2:] and k[1] is not None and kept <= k[1]]
             if wider:
@@ -291,7 +294,7 @@ class Planner:
         """(fluents, actions, observable) of the whole instance: from the grounding when nothing is
         left out, else from the base part of the whole instance, grounded once on first use."""
         if self._vocabulary is None:
-            self._vocabulary = _VOCABULARIES.get(self._source)
+            self._vocabulary = _VOCABULARIES.get(self._key)
         if self._vocabulary is None:
             if not getattr(self, "_dropped", None) and hasattr(self, "_ctl"):
                 ctl = self._ctl
@@ -305,7 +308,7 @@ class Planner:
                                      for name in ("fluent", "action", "observable"))  # type: ignore[assignment]
             if len(_VOCABULARIES) > 64:
                 _VOCABULARIES.clear()
-            _VOCABULARIES[self._source] = self._vocabulary  # type: ignore[assignment]
+            _VOCABULARIES[self._key] = self._vocabulary  # type: ignore[assignment]
         return self._vocabulary  # type: ignore[return-value]
 
     @property
@@ -850,8 +853,13 @@ class Planner:
 
 
     def consistent(self, state: WorldState) -> bool:
-        """Whether ``state`` satisfies the domain's state constraints."""
-        return self.apply(state, None) is not None
+        """Whether ``state`` satisfies the domain's state constraints (for every thing, those left
+        out of the grounding too)."""
+        if self.apply(state, None) is None:
+            return False
+        if self._dropped and self._project(state)[1]:
+            return self._relevance.consistent(state.fluents)  # type: ignore[union-attr]
+        return True
 
     def nearest_consistent(self, believed: WorldState, keep: Iterable[str] = (), drop: Iterable[str] = ()) -> WorldState | None:
         """The consistent state nearest to ``believed`` with all of ``keep`` and none of ``drop``

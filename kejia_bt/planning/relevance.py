@@ -391,6 +391,15 @@ class Relevance:
                 roles |= found
         self.candidates = frozenset(unary - roles - in_domain)
         self.enabled = bool(self.candidates)
+        # one thing of each type stays, so that no predicate the domain reads becomes empty (clingo
+        # would warn that it occurs in no rule head, and --strict make that an error)
+        types: dict[str, set[str]] = {}
+        for fact in facts:
+            if len(fact.arguments) == 1 and (fact.name, 1) in used and fact.arguments[0].type == clingo.SymbolType.Function:
+                name = fact.arguments[0].name
+                types.setdefault(fact.name, set()).add(name)
+        self.representatives: frozenset[str] = frozenset(
+            min(members) for members in types.values() if members and members <= self.candidates)
 
     # --- what the analysis reads ---------------------------------------------------------------
 
@@ -469,6 +478,7 @@ class Relevance:
         constraints name the constants ``seeds`` (the other constants always matter)."""
         cand = self.candidates
         by_name: dict[tuple[str, int], list[tuple]] = {}
+        representatives = self.representatives
         owned: dict[str, list[frozenset[str]]] = {}
         held: set[str] = set()
         for text in state:
@@ -478,7 +488,7 @@ class Relevance:
             if term[3] & cand:  # ownership: the other constants of a fluent about a constant that matters
                 for o in term[2]:
                     owned.setdefault(o, []).append(term[3])
-        chosen = set(seeds) & cand
+        chosen = (set(seeds) & cand) | representatives
         for pull in self._pulls:
             chosen |= self._pulled(pull, by_name, held)
         frontier = list(chosen | (set(owned) - cand))
