@@ -76,7 +76,8 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
     moves counted in); else the first move it cannot make, in words. Optional moves may fail.
     ``coarse``: every third pose of a path and fewer IK seeds (a quick screen of many stances).
     ``free(q_arm)``: whether a configuration is clear of the scene model; a reach that goes round
-    the scene (``avoid``) needs a goal configuration it calls free."""
+    the scene (``avoid``) needs a goal configuration it calls free, up to the first move of the
+    base or the door (an arc): the model is of the scene as it stands."""
     kin = robot.kinematics
     q = robot.qpos()
     q[Q_ARM] = robot.ctl.arm
@@ -84,6 +85,8 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
     q[Q_BASE] = base
     last = None
     for i, step in enumerate(steps):
+        if isinstance(step, (Drive, Arc)):
+            free = None  # (the scene model was for this base, the door as it stands: not after this)
         if isinstance(step, Drive):
             yaw = q[Q_BASE[2]]
             q[Q_BASE[0]] += step.distance * math.cos(yaw)
