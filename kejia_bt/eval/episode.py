@@ -20,6 +20,7 @@ import time
 import traceback
 from pathlib import Path
 
+from kejia_bt.eval.generate import fresh_planners
 from kejia_bt.eval.suite import Episode
 
 SAMPLE_S = 0.02
@@ -55,18 +56,6 @@ def trimmed_rss_mb() -> tuple[float, float]:
     except (OSError, AttributeError):
         return raw, raw
     return raw, rss_mb()
-
-
-def fresh_planners() -> None:
-    """Empty the process's pool of groundings (``kejia_bt.planning.planner._POOL``): the next
-    planners ground afresh, as in a new ``kejia run`` process. A pooled grounding may break ties
-    between equally short plans otherwise, and then an episode (and a generated case's
-    ``during`` triggers) would not replay alone as it ran here."""
-    from kejia_bt.planning import planner as module
-
-    pool = getattr(module, "_POOL", None)
-    if isinstance(pool, dict):
-        pool.clear()
 
 
 def _raise_in(thread_id: int, exc: type[BaseException]) -> None:

@@ -74,6 +74,18 @@ class Case:
     events: list[Event] = field(default_factory=list)
 
 
+def fresh_planners() -> None:
+    """Empty the process's pool of groundings (``kejia_bt.planning.planner._POOL``): the next
+    planners ground afresh, as in a new ``kejia run`` process. A pooled grounding may break ties
+    between equally short plans otherwise, and then an episode (and a generated case's
+    ``during`` triggers) would not replay alone as it ran here."""
+    from kejia_bt.planning import planner as module
+
+    pool = getattr(module, "_POOL", None)
+    if isinstance(pool, dict):
+        pool.clear()
+
+
 def _move_of(fluent: str) -> tuple[str, str] | None:
     """``on(cup,table)`` -> ``("on", "cup")``: a fluent's name and first argument (None if it has none)."""
     name, _, rest = fluent.partition("(")
@@ -271,7 +283,6 @@ class Generator:
         self.horizon = node.horizon
 
     def _run(self, scenario: Scenario):
-        from kejia_bt.eval.episode import fresh_planners
         from kejia_bt.executive import Executive
         from kejia_bt.trees import load_tree
         from kejia_bt.worlds.symbolic import SymbolicWorld

@@ -169,8 +169,8 @@ def _failed_record(episode: Episode, status: str, reason: str, tb: str, wall: fl
     return {"id": episode.id, "run": episode.run, "tree": episode.tree, "world": episode.world,
             "scenario": episode.scenario, "seed": episode.seed, "repeat": episode.repeat, "group": episode.group,
             "status": status, "outcome": None, "reason": reason, "replans": None, "ticks": None,
-            "world_time_s": None, "wall_s": round(wall, 3), "events": {}, "memory": {}, "correct": False,
-            "traceback": tb[-8000:], "started": time.time() - wall}
+            "world_time_s": None, "wall_s": round(max(0.0, wall), 3), "events": {}, "memory": {}, "correct": False,
+            "traceback": tb[-8000:], "started": time.time() - max(0.0, wall)}
 
 
 class _Pool:
