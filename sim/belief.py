@@ -118,6 +118,8 @@ class Belief:
     #: 1: better; at 0.5 a distractor on the table taken for the bottle and the bottle itself far
     #: on the counter took turns in the belief)
     contradict_ratio = 1.2
+    #: m from the gripper within which a detection is what the hand holds (or is about to)
+    hand_reach = 0.12
     #: how well the robot knows where it put something down itself (a sighting's quality is
     #: pixels, less with distance: a cup 1 m away fills ~2,000)
     put_quality = 4000.0
@@ -218,8 +220,12 @@ class Belief:
     # ---- merging ------------------------------------------------------------------------------
     def _weigh(self, frame: Frame, detections, mem: set[str]) -> list[tuple[str, object]]:
         """The sightings of this look that count, as (fluent, detection) (see :class:`Sightings`)."""
+        # what is between the fingers is the hand's (lifted, it stands over the counter's height in
+        # the picture: a cup being carried was read on the counter)
+        hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
         seen = [(det.category, f"on({det.category},{det.place})" if det.place else f"in({det.category},{self.oven_name})",
-                 self.quality(frame, det), det) for det in detections if det.category]
+                 self.quality(frame, det), det) for det in detections
+                if det.category and np.linalg.norm(np.asarray(det.position, float) - hand) > self.hand_reach]
         return self.sightings.weigh(seen, mem)
 
     @staticmethod
