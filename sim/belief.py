@@ -222,10 +222,14 @@ class Belief:
         """The sightings of this look that count, as (fluent, detection) (see :class:`Sightings`)."""
         # what is between the fingers is the hand's (lifted, it stands over the counter's height in
         # the picture: a cup being carried was read on the counter)
+        # and what the hand holds is in the hand: a detection of its kind elsewhere is something else
+        # (a distractor on the far table taken for the carried cup)
         hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
+        held = self.robot.holding()
         seen = [(det.category, f"on({det.category},{det.place})" if det.place else f"in({det.category},{self.oven_name})",
                  self.quality(frame, det), det) for det in detections
-                if det.category and np.linalg.norm(np.asarray(det.position, float) - hand) > self.hand_reach]
+                if det.category and det.category != held
+                and np.linalg.norm(np.asarray(det.position, float) - hand) > self.hand_reach]
         return self.sightings.weigh(seen, mem)
 
     @staticmethod
