@@ -817,17 +817,10 @@ class Planner:
             UnknownNameError: an action the domain does not declare.
         """
         if self._relevance is not None:
+            # (no action: time passes, inertia alone; the state constraints of the things left out
+            # are checked by consistent(), cheaply, instead of grounding every thing here)
             rel = self._relevance
-            if action:
-                seeds = rel.constants_of(action)
-            else:  # a consistency check: the state constraints hold for every object in the state,
-                seeds = frozenset()  # not only those a goal makes relevant (a bottle in two places)
-                for fluent in state.fluents:
-                    try:
-                        seeds |= rel.constants_of(fluent)
-                    except RuntimeError:
-                        continue
-            self._cover(rel.relevant(state.fluents, seeds))
+            self._cover(rel.relevant(state.fluents, rel.constants_of(action) if action else ()))
         state, frozen = self._project(state)
         self._ground_to(1)
         self._set_state(state)
