@@ -339,6 +339,9 @@ class Belief:
         pos = self.positions.get(obj)
         if pos is None:  # never seen where it is believed to be: the place is in view and empty of it
             return True
+        hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
+        if np.linalg.norm(np.asarray(pos, float) - hand) < 1.5 * self.hand_reach:
+            return False  # the hand is at it (it just let go): the picture shows hand and object as one
         u, v, depth = frame.project(pos)
         h, w = frame.depth.shape
         if depth <= 0 or not (2 <= u < w - 2 and 2 <= v < h - 2):
