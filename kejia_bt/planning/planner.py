@@ -164,11 +164,21 @@ class Planner:
         if self._relevance is not None and not self._relevance.enabled:
             self._relevance = None
         self.rebuilds = 0  # how often a wider set of constants was grounded (statistics)
-        self._build(self._needed(inst.initial, inst.goals, ()) if self._relevance else frozenset())
+        needed: frozenset[str] = frozenset()
+        if self._relevance is not None:
+            try:
+                needed = self._needed(inst.initial, inst.goals, ())
+            except RuntimeError:  # the domain does not ground: the whole grounding says where, located
+                self._relevance = None
+        self._build(needed)
         if self._dropped and self._project(WorldState(frozenset(inst.initial)))[1]:
             verdict = _CONSISTENT.get(self._key)
             if verdict is None:
-                verdict = _CONSISTENT[self._key] = self._relevance.consistent(inst.initial)  # type: ignore[union-attr]
+                try:
+                    verdict = self._relevance.consistent(inst.initial)  # type: ignore[union-attr]
+                except RuntimeError:
+                    verdict = False  # (ground it all: the planner's own grounding reports it)
+                _CONSISTENT[self._key] = verdict
             if not verdict:  # (a fault about a thing left out: ground it all, so that it is found and located)
                 self._build(self._relevance.candidates)  # type: ignore[union-attr]
         self.warnings: list[str] = list(self._log.warnings)
