@@ -125,8 +125,8 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
             q, last = solution, step.pose
             continue
         if isinstance(step, (Line, Arc, Approach)):
-            poses = _poses_of(step, last if last is not None else kin.fk(q))
-            for pose in poses[2::3] if coarse else poses:
+            poses = _poses_of(step, last if last is not None else kin.fk(q), coarse)
+            for pose in poses:
                 nxt = kin.solve(pose, q, max_jump=0.6 if coarse else 0.3)
                 if nxt is None:
                     nxt = kin.solve(pose, q)
@@ -159,9 +159,13 @@ def chained_poses(rest: list[Primitive], start) -> list:
     return poses
 
 
-def _poses_of(step: Primitive, last) -> list:
+def _poses_of(step: Primitive, last, coarse: bool = False) -> list:
+    """The gripper poses a line, arc or approach passes through, about as densely as it is
+    followed when it runs (1 cm: a branch of the arm's solutions that ends at a joint limit
+    part-way is found as it is then), or 6 of them for a coarse screen."""
     if isinstance(step, Line):
-        return step.samples_from(last, n=6)
+        length = float(np.linalg.norm(np.asarray(step.pose.p) - np.asarray(last.p)))
+        return step.samples_from(last, n=6 if coarse else max(6, min(40, int(length / 0.01))))
     if isinstance(step, Arc):
         return step.samples(12)
     assert isinstance(step, Approach)
