@@ -183,8 +183,15 @@ class Manipulate(Primitive):
                 return True
             if d.kind == "end_to_end":
                 self.handed_over = True
-                skill.end_to_end(self.target)
-                return True
+                if skill.end_to_end(self.target):
+                    return True
+                # no end-to-end layer: the rest of the planned path, slowly and felt for contact
+                # (the moves after the reach were planned from its goal, not from where it stopped)
+                rest = densify(self._planner.path, 0.02)[len(d.path):] if self._planner is not None else []
+                self.decision = Decision("execute", rest or d.path[-1:])
+                self._k = 0
+                self.log.append("no end-to-end layer: the rest of the path")
+                return False
             # blocked far from the target: sense again from closer, with the error that gives
             self.retry += 1
             if self.retry >= self.retry_limit:

@@ -193,10 +193,12 @@ class ArmSkill(SimSkill):
     def released(self) -> None:
         """The hand let go of what it held (the robot knows where it put it: see :meth:`put`)."""
 
-    def end_to_end(self, target) -> None:
+    def end_to_end(self, target) -> bool:
         """Algorithm 2 handed over near ``target`` (:mod:`sim.skills.manipulate`): the
-        end-to-end layer closes the last centimetres. Until it exists (issue 12), the skill's own
-        closing moves (the approach lines after the reach) run from where the hand stopped."""
+        end-to-end layer closes the last centimetres; True when it took over. Until it exists
+        (issue 12) nothing does: the reach runs the rest of its planned path, felt for contact,
+        and the skill's closing moves go on from the configuration they were planned from."""
+        return False
 
     def sees_with_gripper(self, point) -> bool:
         """Whether the gripper camera sees ``point`` (in its picture, nothing nearer in front)."""

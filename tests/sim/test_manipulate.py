@@ -122,8 +122,11 @@ class FakeSkill:
         edge = self.blocked_from(margin) if margin is not None else 99.0
         return types.SimpleNamespace(free=lambda qs: np.array([q[0] < edge for q in qs]), margin=margin)
 
+    layer = True  # an end-to-end layer takes over when handed the target
+
     def end_to_end(self, target):
         self.handed.append(np.asarray(target))
+        return self.layer
 
     def sees_with_gripper(self, point):
         return True
@@ -173,6 +176,13 @@ def test_blocked_near_the_target_it_hands_over_where_it_stopped(monkeypatch):
     prim, skill, done = run_manipulate(monkeypatch, lambda m: 0.96, in_range=0.08)
     assert done is True and prim.handed_over and len(skill.handed) == 1
     assert 0.9 < skill.robot.ctl.arm[0] < 0.96
+
+
+def test_with_no_end_to_end_layer_the_rest_of_the_planned_path_runs(monkeypatch):
+    monkeypatch.setattr(FakeSkill, "layer", False)
+    prim, skill, done = run_manipulate(monkeypatch, lambda m: 0.96, in_range=0.08)
+    assert done is True and prim.handed_over and len(skill.handed) == 1
+    assert skill.robot.ctl.arm[0] == pytest.approx(1.0)  # at the goal the next moves were planned from
 
 
 def test_blocked_far_every_time_it_fails_after_its_retries_saying_where(monkeypatch):
