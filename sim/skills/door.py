@@ -20,6 +20,7 @@ class DoorSkill(ArmSkill):
     """Shared by open and close: the head looks at the oven; the door's hinge in the oven's frame."""
 
     timeout = 150.0  # world seconds: the motion planning round the door is counted in
+    brake = False  # (pushing the door round, the base may give a little)
     step_back = 0.15  # m the base backs off (the arm cannot point ahead close in)
 
     def look_target(self):

@@ -177,6 +177,10 @@ class PutIn(_IntoOven):
     def finish(self):
         self.robot.let_go()
         self.released()
+        obj, oven = self.args
+        self.robot.look_at(self.look_target())
+        if not self.belief.look().holds(f"in({obj},{oven})"):  # judged by what the robot sees
+            return self.fail(f"put_in({obj},{oven}): the {obj} is not seen in the {oven}")
         return SkillStatus.SUCCESS
 
 

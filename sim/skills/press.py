@@ -62,3 +62,4 @@ class Press(ArmSkill):
 
     def abort(self) -> None:
         self.robot.ctl.arm_to(TUCK_ARM, speed=0.5)
+        self.robot.ctl.base_v = self.robot.ctl.base_w = 0.0

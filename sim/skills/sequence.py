@@ -30,7 +30,7 @@ from sim.scene import collision_scene
 from sim.skills.base import SimSkill
 from sim.skills.manipulate import Manipulate
 from sim.skills.poses import OPEN, carry_pose
-from sim.skills.primitives import Joints, Line, Primitive, Reach
+from sim.skills.primitives import Drive, Joints, Line, Primitive, Reach
 from sim.skills.reach import Unreachable, chain_starts, chained_poses, reach_check
 from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground
 
@@ -52,6 +52,10 @@ class ArmSkill(SimSkill):
     look_ticks = 8  # ticks for the head to turn before the look
     redock = True  # drive back onto the place first if the base is off it
     max_stance_moves = 2  # drives to another stance within one attempt
+    #: hold the base where the moves started (the wheels' velocity control alone gives way: a hand
+    #: that met the oven pushed the base 17 cm back during put_in's line, and the world-fixed
+    #: target left reach); the doors' skills turn it off (pushing a door, the base may give)
+    brake = True
     put_at: np.ndarray | None = None  # where the skill sets its object down (place, put_in)
 
     def on_start(self) -> None:
@@ -67,6 +71,7 @@ class ArmSkill(SimSkill):
         self.stance_drive: StanceDrive | None = None
         self.stance_moves = 0
         self.stance_note = ""  # how the stance was chosen (for the feedback and a failure's words)
+        self.hold: Base | None = None  # where the base is held while the moves run (see brake)
         if self.redock:
             # a skill that failed half-way may have left the base off its place (a step back)
             place = self.navigation_place()
@@ -214,6 +219,7 @@ class ArmSkill(SimSkill):
         """Leave the arm safe: hold still where it is (a scripted retreat could hit things)."""
         ctl = self.robot.ctl
         ctl.arm_goal = ctl.arm.copy()
+        ctl.base_v = ctl.base_w = 0.0
 
     def on_stop(self) -> None:
         if self.realign is not None:
@@ -266,11 +272,17 @@ class ArmSkill(SimSkill):
                 return self.fail(f"{self.action}: {plan}")
             self.steps = plan_starts(self, plan)
             self.phase = self.steps[0].label if self.steps else "done"
+            self.hold = robot.base_pose()
             return SkillStatus.RUNNING
         if self.i >= len(self.steps):
+            robot.ctl.base_v = robot.ctl.base_w = 0.0
             return self.finish()
         step = self.steps[self.i]
         self.phase = step.label or step.kind
+        if isinstance(step, Drive):
+            self.hold = None  # (where it drives to is held after it)
+        elif self.brake:
+            self._hold_base()
         if step.checks_contact and robot.arm_effort_error() > self.blocked_error:
             if not step.optional:
                 self.abort()
@@ -304,6 +316,21 @@ class ArmSkill(SimSkill):
     def _next(self) -> None:
         self.i += 1
         self.gripped = False
+        if self.hold is None:
+            self.hold = self.robot.base_pose()
+
+    def _hold_base(self) -> None:
+        """Drive back to where the moves started: along the heading and in yaw (a differential
+        base cannot correct sideways)."""
+        if self.hold is None:
+            return
+        x, y, yaw = self.robot.base_pose()
+        hx, hy, hyaw = self.hold
+        ahead = (hx - x) * np.cos(yaw) + (hy - y) * np.sin(yaw)
+        turn = float(np.remainder(hyaw - yaw + np.pi, 2 * np.pi) - np.pi)
+        ctl = self.robot.ctl
+        ctl.base_v = float(np.clip(3.0 * ahead, -0.15, 0.15)) if abs(ahead) > 0.003 else 0.0
+        ctl.base_w = float(np.clip(3.0 * turn, -0.3, 0.3)) if abs(turn) > 0.005 else 0.0
 
 
 def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
