@@ -16,11 +16,12 @@ $(STAMP): pyproject.toml scripts/setup_system.sh $(wildcard scripts/system.d/*.s
 	@touch $(STAMP)
 
 # the plan, the case study's scenario 3 symbolically (a second), then the popcorn tree in the
-# simulated kitchen (~5 min of CPU here), recorded to demo.mp4
+# simulated kitchen (~5 min of CPU here), recorded to demo.mp4. Exit 1 there is the robot failing
+# the task (its reason printed, the video written): the demo shows it; bad input (2) stops make.
 demo: $(STAMP)
 	$(VENV)/bin/kejia plan domains/kitchen.lp domains/instances/popcorn.lp
 	$(VENV)/bin/kejia run trees/popcorn.xml --world symbolic --scenario scenarios/scenario3_door_closed_before_put_in.toml
-	$(VENV)/bin/kejia run trees/popcorn.xml --world sapien --record demo.mp4
+	$(VENV)/bin/kejia run trees/popcorn.xml --world sapien --record demo.mp4 || [ $$? -eq 1 ]
 
 test: $(STAMP)
 	$(PY) -m pytest -q
