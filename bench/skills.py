@@ -101,7 +101,6 @@ def episode(env, seed: int, skill: str) -> dict:
     world = SapienWorld(str(DOMAIN), str(INSTANCE), seed=seed, env=env)
     people = world.people
     wall = time.perf_counter()
-    before: dict = {}
     try:
         if skill in ("grasp", "place"):
             cup = env.objects["cup"].pose.p[0].cpu().numpy()
@@ -130,7 +129,6 @@ def episode(env, seed: int, skill: str) -> dict:
             at(world, "counter")
         action = {"open": "open(oven)", "close": "close(oven)", "grasp": "grasp(cup)", "place": "place(cup,counter)",
                   "put_in": "put_in(cup,oven)", "take_out": "take_out(cup,oven)", "press": "press(button)"}[skill]
-        before["time"] = world.time
         outcome, why, world_s = run_skill(world, action)
         real = truth(world, skill)
         if outcome == "success" and not real:

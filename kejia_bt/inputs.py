@@ -66,17 +66,21 @@ def decode(data: bytes, where: str, error: type[KejiaError] = KejiaError) -> str
     return text
 
 
-def read_text(path: str | Path, what: str = "file", error: type[KejiaError] = KejiaError) -> str:
-    """The text of a UTF-8 file, checked (:func:`file_problem`, :func:`decode`)."""
+def read_bytes(path: str | Path, what: str = "file", error: type[KejiaError] = KejiaError) -> bytes:
+    """The bytes of a file, checked (:func:`file_problem`; a read error is one located line)."""
     path = Path(path)
     problem = file_problem(path, what)
     if problem:
         raise error(problem)
     try:
-        data = path.read_bytes()
+        return path.read_bytes()
     except OSError as exc:
         raise error(f"{path}: cannot read the {what}: {exc.strerror or exc}") from None
-    return decode(data, str(path), error)
+
+
+def read_text(path: str | Path, what: str = "file", error: type[KejiaError] = KejiaError) -> str:
+    """The text of a UTF-8 file, checked (:func:`read_bytes`, :func:`decode`)."""
+    return decode(read_bytes(path, what, error), str(path), error)
 
 
 def output_problem(value: str, suffixes: Iterable[str] = ()) -> str | None:

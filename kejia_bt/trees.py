@@ -48,7 +48,7 @@ from kejia_bt.bt.behaviours import ActionLeaf
 from kejia_bt.bt.plan_node import PlanNode
 from kejia_bt.bt.timers import WorldTimeout
 from kejia_bt.errors import KejiaError, clip, close_matches, printable, quoted
-from kejia_bt.inputs import file_problem
+from kejia_bt.inputs import file_problem, read_bytes
 from kejia_bt.planning.plan import Constraint
 
 MAX_DEPTH = 100
@@ -99,13 +99,7 @@ def _read_xml(path: Path) -> _Element:
     parser.StartElementHandler = start
     parser.EndElementHandler = end
     parser.StartDoctypeDeclHandler = doctype
-    problem = file_problem(path, "tree file")
-    if problem:
-        raise TreeFileError(problem)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise TreeFileError(f"{path}: cannot read the tree file: {exc.strerror or exc}") from None
+    data = read_bytes(path, "tree file", TreeFileError)
     try:
         parser.Parse(data, True)
     except xml.parsers.expat.ExpatError as exc:

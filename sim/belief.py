@@ -145,6 +145,7 @@ class Belief:
         self._search_seen_at: float | None = None
         self.sightings = Sightings(self.contradict_ratio)
         self._door_pending: set[str] = set()  # a door state read once against the memory
+        self._hand = np.full(3, np.inf)  # the gripper's position at the last look
 
     # ---- what the executive and the skills read -----------------------------------------------
     def perceive(self) -> WorldState:
@@ -159,6 +160,7 @@ class Belief:
         t0 = _time.perf_counter()
         self._looked_at = self.robot.time
         frame = self.robot.head_frame()
+        self._hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)  # where the gripper is for this look
         percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name)
         self.last_percept = percept
         mem = self.memory
@@ -224,7 +226,7 @@ class Belief:
         # the picture: a cup being carried was read on the counter)
         # and what the hand holds is in the hand: a detection of its kind elsewhere is something else
         # (a distractor on the far table taken for the carried cup)
-        hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
+        hand = self._hand
         held = self.robot.holding()
         seen = [(det.category, f"on({det.category},{det.place})" if det.place else f"in({det.category},{self.oven_name})",
                  self.quality(frame, det), det) for det in detections
@@ -291,7 +293,7 @@ class Belief:
             return False
         # the hand (holding a cup up, reaching) between the camera and the oven's front hides
         # part of the door: its angle is then fitted to what is left, and read open when shut
-        hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
+        hand = self._hand
         hu, hv, hdepth = frame.project(hand)
         near = abs(hu - u) < 0.3 * w and abs(hv - v) < 0.35 * h
         return not (0 < hdepth < depth and near)
@@ -339,7 +341,7 @@ class Belief:
         pos = self.positions.get(obj)
         if pos is None:  # never seen where it is believed to be: the place is in view and empty of it
             return True
-        hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)
+        hand = self._hand
         if np.linalg.norm(np.asarray(pos, float) - hand) < 1.5 * self.hand_reach:
             return False  # the hand is at it (it just let go): the picture shows hand and object as one
         u, v, depth = frame.project(pos)

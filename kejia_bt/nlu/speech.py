@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from kejia_bt.errors import KejiaError
+from kejia_bt.graphs import strongly_connected
 from kejia_bt.nlu.grammar import NULL, CompiledGrammar, Language, core_rules, lexical_rules
 from kejia_bt.nlu.lexicon import PREPOSITIONS
 
@@ -64,53 +65,6 @@ def _speech_grammar(lang: Language) -> CompiledGrammar:
 
     return CompiledGrammar(FeatureGrammar.fromstring("\n".join(core_rules(expand=False, spoken=True)
                                                                 + lexical_rules(lang.world, spoken=True))))
-
-
-def _sccs(graph: dict[str, set[str]]) -> list[set[str]]:
-    """Strongly connected components (Tarjan, iterative)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on: set[str] = set()
-    out: list[set[str]] = []
-    counter = 0
-    for root in graph:
-        if root in index:
-            continue
-        work = [(root, iter(sorted(graph[root])))]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on.add(root)
-        while work:
-            node, children = work[-1]
-            advanced = False
-            for child in children:
-                if child not in index:
-                    index[child] = low[child] = counter
-                    counter += 1
-                    stack.append(child)
-                    on.add(child)
-                    work.append((child, iter(sorted(graph.get(child, ())))))
-                    advanced = True
-                    break
-                if child in on:
-                    low[node] = min(low[node], index[child])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[node])
-            if low[node] == index[node]:
-                comp = set()
-                while True:
-                    n = stack.pop()
-                    on.discard(n)
-                    comp.add(n)
-                    if n == node:
-                        break
-                out.append(comp)
-    return out
 
 
 def jsgf_rules(lang: Language) -> tuple[dict[str, list[list[str]]], str, set[str]]:
@@ -566,7 +520,7 @@ def compile_jsgf(text: str) -> Automaton:
     rules, public = _jsgf_to_cfg(text)
     graph = {n: {s for alt in alts for r, s in alt if r} for n, alts in rules.items()}
     automata: dict[str, Automaton] = {}
-    comps = _sccs(graph)
+    comps = strongly_connected(graph)
     comp_of = {n: id(c) for c in comps for n in c}
     used_outside: dict[int, set[str]] = {}
     for n, refs in graph.items():

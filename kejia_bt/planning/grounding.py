@@ -33,6 +33,7 @@ import clingo
 import clingo.ast as ast
 
 from kejia_bt.errors import DomainError, clip
+from kejia_bt.graphs import strongly_connected
 
 
 @dataclass(frozen=True)
@@ -349,49 +350,8 @@ def growing_rules(statements: Iterable[ast.AST]) -> list[tuple[ast.AST, str]]:
 
 
 def _components(edges: dict[tuple[str, int], set[tuple[str, int]]]) -> dict[tuple[str, int], int]:
-    """Strongly connected components of the dependency graph (Tarjan's, iterative)."""
-    index: dict = {}
-    low: dict = {}
-    on_stack: set = set()
-    stack: list = []
-    component: dict = {}
-    counter = [0]
-    nodes = set(edges) | {b for bs in edges.values() for b in bs}
-    for root in nodes:
-        if root in index:
-            continue
-        work = [(root, iter(sorted(edges.get(root, ()))))]
-        index[root] = low[root] = counter[0]
-        counter[0] += 1
-        stack.append(root)
-        on_stack.add(root)
-        while work:
-            node, children = work[-1]
-            advanced = False
-            for child in children:
-                if child not in index:
-                    index[child] = low[child] = counter[0]
-                    counter[0] += 1
-                    stack.append(child)
-                    on_stack.add(child)
-                    work.append((child, iter(sorted(edges.get(child, ())))))
-                    advanced = True
-                    break
-                if child in on_stack:
-                    low[node] = min(low[node], index[child])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[node])
-            if low[node] == index[node]:
-                while True:
-                    member = stack.pop()
-                    on_stack.discard(member)
-                    component[member] = index[node]
-                    if member == node:
-                        break
-    return component
+    """Each predicate's strongly connected component of the dependency graph, by number."""
+    return {member: k for k, component in enumerate(strongly_connected(edges)) for member in component}
 
 
 def _range_size(node: Any) -> int:

@@ -27,7 +27,7 @@ import clingo
 import clingo.ast as ast
 
 from kejia_bt.errors import DomainError, quoted
-from kejia_bt.inputs import BOM, decode, file_problem
+from kejia_bt.inputs import BOM, decode, file_problem, read_bytes
 from kejia_bt.planning.lexical import MAX_NESTING, Include, scan
 from kejia_bt.planning.plan import Constraint
 
@@ -141,13 +141,7 @@ def parse_file(path: str | Path, *, _included: set[Path] | None = None) -> State
             for a file that is missing, a folder or not a regular file.
     """
     path = Path(path)
-    problem = file_problem(path)
-    if problem:
-        raise DomainError(problem)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise DomainError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    data = read_bytes(path, "file", DomainError)
     digest = hashlib.sha256(data).hexdigest()
     cached = _PARSED.get((str(path), digest))
     if cached is not None:  # (a file without includes, read before in this process; a copy: callers

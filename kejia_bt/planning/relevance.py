@@ -403,19 +403,23 @@ class Relevance:
 
     # --- what the analysis reads ---------------------------------------------------------------
 
+    def _without_vocabulary(self) -> list:
+        """The domain's statements less the base part's vocabulary rules (``fluent``, ``action``, ...)."""
+        part = "base"
+        kept = []
+        for stm in self._domain:
+            if stm.ast_type == ast.ASTType.Program:
+                part = stm.name
+            if part == "base" and stm.ast_type == ast.ASTType.Rule and _head_name(stm) in VOCABULARY:
+                continue
+            kept.append(stm)
+        return kept
+
     def static_atoms(self) -> dict[tuple[str, int], list[clingo.Symbol]]:
         """The base part's atoms without the vocabulary (types, links, derived static facts)."""
         if self._static_atoms is None:
             ctl = clingo.Control(["--warn=none"], logger=lambda code, message: None, message_limit=0)
-            part = "base"
-            kept = []
-            for stm in self._domain:
-                if stm.ast_type == ast.ASTType.Program:
-                    part = stm.name
-                if part == "base" and stm.ast_type == ast.ASTType.Rule and _head_name(stm) in VOCABULARY:
-                    continue
-                kept.append(stm)
-            add_statements(ctl, [*kept, *self._static])
+            add_statements(ctl, [*self._without_vocabulary(), *self._static])
             ctl.ground([("base", [])])
             atoms: dict[tuple[str, int], list[clingo.Symbol]] = {}
             for atom in ctl.symbolic_atoms:
@@ -430,15 +434,7 @@ class Relevance:
         constant grounded: a cheap test, the state given as facts and the vocabulary left out, so
         that a thing left out of the planner's grounding cannot hide a fault in an instance."""
         ctl = clingo.Control(["--warn=none"], logger=lambda code, message: None, message_limit=0)
-        part = "base"
-        kept = []
-        for stm in self._domain:
-            if stm.ast_type == ast.ASTType.Program:
-                part = stm.name
-            if part == "base" and stm.ast_type == ast.ASTType.Rule and _head_name(stm) in VOCABULARY:
-                continue
-            kept.append(stm)
-        add_statements(ctl, [*kept, *self._static])
+        add_statements(ctl, [*self._without_vocabulary(), *self._static])
         ctl.add("kejia_state", [], " ".join(f"h({f},0)." for f in state))
         ctl.ground([("base", []), ("kejia_state", []), ("check", [clingo.Number(0)])])
         return bool(ctl.solve().satisfiable)

@@ -137,16 +137,10 @@ class ArmSkill(SimSkill):
             return plan if why is None else f"{why} (after {self.stance_moves} moves to other stances)"
         assert not isinstance(plan, str) or why is not None
         place = self.navigation_place()
-        robot = self.robot
-
-        def check(_robot, steps, base):
-            free = self._free_at(base)
-            return reach_check(robot, steps, base, coarse=True, free=free) or reach_check(robot, steps, base, free=free)
-
-        stance, tested = choose_stance(self.script_for, robot, self.kitchen.places[place],
+        stance, tested = choose_stance(self.script_for, self.robot, self.kitchen.places[place],
                                        free_ground(self.navigation.navigator, self.kitchen.places[place]),
                                        target_xy=self.stance_target(), avoid=[here, *self.attempts.tried(self.action)],
-                                       check=check)
+                                       free_at=self._free_at)
         if stance is None:
             if why is None and not isinstance(plan, str):  # failed from here before, and no other stance works:
                 return plan  # try again from here, re-sensed

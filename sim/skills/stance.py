@@ -97,15 +97,17 @@ def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
 
 def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, place: Pose2D, free: Callable[[float, float], bool],
                   *, target_xy=None, avoid: list[Base] = (), budget_s: float = 6.0, most: int = 100,
-                  check=None) -> tuple[Base | None, int]:
+                  check=None, free_at=None) -> tuple[Base | None, int]:
     """The nearest stance round ``place`` from which ``script_for(base)``'s moves pass
-    ``check(robot, steps, base)`` (default: :func:`reach_check`, coarse then in full), not
+    ``check(robot, steps, base)`` (default: :func:`reach_check`, coarse then in full, with the
+    scene model ``free_at(base)`` gives for the goals of reaches round the scene), not
     near any of ``avoid``, on free ground; and how many were tested. None when none is found
     within ``budget_s`` of this process's CPU time (not wall time: other work on the machine
     must not change the answer) or ``most`` tests."""
     if check is None:
         def check(robot, steps, base):
-            return reach_check(robot, steps, base, coarse=True) or reach_check(robot, steps, base)
+            free = free_at(base) if free_at is not None else None
+            return reach_check(robot, steps, base, coarse=True, free=free) or reach_check(robot, steps, base, free=free)
     started, tested = time.process_time(), 0
     for base in candidate_stances(place, target_xy):
         if any(same_stance(base, a) for a in avoid) or not free(base[0], base[1]):
