@@ -10,8 +10,8 @@ Time is the world's clock; wall time is measured only for latency statistics.
 
 from __future__ import annotations
 
-import re
 import math
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
