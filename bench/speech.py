@@ -82,6 +82,38 @@ COMMANDS = [
     ("household", "fetch the milk for me"),
 ]
 
+#: Held out (issue 17): 27 commands written after the decoder was first tuned on COMMANDS and
+#: before any further tuning, never used to set a parameter; reported apart (--set heldout).
+HELDOUT = [
+    ("kitchen", "open the oven"),
+    ("kitchen", "put the bottle on the table"),
+    ("kitchen", "pick up the cup"),
+    ("kitchen", "grab the bottle"),
+    ("kitchen", "take the pen"),
+    ("kitchen", "don't open the oven"),
+    ("kitchen", "the cup is in the oven"),
+    ("kitchen", "the box is on the counter"),
+    ("kitchen", "close the oven door"),
+    ("kitchen", "put the pen on the table"),
+    ("kitchen", "please make popcorn"),
+    ("kitchen", "never touch the box"),
+    ("kitchen", "pick up the box and put it on the counter"),
+    ("kitchen", "heat the popcorn and then put the cup on the table"),
+    ("kitchen", "the oven is closed"),
+    ("household", "bring me the book"),
+    ("household", "go to the sofa"),
+    ("household", "open the fridge and take the milk out of it"),
+    ("household", "the book is on the shelf"),
+    ("household", "don't go to the bedroom"),
+    ("household", "pick up the coffee"),
+    ("household", "put the book on the dining table"),
+    ("household", "the fridge is open"),
+    ("household", "never enter the kitchen"),
+    ("household", "grab the milk"),
+    ("household", "please close the fridge"),
+    ("household", "go to the shelf and pick up the book"),
+]
+
 
 def synthesise(text: str, path: Path, voice: str, speed: int) -> None:
     raw = path.with_suffix(".raw.wav")
@@ -122,13 +154,16 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=max(1, min(4, (os.cpu_count() or 2))))
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "speech.json"))
     ap.add_argument("--limit", type=int, default=0, help="only the first N commands")
+    ap.add_argument("--set", choices=["tune", "heldout", "all"], default="tune",
+                    help="tune: the 44 commands the decoder was tuned on; heldout: the 27 held out")
     ap.add_argument("--voices", nargs="*", default=VOICES)
     ap.add_argument("--speeds", nargs="*", type=int, default=SPEEDS)
     args = ap.parse_args()
     if shutil.which("espeak-ng") is None:
         print("espeak-ng is not installed", file=sys.stderr)
         return 2
-    commands = COMMANDS[: args.limit] if args.limit else COMMANDS
+    commands = {"tune": COMMANDS, "heldout": HELDOUT, "all": COMMANDS + HELDOUT}[args.set]
+    commands = commands[: args.limit] if args.limit else commands
     jobs = [(w, t, v, s) for v in args.voices for s in args.speeds for w, t in commands]
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(one, jobs))
