@@ -50,6 +50,19 @@ fluent(cooked(F))    :- food(F,_).
 % the gripper's fingers. (cooked/1 is read from the display showing "done".)
 observable(F) :- fluent(F).
 
+% ---- costs: among the shortest plans, the one with the least hand work -----------------------
+% action_cost(A,W) (0 to 15; see domains/README.md): each use of the hand risks a drop or a miss
+% and takes the arm most of a minute; driving is cheap. (Popcorn from the table: open the oven
+% first, then carry the cup straight in, rather than put the cup down on the counter and grasp it
+% again, a plan as short.) The executive adds what it learns of each skill's failures.
+action_cost(grasp(O), 2)     :- object(O).
+action_cost(place(O,P), 2)   :- object(O), place(P).
+action_cost(put_in(O,V), 2)  :- object(O), oven(V).
+action_cost(take_out(O,V), 2) :- object(O), oven(V).
+action_cost(open(V), 1)      :- oven(V).
+action_cost(close(V), 1)     :- oven(V).
+action_cost(press(B), 1)     :- button(B,_).
+
 #defined capacity/2.
 cap(V,N) :- oven(V), capacity(V,N).
 cap(V,1) :- oven(V), not capacity(V,_).

@@ -82,7 +82,7 @@ goal that cannot be reached takes about 12 s to refute at 200 steps)."""
 
 _GROUNDING = ("_kept", "_dropped", "_ground_statements", "_log", "_ctl", "_grounded", "_constraints", "_costs",
               "_stability", "_step_parts", "_values", "_literals", "_query_sym", "_query_at", "_off_from",
-              "_off_known", "_off_sym", "_decoded", "_fluent_sym", "_grounded_fluents", "_grounded_actions",
+              "_off_known", "_off_sym", "_decoded", "_fluent_sym", "_grounded_fluents", "_grounded_actions", "_declared_costs",
               "_fluent_sigs", "_init_sym", "_goal_sym", "_preferences")
 """What a grounding is: the attributes a planner hands to the pool and takes from it."""
 _POOL: dict[tuple, dict] = {}
@@ -275,7 +275,30 @@ class Planner:
                                  "(its objects and places make the fluents)")
         self._init_sym = {f: clingo.Function("kejia_init", [s]) for f, s in self._fluent_sym.items()}
         self._goal_sym = {f: clingo.Function("kejia_goal", [s]) for f, s in self._fluent_sym.items()}
+        self._declared_costs = self._read_declared_costs()
+        if self._declared_costs:  # the domain's own costs: among the shortest plans, the cheapest
+            self._ctl.add("kejia_dcost", ["t"], "#minimize { W@3,kejia_d,A,t : occurs(A,t), action_cost(A,W) }.")
+            self._step_parts.append("kejia_dcost")
+            self._preferences = True
         self._ground_to(1)
+
+    def _read_declared_costs(self) -> dict[str, int]:
+        """The domain's ``action_cost(A,W)`` atoms (see domains/README.md), checked: ``A`` an
+        action, ``W`` a whole number from 0 to :data:`MAX_COST`, one cost per action."""
+        out: dict[str, int] = {}
+        for atom in self._ctl.symbolic_atoms.by_signature("action_cost", 2):
+            action, weight = atom.symbol.arguments
+            where = f"{self.domain_path}: action_cost({action},{weight})"
+            if weight.type != clingo.SymbolType.Number or not 0 <= weight.number <= MAX_COST:
+                raise DomainError(f"{where}: the cost must be a whole number from 0 to {MAX_COST}")
+            text = str(action)
+            if text not in self._grounded_actions:
+                raise DomainError(f"{where}: {text} is not an action (no action({text}))")
+            if text in out and out[text] != weight.number:
+                low, high = sorted((out[text], weight.number))
+                raise DomainError(f"{self.domain_path}: action_cost({text},W): two costs for one action, {low} and {high}")
+            out[text] = weight.number
+        return out
 
     def close(self) -> None:
         """Give this planner's grounding to the process's pool, where the next Planner of the same
@@ -688,7 +711,7 @@ class Planner:
         goal_syms = {self._goal_sym[g]: g for g in goal_list}
         assumptions = [(s, True) for s in [*goal_syms, *guards]]
 
-        optimise = self._set_preferences(costs or {}, stable)
+        optimise = self._set_preferences(costs or {}, stable) or bool(self._declared_costs)
 
         # k = 0 checks the state against the integrity rules and the goals in one call.
         self._ground_to(1)
@@ -713,7 +736,7 @@ class Planner:
                 return self._timeout(k, start)
             if result.satisfiable:
                 if optimise:  # the cheapest (then the most stable) of the plans of this length
-                    if slack > 0 and costs:
+                    if slack > 0 and (costs or self._declared_costs):
                         k = min(k + slack, MAX_HORIZON)
                         self._ground_to(k)
                         self._set_horizon(k, query=True)

@@ -3,10 +3,12 @@ skill records fed back as costs, plan stability."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
 
+from kejia_bt.errors import DomainError
 from kejia_bt.events import Outcome, PlanMade
 from kejia_bt.executive import Executive
 from kejia_bt.planning import Plan, Planner
@@ -28,11 +30,31 @@ CUP_FIRST = ("grasp(cup)", "navigate(counter)", "place(cup,counter)", "open(oven
              "put_in(cup,oven)", "close(oven)", "press(button)", "wait(oven)")
 
 
+def test_the_domains_own_costs_choose_the_plan_with_less_hand_work():
+    # kitchen.lp charges grasp, place, put_in and take_out 2, open, close and press 1: the
+    # oven-first plan (7) beats the cup-first plan (11), which sets the cup down and grasps it again
+    planner = Planner(KITCHEN, POPCORN)
+    assert planner.plan().actions == OVEN_FIRST  # type: ignore[union-attr]
+    assert planner.plan(costs={"navigate(table)": 3}).actions == OVEN_FIRST  # 10 against 11  # type: ignore[union-attr]
+
+
+def test_a_domain_without_costs_has_no_preference_and_bad_costs_are_located(tmp_path):
+    text = KITCHEN.read_text(encoding="utf-8")
+    plain = tmp_path / "kitchen.lp"
+    plain.write_text("\n".join(line for line in text.splitlines() if not line.startswith("action_cost(")), encoding="utf-8")
+    assert Planner(plain, POPCORN).plan().actions in (OVEN_FIRST, CUP_FIRST)  # type: ignore[union-attr]
+    for bad, words in (("action_cost(grasp(O), 16) :- object(O).", "whole number from 0 to 15"),
+                       ("action_cost(fly(cup), 2).", "fly(cup) is not an action"),
+                       ("action_cost(grasp(cup), 3).", "two costs for one action, 2 and 3")):
+        broken = tmp_path / "broken.lp"
+        broken.write_text(text + "\n#program base.\n" + bad + "\n", encoding="utf-8")
+        with pytest.raises(DomainError, match=r"broken\.lp: action_cost\(.*" + re.escape(words)):
+            Planner(broken, POPCORN)
+
+
 def test_costs_change_the_chosen_plan_among_the_shortest():
     planner = Planner(KITCHEN, POPCORN)
-    assert planner.plan().actions in (OVEN_FIRST, CUP_FIRST)  # type: ignore[union-attr]
-    assert planner.plan(costs={"place(cup,counter)": 3}).actions == OVEN_FIRST  # type: ignore[union-attr]
-    assert planner.plan(costs={"navigate(table)": 3}).actions == CUP_FIRST  # type: ignore[union-attr]
+    assert planner.plan(costs={"navigate(table)": 5}).actions == CUP_FIRST  # 12 against 11  # type: ignore[union-attr]
     # a cost in a context: grasping the cup from the counter (the cup-first plan does) costs
     assert planner.plan(costs={("grasp(cup)", "on(cup,counter)"): 5}).actions == OVEN_FIRST  # type: ignore[union-attr]
     # the length comes first: no cost makes a plan longer than the shortest without slack
@@ -59,8 +81,8 @@ def test_slack_lets_a_cheaper_longer_plan_win():
 
 def test_stability_keeps_the_plan_being_replaced_among_equals():
     planner = Planner(KITCHEN, POPCORN)
-    for previous in (OVEN_FIRST, CUP_FIRST):
-        assert planner.plan(stable=previous).actions == previous  # type: ignore[union-attr]
+    for previous in (OVEN_FIRST, CUP_FIRST):  # (the walk back for the cup costing 4: both cost 11)
+        assert planner.plan(costs={"navigate(table)": 4}, stable=previous).actions == previous  # type: ignore[union-attr]
 
 
 def _tree(tmp_path: Path) -> Path:
