@@ -1,9 +1,18 @@
-"""``press(B)``: the oven's heat button, open loop from the head camera's view of the oven.
+"""``press(B)``: the oven's heat button, from the head camera's view of the oven, the last
+centimetres by the end-to-end layer (or open loop).
 
-Look at the oven, put the closed gripper 10 cm in front of the perceived button by IK, advance
-along the button's axis until the arm meets resistance (or the travel is used up), back off,
-tuck the arm, and check the display (heating, or already done, is success). The end-to-end layer
-(Algorithm 3) will take over the last centimetres from :class:`~sim.skills.primitives.Approach`.
+Look at the oven, put the closed gripper 10 cm in front of the perceived button (Algorithm 2's
+RRT reach), then close in:
+
+* ``method = "end_to_end"`` (the default): a line to ``servo_start`` in front of the perceived
+  button, then Algorithm 3 (:class:`~sim.end_to_end.servo.Servo`): the gripper camera's
+  pictures through the button's network, one move per control step, until contact; then a
+  push past the contact. Its confidence guard may hand back to planning (a fresh look);
+* ``method = "open_loop"`` (the paper's baseline): advance along the perceived button's axis
+  until the arm meets resistance (:class:`~sim.skills.primitives.Approach`);
+
+then back off, tuck the arm, and check the display (heating, or already done, is success).
+Without the button's weights (or torch) the end-to-end method falls back to the open loop.
 """
 
 from __future__ import annotations
@@ -14,7 +23,7 @@ from kejia_bt.skills.base import SkillStatus
 from sim.env.agent import TUCK_ARM
 from sim.scene import oven_front, oven_to_world
 from sim.skills.poses import CLOSED
-from sim.skills.primitives import Approach, Joints, Pause, Reach
+from sim.skills.primitives import Approach, Joints, Line, Pause, Reach
 from sim.skills.sequence import ArmSkill
 
 
@@ -28,6 +37,19 @@ class Press(ArmSkill):
     contact_error = 0.01  # rad of arm joint tracking error that means contact
     timeout = 40.0
     redock = False
+    #: how the last centimetres are closed: "end_to_end" (Algorithm 3 on the gripper camera) or
+    #: "open_loop" (along the perceived axis until resistance: the paper's baseline)
+    method = "end_to_end"
+    servo_start = 0.04  # m in front of the perceived button where the end-to-end stage starts
+
+    def closing(self, approach: Approach, button, front):
+        """The primitives that close the last centimetres (see :attr:`method`)."""
+        if self.method == "end_to_end" and _weights_ready():
+            from sim.end_to_end.servo import Servo
+
+            return [Line(approach.pose_at(self.servo_start), "closing in", speed=0.06, optional=True),
+                    Servo("button", -front, "end-to-end", finish="press")]
+        return [approach]
 
     def on_start(self) -> None:
         super().on_start()
@@ -46,7 +68,7 @@ class Press(ArmSkill):
         standoff = approach.pose_at(self.standoff)
         return [  # (a button out of reach from here: the skill looks for another stance)
             Reach(standoff, "in front of the button", speed=0.8, chain=False, done_effort=0.02, avoid=True),
-            approach,
+            *self.closing(approach, button, oven_front(oven)),
             Reach(standoff, "back", speed=0.5, from_readings=True, optional=True, done_effort=math.inf),
             Joints(TUCK_ARM, "tuck", speed=0.8, done_effort=math.inf),
             Pause(4, "check", look_at=self.look_target()),
@@ -63,3 +85,11 @@ class Press(ArmSkill):
     def abort(self) -> None:
         self.robot.ctl.arm_to(TUCK_ARM, speed=0.5)
         self.robot.ctl.base_v = self.robot.ctl.base_w = 0.0
+
+
+def _weights_ready() -> bool:
+    try:
+        from sim.end_to_end.network import shipped
+    except ImportError:  # no torch
+        return False
+    return shipped("button").is_file()

@@ -72,6 +72,9 @@ class ArmSkill(SimSkill):
         self.stance_moves = 0
         self.stance_note = ""  # how the stance was chosen (for the feedback and a failure's words)
         self.hold: Base | None = None  # where the base is held while the moves run (see brake)
+        self.end_to_end_log: list[dict] = []  # a record per end-to-end stage run (sim.end_to_end.servo)
+        self.guard_fired: list[str] = []  # why the end-to-end layer's confidence guard fired, each time
+        self.hand_backs = 0
         if self.redock:
             # a skill that failed half-way may have left the base off its place (a step back)
             place = self.navigation_place()
@@ -194,9 +197,30 @@ class ArmSkill(SimSkill):
 
     def end_to_end(self, target) -> bool:
         """Algorithm 2 handed over near ``target`` (:mod:`sim.skills.manipulate`): the
-        end-to-end layer closes the last centimetres; True when it took over. Until it exists
-        (issue 12) nothing does: the reach runs the rest of its planned path, felt for contact,
-        and the skill's closing moves go on from the configuration they were planned from."""
+        end-to-end layer closes the last centimetres; True when it took over. It does when the
+        script has an end-to-end stage (:class:`~sim.end_to_end.servo.Servo`) after the current
+        step: the moves between are skipped and the stage runs next. Otherwise (a script
+        without one) the reach runs the rest of its planned path, felt for contact, and the
+        skill's closing moves go on from the configuration they were planned from."""
+        later = [j for j in range(self.i + 1, len(self.steps)) if self.steps[j].kind == "end_to_end"]
+        if not later:
+            return False
+        self.i = later[0] - 1  # (the runner's _next() after the reach steps onto the stage)
+        return True
+
+    max_hand_backs = 2  # times the end-to-end layer may hand back to planning in one attempt
+
+    def hand_back(self, why: str):
+        """The end-to-end layer's confidence guard fired (:mod:`sim.end_to_end.guard`): look
+        again (a fresh percept) and plan again (RRT), at most :attr:`max_hand_backs` times; then
+        fail with ``why``. Returns what the primitive returns (False: running; a string: fail)."""
+        self.hand_backs = getattr(self, "hand_backs", 0) + 1
+        if self.hand_backs > self.max_hand_backs:
+            return f"{why} (handed back to planning {self.max_hand_backs} times already)"
+        self.feedback = f"{self.action}: {why}; planning again from a fresh look"
+        self.steps, self.i, self.phase = [], 0, "look"
+        self._point_head()
+        self.wait = self.look_ticks
         return False
 
     def sees_with_gripper(self, point) -> bool:
@@ -308,10 +332,13 @@ class ArmSkill(SimSkill):
         return SkillStatus.RUNNING
 
     def _next(self) -> None:
+        done = self.steps[self.i] if self.i < len(self.steps) else None
         self.i += 1
         self.gripped = False
         if self.hold is None:
             self.hold = self.robot.base_pose()
+        if isinstance(done, Drive):  # the reaches after a drive: planned from where the base now stands
+            self.steps[self.i:] = plan_starts(self, self.steps[self.i:])
 
     def _hold_base(self) -> None:
         """Drive back to where the moves started: along the heading and in yaw (a differential
@@ -331,10 +358,14 @@ def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
     """Turn each chained :class:`Reach` into a joint move to a configuration from which the
     lines and arcs that follow it stay feasible (:func:`chain_starts`; an optional line ends
     the chain: it may stop where IK does). A reach that goes round the scene (``avoid``) becomes
-    Algorithm 2's :class:`~sim.skills.manipulate.Manipulate` to those configurations."""
+    Algorithm 2's :class:`~sim.skills.manipulate.Manipulate` to those configurations. Up to the
+    first move of the base: the reaches after it are planned when it has ended (:meth:`ArmSkill._next`),
+    from where the base then stands."""
     out = list(steps)
     robot = skill.robot
     for i, step in enumerate(steps):
+        if isinstance(step, Drive):
+            break
         if not isinstance(step, Reach):
             continue
         poses = [step.pose] + (chained_poses(steps[i + 1:], step.pose) if step.chain else [])

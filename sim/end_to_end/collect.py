@@ -1,0 +1,325 @@
+"""``kejia collect TARGET``: labelled gripper-camera pictures round a target (Section 6.3).
+
+The paper's reality-simulation-unified method, in the simulator: the gripper is put at poses
+sampled round the target (its working point within ``radius`` of the target, in front of it,
+the hand turned a little), the gripper camera takes a picture with the fingers in view, and
+the picture is labelled with the move that reduces the error (:mod:`sim.end_to_end.labels`),
+from the known poses (the simulator plays the motion-capture system). Every ``chunk`` pictures
+the kitchen is reset (the oven, the objects and the robot's stance move); every picture draws
+its own background colours, light and camera mount, each randomisation switchable (the ablations
+of Table 1). Pictures are taken by IK and a teleport (no physics step), rendered alone with the
+robot's links outside the view hidden (:func:`sim.robot.cameras.capture`): ~7 ms a picture here.
+
+``num_envs`` > 1 runs that many kitchens at once on ManiSkill's GPU backend (same code, batched);
+it needs CUDA and is unmeasured here (no GPU on this machine).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.end_to_end.labels import MOVES, TOLERANCE, error_in_frame, label
+
+APPEARANCE_OFF = {"light_intensity": (1.0, 1.0), "light_tint": (0.0, 0.0), "light_direction": (0.0, 0.0),
+                  "ambient": (0.35, 0.35), "color_jitter": (0.0, 0.0), "head_camera_rot": (0.0, 0.0),
+                  "head_camera_pos": (0.0, 0.0), "hand_camera_rot": (0.0, 0.0), "hand_camera_pos": (0.0, 0.0)}
+#: materials that are the target itself (not background): kept at their colours
+OWN = {"button": ("oven_button",), "cup": ("cup",), "bottle": ("bottle", "bottle_cap"), "pen": ("pen",)}
+
+
+@dataclass
+class CollectConfig:
+    target: str = "button"
+    images: int = 3000
+    radius: float = 0.05  # m: working point within this of the target
+    seed: int = 0
+    image_size: int = 64
+    randomize_background: bool = True
+    randomize_light: bool = True
+    randomize_camera: bool = True
+    chunk: int = 100  # pictures per kitchen (then a reset: the oven, objects, stance move)
+    near_fraction: float = 0.3  # of the poses drawn within radius / 3 (precision near the target)
+    aligned_fraction: float = 0.25  # of the poses drawn with the sideways error near the tolerance ("go" and its edge)
+    tolerance: float = TOLERANCE
+    camera_rot: float = math.radians(3.0)  # rad per axis of the mount's randomisation
+    camera_pos: float = 0.004  # m per axis
+    hand_turn: float = math.radians(2.0)  # rad per axis of the gripper's orientation about the nominal
+    background_shift: float = 0.25  # per colour channel
+    num_envs: int = 1
+
+
+class _Bar:
+    """A progress bar on stderr (tqdm), or nothing."""
+
+    def __init__(self, total: int, desc: str, show: bool) -> None:
+        self.bar = None
+        if show:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=desc, unit="img", file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+
+    def update(self, n: int) -> None:
+        if self.bar is not None:
+            self.bar.update(n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def make_env(num_envs: int = 1):
+    """A kitchen env for collection: the layout randomised per reset, the appearance left to the collector."""
+    import gymnasium as gym
+
+    import sim  # noqa: F401  (registers the env)
+
+    kw = {}
+    if num_envs > 1:
+        import torch
+
+        if not torch.cuda.is_available():
+            from kejia_bt.errors import KejiaError
+
+            raise KejiaError(f"--num-envs {num_envs}: several kitchens at once need ManiSkill's GPU backend (CUDA); "
+                             "this machine has none: use --num-envs 1")
+        kw = {"num_envs": num_envs, "sim_backend": "gpu", "render_backend": "gpu"}
+    return gym.make(sim.ENV_ID, obs_mode="none", randomization=APPEARANCE_OFF, **kw)
+
+
+def _random_rotation(rng, scale: float) -> np.ndarray:
+    from sim.robot.faults import rotation
+
+    return rotation(*rng.uniform(-scale, scale, 3))
+
+
+def _pose_quat(R: np.ndarray) -> np.ndarray:
+    import sapien
+
+    T = np.eye(4)
+    T[:3, :3] = R
+    return np.asarray(sapien.Pose(T).q, float)
+
+
+class Collector:
+    """Takes the labelled pictures of one target (see the module's docstring)."""
+
+    def __init__(self, config: CollectConfig, env=None) -> None:
+        from sim.end_to_end.targets import TARGETS
+
+        if config.target not in TARGETS:
+            raise ValueError(f"unknown target {config.target!r} (targets: {', '.join(TARGETS)})")
+        self.config = config
+        self._own_env = env is None
+        self.env = make_env(config.num_envs) if env is None else env
+        self.u = self.env.unwrapped
+        self.rng = np.random.default_rng(config.seed)
+        self.n_envs = int(getattr(self.u, "num_envs", 1))
+
+    def close(self) -> None:
+        if self._own_env:
+            self.env.close()
+
+    # ---- randomisation --------------------------------------------------------------------------
+    def _appearance(self) -> tuple[np.ndarray, np.ndarray]:
+        """Background colours and light for the next picture; returns (background, light) params."""
+        from sim.env.kitchen import COLORS
+        from sim.env.lighting import randomize_lights
+        from sim.env.params import Randomization
+
+        c, rng, u = self.config, self.rng, self.u
+        shift = rng.uniform(-c.background_shift, c.background_shift, 3) if c.randomize_background else np.zeros(3)
+        own = OWN[c.target]
+        for key, mats in u._mats.items():
+            base = np.array(COLORS[key])
+            # the target keeps its colours; everything else shifts (one shift, each material its own scatter)
+            jitter = 0.0 if key in own else shift + (rng.uniform(-0.08, 0.08, 3) if c.randomize_background else 0.0)
+            color = np.clip(base + jitter, 0.0, 1.0)
+            for m in mats:
+                m.base_color = [*color, 1.0]
+        if c.randomize_light:
+            scale, ambient, direction = rng.uniform(0.5, 1.5), rng.uniform(0.15, 0.55), rng.uniform(-0.5, 0.5)
+        else:
+            scale, ambient, direction = 1.0, 0.35, 0.0
+        R = Randomization(light_intensity=(scale, scale), light_tint=(-0.15, 0.15) if c.randomize_light else (0.0, 0.0),
+                          light_direction=(direction, direction))
+        randomize_lights(u._lights, lambda r: float(rng.uniform(*r)) if r[0] != r[1] else float(r[0]), R)
+        u.scene.set_ambient_light([ambient] * 3)
+        return shift, np.array([scale, ambient, direction])
+
+    def _camera_mount(self) -> np.ndarray:
+        import sapien
+
+        from sim.env.agent import HAND_CAMERA_SMALL, hand_camera_pose
+
+        c = self.config
+        if c.randomize_camera:
+            dp = self.rng.uniform(-c.camera_pos, c.camera_pos, 3)
+            rpy = self.rng.uniform(-c.camera_rot, c.camera_rot, 3)
+        else:
+            dp, rpy = np.zeros(3), np.zeros(3)
+        jitter = sapien.Pose(p=dp.tolist())
+        jitter.rpy = rpy.tolist()
+        self.u._sensors[HAND_CAMERA_SMALL].camera.set_local_pose(hand_camera_pose() * jitter)
+        return np.concatenate([dp, rpy])
+
+    # ---- poses ------------------------------------------------------------------------------------
+    def _offset(self) -> np.ndarray:
+        """A working-point offset (forward, up, left) from the target: in the half ball in front."""
+        c = self.config
+        draw = self.rng.random()
+        if draw < c.aligned_fraction:  # on the approach line, sideways within 1.3 times the tolerance
+            side = self.rng.uniform(-1.3 * c.tolerance, 1.3 * c.tolerance, 2)
+            return np.array([-self.rng.uniform(0.002, c.radius), side[0], side[1]])
+        r = c.radius / 3 if draw < c.aligned_fraction + c.near_fraction else c.radius
+        while True:
+            v = self.rng.uniform(-1, 1, 3)
+            if np.linalg.norm(v) <= 1:
+                break
+        v = v * r
+        v[0] = -max(abs(v[0]), 0.002)  # in front: the working point short of the target
+        return v
+
+    def _kitchen(self, episode: int):
+        """Reset the kitchen (a new oven pose, objects, stance); returns the target spec and a qpos."""
+        from sim.end_to_end.targets import spec
+        from sim.env.agent import qpos_from
+
+        c = self.config
+        self.env.reset(seed=c.seed * 100003 + episode)
+        base0 = np.array(self.u.layout.places[_place(c.target)], float)
+        base = base0 + np.array([*self.rng.uniform(-0.03, 0.03, 2), self.rng.uniform(-0.05, 0.05)])
+        s = spec(self.u, c.target, base=base)
+        q = qpos_from(base=tuple(base), torso=0.3)
+        q[13:15] = 0.0 if c.target == "button" else 0.045
+        return s, q
+
+    def run(self, progress: bool = True) -> tuple[dict, dict]:
+        """Take ``config.images`` pictures; returns (columns, attrs) for :func:`sim.end_to_end.dataset.write`."""
+        import sapien
+        import torch
+
+        from sim.env.agent import HAND_CAMERA_SMALL
+        from sim.robot.cameras import capture
+        from sim.robot.kinematics import ArmKinematics
+
+        c = self.config
+        N = c.images
+        cols = {"images": np.zeros((N, c.image_size, c.image_size, 3), np.uint8), "labels": np.zeros(N, np.int8),
+                "prev_actions": np.zeros(N, np.int8), "error": np.zeros((N, 3), np.float32),
+                "gripper_pose": np.zeros((N, 7), np.float32), "target_point": np.zeros((N, 3), np.float32),
+                "camera_mount": np.zeros((N, 6), np.float32), "light": np.zeros((N, 3), np.float32),
+                "background": np.zeros((N, 3), np.float32), "episode": np.zeros(N, np.int32)}
+        kin = ArmKinematics(self.u.agent.robot)
+        cam = self.u._sensors[HAND_CAMERA_SMALL]
+        if cam.config.width != c.image_size:
+            raise ValueError(f"the small gripper camera is {cam.config.width}x{cam.config.width}, not {c.image_size}")
+        bar = _Bar(N, f"collect {c.target}", progress)
+        i, episode, failures = 0, -1, 0
+        spec_, q = None, None
+        t0 = time.perf_counter()
+        try:
+            while i < N:
+                if spec_ is None or i // c.chunk != episode:
+                    episode = i // c.chunk
+                    spec_, q = self._kitchen(episode)
+                    q_seed = q.copy()
+                batch = min(self.n_envs, N - i)
+                qs, rows = [], []
+                for _ in range(batch):
+                    offset = self._offset()
+                    F = spec_.frame.matrix().T  # frame -> world
+                    tool = spec_.point - F @ offset  # offset = target - tool, in the frame
+                    nominal = spec_.gripper_pose(tool)
+                    R = nominal.to_transformation_matrix()[:3, :3] @ _random_rotation(self.rng, c.hand_turn)
+                    goal = sapien.Pose(p=nominal.p, q=_pose_quat(R))
+                    sol = kin.solve(goal, q_seed)
+                    if sol is None:
+                        failures += 1
+                        if failures > 50 * N:
+                            raise RuntimeError(f"no IK solution round the {c.target} ({failures} tries)")
+                        continue
+                    q_seed = sol
+                    true = kin.fk(sol)  # the "motion capture": where the gripper really is
+                    err = error_in_frame(spec_.tool_point(true), spec_.point, spec_.frame)
+                    qs.append(sol)
+                    rows.append((err, true))
+                if not qs:
+                    continue
+                background, light = self._appearance()
+                mount = self._camera_mount()
+                qt = torch.tensor(np.array(qs + [qs[-1]] * (self.n_envs - len(qs)), np.float32))
+                self.u.agent.robot.set_qpos(qt)
+                obs, _ = capture(self.u, HAND_CAMERA_SMALL, cull=self.n_envs == 1)
+                rgb = obs["rgb"].cpu().numpy()
+                for k, (err, true) in enumerate(rows):
+                    lab = label(err, c.tolerance)
+                    cols["images"][i] = rgb[k]
+                    cols["labels"][i] = lab
+                    cols["prev_actions"][i] = self._previous(err, lab)
+                    cols["error"][i] = err
+                    cols["gripper_pose"][i] = np.concatenate([true.p, true.q])
+                    cols["target_point"][i] = spec_.point
+                    cols["camera_mount"][i] = mount
+                    cols["light"][i] = light
+                    cols["background"][i] = background
+                    cols["episode"][i] = episode
+                    i += 1
+                bar.update(len(rows))
+        finally:
+            bar.close()
+        seconds = time.perf_counter() - t0
+        attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "tolerance": c.tolerance,
+                 "image_size": c.image_size, "randomize_background": c.randomize_background,
+                 "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
+                 "collect_seconds": round(seconds, 2), "ik_failures": failures, "num_envs": self.n_envs}
+        return cols, attrs
+
+    def _previous(self, err: np.ndarray, lab: int) -> int:
+        """The previous move a_{t-1} shown with a picture: most often the move the rule made one
+        step before (from a nearby pose), else any move (a disturbance, the network's own slip)."""
+        if self.rng.random() < 0.6:
+            return int(label(err + self.rng.normal(0.0, 0.003, 3), self.config.tolerance))
+        return int(self.rng.integers(len(MOVES)))
+
+
+def _place(target: str) -> str:
+    from sim.end_to_end.targets import PLACE
+
+    return PLACE[target]
+
+
+def collect(config: CollectConfig, out, command: str = "", progress: bool = True, env=None) -> dict:
+    """Collect and write ``out``; returns the attributes written (with the timing)."""
+    from sim.end_to_end.dataset import write
+
+    collector = Collector(config, env=env)
+    try:
+        cols, attrs = collector.run(progress=progress)
+    finally:
+        collector.close()
+    attrs.update({"command": command, "commit": commit(), "created": time.strftime("%Y-%m-%dT%H:%M:%S")})
+    write(out, cols, attrs)
+    counts = np.bincount(cols["labels"], minlength=len(MOVES))
+    attrs["label_counts"] = dict(zip(MOVES, counts.tolist(), strict=True))
+    return attrs
+
+
+def commit() -> str:
+    """The repository's HEAD commit (with ``+dirty`` if sim/end_to_end has local changes), or ''."""
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=root, capture_output=True, text=True,
+                              timeout=5).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "sim/end_to_end"], cwd=root, capture_output=True,
+                               text=True, timeout=5).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return head + ("+dirty" if dirty and head else "")

@@ -1,0 +1,204 @@
+"""Algorithm 3 of the paper as a motion primitive: the end-to-end control loop.
+
+:class:`Servo` runs one move per control step::
+
+    a_{t-1} = go
+    loop: I_t = the gripper camera's picture; a_t = argmax g(I_t, a_{t-1});
+          move the hand one step along a_t (in the target's approach frame); a_{t-1} = a_t;
+          contact (the arm's joint effort beyond its expected value, the hand held back along
+          the approach): stop
+    target reached (the last move was go): press / close / open the gripper; else fail
+
+The joint "effort" is the tracking error of the arm's position drives (targets vs readings),
+the simulated counterpart of the paper's motor-current spike; its expected value is learnt on
+the way (``contact_factor`` times its running mean in free motion, at least ``contact_error``),
+and a spike counts as contact only when the hand is held back *along the approach* (a push from
+the side is not a contact: the loop carries on and the pictures correct it).
+
+The confidence guard (:mod:`sim.end_to_end.guard`) watches every decision; when it fires the
+hand backs off ``backoff`` and the skill hands back to RRT planning with a fresh percept
+(:meth:`sim.skills.sequence.ArmSkill.hand_back`). Every run leaves its record in
+``skill.end_to_end_log`` (moves, guard firings, contact, rates).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from sim.end_to_end.guard import ConfidenceGuard
+from sim.end_to_end.labels import GO, MOVES, ApproachFrame
+from sim.env.agent import Q_ARM
+from sim.skills.primitives import Primitive, Progress
+
+if TYPE_CHECKING:
+    from sim.skills.sequence import ArmSkill
+
+_POLICIES: dict = {}
+
+
+def policy_for(target: str, path=None):
+    """The shipped (or given) weights of ``target`` as a :class:`~sim.end_to_end.network.Policy`, loaded once."""
+    from sim.end_to_end.network import Policy, shipped
+
+    key = str(path or shipped(target))
+    if key not in _POLICIES:
+        _POLICIES[key] = Policy.for_target(target, path)
+    return _POLICIES[key]
+
+
+class Servo(Primitive):
+    """Algorithm 3 towards ``target`` (a shipped target's name: its weights) along ``forward``
+    (the approach direction, from what the robot perceived), ``up`` the frame's up hint.
+    ``finish``: "press" (push ``press_depth`` past the contact for ``hold`` ticks), or None
+    (the primitive's ``gripper`` option closes/opens the fingers once done)."""
+
+    kind = "end_to_end"
+
+    def __init__(self, target: str, forward, label: str = "", *, up=(0.0, 0.0, 1.0), policy=None, step: float = 0.002,
+                 contact_error: float = 0.008, contact_factor: float = 3.0, contact_depth: float = 0.0015,
+                 max_steps: int = 160, max_travel: float = 0.08, finish: str | None = None, press_depth: float = 0.006,
+                 hold: int = 6, backoff: float = 0.03, guard: ConfidenceGuard | None = None, **options) -> None:
+        super().__init__(label or "end-to-end", **options)
+        self.target = target
+        self.frame = ApproachFrame.of(forward, up)
+        self.policy = policy
+        self.step, self.contact_error, self.contact_factor, self.contact_depth = step, contact_error, contact_factor, contact_depth
+        self.max_steps, self.max_travel, self.finish = max_steps, max_travel, finish
+        self.press_depth, self.hold, self.backoff = press_depth, hold, backoff
+        self.guard = guard or ConfidenceGuard(step=step)
+        self.prev = GO
+        self.moves: list[int] = []
+        self.margins: list[float] = []
+        self.contact: bool | None = None
+        self.fired: str | None = None
+        self._goal: np.ndarray | None = None  # the working point's commanded position (gripper_link origin)
+        self._R: np.ndarray | None = None  # the hand's orientation, held
+        self._free_effort: list[float] = []
+        self._hold = 0
+        self._backing = False
+        self._travel = 0.0
+        self._wall: list[float] = []
+        self._infer: list[float] = []
+        self._last_wall: float | None = None
+
+    # ---- helpers ------------------------------------------------------------------------------------
+    def _pose(self, p):
+        import sapien
+
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = self._R, p
+        return sapien.Pose(T)
+
+    def _command(self, skill: ArmSkill, p, speed: float | None = None) -> bool:
+        robot = skill.robot
+        q_init = robot.commanded_qpos()
+        q = robot.ik(self._pose(p), q_init=q_init, max_jump=0.3)
+        if q is None:
+            q = robot.ik(self._pose(p), q_init=q_init)
+        if q is None:
+            return False
+        if speed is None:
+            robot.ctl.arm = q[Q_ARM]
+            robot.ctl.arm_goal = q[Q_ARM]
+        else:
+            robot.ctl.arm_to(q[Q_ARM], speed=speed)
+        return True
+
+    def _held_back(self, skill: ArmSkill) -> float:
+        """How far the hand is held back along the approach (m): commanded minus read, forward."""
+        robot = skill.robot
+        d = np.asarray(robot.fk(robot.commanded_qpos()).p, float) - np.asarray(robot.fk(robot.qpos()).p, float)
+        along = float(d @ self.frame.forward)
+        return along if along >= 0.7 * float(np.linalg.norm(d)) else 0.0
+
+    def expected_effort(self) -> float:
+        if not self._free_effort:
+            return self.contact_error
+        return max(self.contact_error, self.contact_factor * float(np.mean(self._free_effort[-20:])))
+
+    def record(self) -> dict:
+        wall = np.diff(self._wall) if len(self._wall) > 1 else np.array([])
+        return {"target": self.target, "moves": len(self.moves), "counts": {m: self.moves.count(i) for i, m in enumerate(MOVES)},
+                "contact": self.contact, "guard": self.fired, "last_move": MOVES[self.prev],
+                "min_margin": round(min(self.margins), 3) if self.margins else None,
+                "loop_hz_wall": round(1.0 / float(np.median(wall)), 1) if len(wall) else None,
+                "infer_ms": round(1e3 * float(np.median(self._infer)), 3) if self._infer else None}
+
+    # ---- the loop -------------------------------------------------------------------------------------
+    def advance(self, skill: ArmSkill) -> Progress:
+        robot = skill.robot
+        now = time.perf_counter()
+        if self._goal is None:
+            if self.policy is None:
+                self.policy = policy_for(self.target)
+            pose = robot.fk(robot.commanded_qpos())
+            self._goal = np.asarray(pose.p, float)
+            self._R = pose.to_transformation_matrix()[:3, :3]
+            skill.end_to_end_log.append(self.record())
+        if self._backing:  # the guard fired: back off, then hand back to planning
+            if robot.ctl.arm_settled():
+                skill.end_to_end_log[-1] = self.record()
+                return skill.hand_back(f"end-to-end {self.target}: {self.fired}")
+            return False
+        if self.contact is not None:  # pressing: hold past the contact, then done
+            if self._hold > 0:
+                self._hold -= 1
+                return False
+            skill.end_to_end_log[-1] = self.record()
+            if self.prev != GO:
+                return (f"end-to-end {self.target}: contact before the target was reached "
+                        f"(the last move was {MOVES[self.prev]}, after {len(self.moves)} moves)")
+            return True
+        effort = robot.arm_effort_error()
+        if self.moves and effort > self.expected_effort() and self._held_back(skill) > self.contact_depth:
+            # Algorithm 3, line 8: collision detected: stop (then press / close / open)
+            self.contact = True
+            skill.feedback = f"{skill.action}: end-to-end: contact after {len(self.moves)} moves"
+            if self.finish == "press":  # push on past the contact for a moment
+                self._command(skill, robot.fk(robot.qpos()).p + self.frame.forward * self.press_depth)
+            else:
+                robot.ctl.arm = robot.qpos()[Q_ARM]
+                robot.ctl.arm_goal = robot.ctl.arm.copy()
+            self._hold = self.hold
+            skill.end_to_end_log[-1] = self.record()
+            return False
+        if self.moves:
+            self._free_effort.append(effort)
+        if len(self.moves) >= self.max_steps or self._travel > self.max_travel:
+            why = (f"no contact after {len(self.moves)} moves" if len(self.moves) >= self.max_steps
+                   else f"no contact after {self._travel * 100:.0f} cm forward")
+            return self._fire(skill, why)
+        t = time.perf_counter()
+        move, margin, _probs = self.policy.decide(robot.hand_image(self.policy.meta.get("image_size", 64)), self.prev)
+        self._infer.append(time.perf_counter() - t)
+        self.moves.append(move)
+        self.margins.append(margin)
+        why = self.guard.update(move, margin)
+        if why is not None:
+            return self._fire(skill, why)
+        self._goal = self._goal + self.frame.step(move, self.step)
+        if move == GO:
+            self._travel += self.step
+        if not self._command(skill, self._goal):
+            return f"end-to-end {self.target}: no IK solution for the next move ({MOVES[move]})"
+        self.prev = move  # (Algorithm 3, line 7: the move made is the next step's a_{t-1})
+        self._wall.append(now)
+        skill.feedback = f"{skill.action}: end-to-end: {MOVES[move]} (margin {margin:.2f}, {len(self.moves)} moves)"
+        if len(self.moves) % 10 == 0:
+            skill.end_to_end_log[-1] = self.record()
+        return False
+
+    def _fire(self, skill: ArmSkill, why: str) -> Progress:
+        """The guard fired: back off along the approach, then hand back (see :meth:`advance`)."""
+        self.fired = why
+        skill.guard_fired.append(why)
+        skill.end_to_end_log[-1] = self.record()
+        robot = skill.robot
+        back = np.asarray(robot.fk(robot.qpos()).p, float) - self.frame.forward * self.backoff
+        self._backing = True
+        if not self._command(skill, back, speed=0.4):
+            return skill.hand_back(f"end-to-end {self.target}: {why}")
+        return False

@@ -1,0 +1,69 @@
+"""The shipped targets of the end-to-end layer: where each is, how the gripper comes at it.
+
+A :class:`TargetSpec` says, for one kitchen (ground truth: data collection and scoring), the
+target point, the approach frame (:class:`~sim.end_to_end.labels.ApproachFrame`), the base pose
+the robot works from, how far ahead of ``gripper_link``'s origin the working point of the hand
+lies (``reach``) and the finger target. The approaches are those of the skills: the press's
+closed finger tips along the button's axis (:mod:`sim.skills.press`); the side grasp of the cup
+and the bottle, tilted down; the top grasp of the pen (:mod:`sim.skills.grasping`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sapien
+
+from sim.end_to_end.labels import ApproachFrame
+from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, look_pose, pitched
+
+TARGETS = ("button", "cup", "bottle", "pen")
+PRESS_REACH = 0.035  # m from gripper_link's origin to the closed finger tips (Press.finger_reach)
+#: the kitchen's place each target is worked at
+PLACE = {"button": "counter", "cup": "table", "bottle": "counter", "pen": "table"}
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    name: str
+    point: np.ndarray  # world point the hand's working point should reach
+    frame: ApproachFrame
+    base: tuple[float, float, float]
+    reach: float
+    finger: float
+
+    def gripper_pose(self, tool_point) -> sapien.Pose:
+        """The nominal gripper_link pose with its working point at ``tool_point``."""
+        p = np.asarray(tool_point, float) - self.frame.forward * self.reach
+        return look_pose(p, self.frame.forward, up=self.frame.up)
+
+    def tool_point(self, gripper: sapien.Pose) -> np.ndarray:
+        """The hand's working point for a gripper_link pose (``reach`` along its x axis)."""
+        R = gripper.to_transformation_matrix()[:3, :3]
+        return np.asarray(gripper.p, float) + R[:, 0] * self.reach
+
+
+def spec(env, name: str, base=None) -> TargetSpec:
+    """Target ``name`` in the kitchen ``env`` (unwrapped) as the simulator has it now."""
+    from sim.perception import TEMPLATES
+
+    if name not in TARGETS:
+        raise ValueError(f"unknown target {name!r} (targets: {', '.join(TARGETS)})")
+    base = tuple(env.layout.places[PLACE[name]]) if base is None else tuple(base)
+    if name == "button":
+        g = env.oven_geom
+        button = env.oven_world_point(g.button_point())
+        out = env.oven_world_point(g.button_point() + np.array([1.0, 0.0, 0.0])) - button
+        out = out / np.linalg.norm(out)
+        return TargetSpec(name, button, ApproachFrame.of(-out), base, PRESS_REACH, CLOSED)
+    pos = env.objects[name].pose.p[0].cpu().numpy().astype(float)
+    a = np.array([pos[0] - base[0], pos[1] - base[1], 0.0])
+    a /= np.linalg.norm(a)
+    t = TEMPLATES.get(name)
+    height = t.height if t else 0.09
+    if name in ("cup", "bottle"):  # the side grasp (Grasp.script)
+        point = np.array([pos[0], pos[1], pos[2] - height / 2 + min(0.6 * height, 0.07)])
+        return TargetSpec(name, point, ApproachFrame.of(pitched(a, SIDE_PITCH)), base, GRASP_OFFSET, OPEN)
+    # the pen: from above, the hand's top towards the robot's heading
+    return TargetSpec(name, pos, ApproachFrame.of([0.0, 0.0, -1.0], up_hint=a), base, GRASP_OFFSET, OPEN)
