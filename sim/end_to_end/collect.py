@@ -2,7 +2,7 @@
 
 The paper's reality-simulation-unified method, in the simulator: the gripper is put at poses
 sampled round the target (its working point within ``radius`` of the target, in front of it,
-the hand turned a little), the gripper camera takes a picture with the fingers in view, and
+the hand turned a little), the gripper camera takes an RGB-D picture with the fingers in view, and
 the picture is labelled with the move that reduces the error (:mod:`sim.end_to_end.labels`),
 from the known poses (the simulator plays the motion-capture system). Every ``chunk`` pictures
 the kitchen is reset (the oven, the objects and the robot's stance move); every picture draws
@@ -209,7 +209,8 @@ class Collector:
 
         c = self.config
         N = c.images
-        cols = {"images": np.zeros((N, c.image_size, c.image_size, 3), np.uint8), "labels": np.zeros(N, np.int8),
+        cols = {"images": np.zeros((N, c.image_size, c.image_size, 3), np.uint8),
+                "depth": np.zeros((N, c.image_size, c.image_size), np.uint16), "labels": np.zeros(N, np.int8),
                 "prev_actions": np.zeros(N, np.int8), "error": np.zeros((N, 3), np.float32),
                 "gripper_pose": np.zeros((N, 7), np.float32), "target_point": np.zeros((N, 3), np.float32),
                 "camera_mount": np.zeros((N, 6), np.float32), "light": np.zeros((N, 3), np.float32),
@@ -254,11 +255,13 @@ class Collector:
                 mount = self._camera_mount()
                 qt = torch.tensor(np.array(qs + [qs[-1]] * (self.n_envs - len(qs)), np.float32))
                 self.u.agent.robot.set_qpos(qt)
-                obs, _ = capture(self.u, HAND_CAMERA_SMALL, cull=self.n_envs == 1)
+                obs, _ = capture(self.u, HAND_CAMERA_SMALL, depth=True, cull=self.n_envs == 1)
                 rgb = obs["rgb"].cpu().numpy()
+                depth = np.clip(obs["depth"][..., 0].cpu().numpy(), 0, None).astype(np.uint16)
                 for k, (err, true) in enumerate(rows):
                     lab = label(err, c.tolerance)
                     cols["images"][i] = rgb[k]
+                    cols["depth"][i] = depth[k]
                     cols["labels"][i] = lab
                     cols["prev_actions"][i] = self._previous(err, lab)
                     cols["error"][i] = err

@@ -3,6 +3,7 @@
 One file holds one target's labelled pictures::
 
     images        uint8   (N, S, S, 3)   gripper-camera RGB, S = image_size (64)
+    depth         uint16  (N, S, S)      the gripper camera's depth (mm; 0: nothing within its range)
     labels        int8    (N,)           the move that reduces the error (labels.MOVES index)
     prev_actions  int8    (N,)           the previous move a_{t-1} given with the picture
     error         float32 (N, 3)         target - working point, (forward, up, left) in the approach frame (m)
@@ -35,6 +36,7 @@ FORMAT = "kejia-end-to-end-v1"
 #: dataset -> (dtype, shape after N; None: the image size)
 COLUMNS: dict[str, tuple[str, tuple]] = {
     "images": ("uint8", (None, None, 3)),
+    "depth": ("uint16", (None, None)),
     "labels": ("int8", ()),
     "prev_actions": ("int8", ()),
     "error": ("float32", (3,)),
@@ -80,7 +82,7 @@ def write(path: str | Path, columns: dict[str, np.ndarray], attrs: dict) -> None
     with h5py.File(path, "w") as f:
         for name, (dtype, _shape) in COLUMNS.items():
             data = np.asarray(columns[name], dtype=dtype)
-            kw = {"compression": "lzf", "chunks": (min(256, max(1, len(data))), *data.shape[1:])} if name == "images" else {}
+            kw = {"compression": "lzf", "chunks": (min(256, max(1, len(data))), *data.shape[1:])} if name in ("images", "depth") else {}
             f.create_dataset(name, data=data, **kw)
         for key in (*ATTRS, *(k for k in attrs if k not in ATTRS)):  # the schema's, then any extra
             value = FORMAT if key == "format" else attrs[key]

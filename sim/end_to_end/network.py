@@ -1,7 +1,10 @@
 """``g(I_t, a_{t-1})``: the end-to-end layer's network (Fig. 3 of the paper), and its weights files.
 
 An AlexNet-style CNN kept small for real-time control: four convolutions with ReLU and max
-pooling over the 64x64 RGB picture, the previous move (one-hot) joined to the flattened
+pooling over the 64x64 RGB-D picture of the gripper camera (colour, and depth as a fourth
+channel: with colour alone a target's height in the picture confounds its height and its
+distance, the camera looking down past the fingers; measured: 76 % validation accuracy and a
+servo that rocked up and down at 4 cm), the previous move (one-hot) joined to the flattened
 features, two fully connected layers, 5 outputs ``[go, up, down, left, right]`` (logits;
 trained with cross-entropy). ~0.2 M parameters, ~9 M multiply-adds a picture.
 
@@ -21,6 +24,8 @@ from kejia_bt.errors import KejiaError
 from sim.end_to_end.labels import MOVES
 
 WEIGHTS = Path(__file__).resolve().parent / "weights"
+CHANNELS = 4  # R, G, B, depth
+DEPTH_RANGE_MM = 300.0  # depth channel: mm / this, clipped to [0, 1] (nothing seen: 1)
 
 
 class EndToEndNet(nn.Module):
@@ -28,7 +33,7 @@ class EndToEndNet(nn.Module):
         super().__init__()
         self.image_size, self.n_moves = image_size, n_moves
         self.features = nn.Sequential(
-            nn.Conv2d(3, 24, 5, stride=2, padding=2), nn.ReLU(inplace=True), nn.MaxPool2d(2),  # 16x16
+            nn.Conv2d(CHANNELS, 24, 5, stride=2, padding=2), nn.ReLU(inplace=True), nn.MaxPool2d(2),  # 16x16
             nn.Conv2d(24, 48, 3, padding=1), nn.ReLU(inplace=True), nn.MaxPool2d(2),  # 8x8
             nn.Conv2d(48, 64, 3, padding=1), nn.ReLU(inplace=True),
             nn.Conv2d(64, 64, 3, padding=1), nn.ReLU(inplace=True), nn.MaxPool2d(2),  # 4x4
@@ -38,17 +43,19 @@ class EndToEndNet(nn.Module):
                                   nn.Linear(128, n_moves))
 
     def forward(self, images: torch.Tensor, prev: torch.Tensor) -> torch.Tensor:
-        """``images`` (B, 3, S, S) float in [0, 1]; ``prev`` (B, 5) one-hot; returns logits (B, 5)."""
+        """``images`` (B, 4, S, S) float in [0, 1] (:func:`to_input`); ``prev`` (B, 5) one-hot; returns logits (B, 5)."""
         x = self.features(images).flatten(1)
         return self.head(torch.cat([x, prev], dim=1))
 
 
-def to_input(images: np.ndarray) -> torch.Tensor:
-    """uint8 (B, S, S, 3) or (S, S, 3) -> float (B, 3, S, S) in [0, 1]."""
-    a = np.asarray(images)
+def to_input(images: np.ndarray, depth: np.ndarray) -> torch.Tensor:
+    """RGB uint8 (B, S, S, 3) or (S, S, 3) and depth mm (B, S, S) or (S, S) -> float (B, 4, S, S) in [0, 1]."""
+    a, d = np.asarray(images), np.asarray(depth, np.float32)
     if a.ndim == 3:
-        a = a[None]
-    return torch.from_numpy(np.ascontiguousarray(a)).permute(0, 3, 1, 2).float().div_(255.0)
+        a, d = a[None], d[None]
+    rgb = torch.from_numpy(np.ascontiguousarray(a)).permute(0, 3, 1, 2).float().div_(255.0)
+    d = np.where(d <= 0, DEPTH_RANGE_MM, d) / DEPTH_RANGE_MM
+    return torch.cat([rgb, torch.from_numpy(np.clip(d, 0.0, 1.0).astype(np.float32))[:, None]], dim=1)
 
 
 def save(net: EndToEndNet, path: str | Path, meta: dict) -> None:
@@ -95,6 +102,14 @@ class Policy:
         self.meta = meta or {}
         if threads:
             torch.set_num_threads(threads)
+        self._fast = None  # the network traced for inference (measured: 1.4 -> 1.0 ms a picture here)
+        try:
+            with torch.inference_mode():
+                s = net.image_size
+                example = (torch.zeros(1, CHANNELS, s, s), torch.zeros(1, net.n_moves))
+                self._fast = torch.jit.optimize_for_inference(torch.jit.trace(net, example))
+        except Exception:  # (tracing is an optimisation only)
+            self._fast = None
 
     @staticmethod
     def for_target(target: str, path: str | Path | None = None) -> Policy:
@@ -102,12 +117,14 @@ class Policy:
         return Policy(net, meta)
 
     @torch.inference_mode()
-    def probabilities(self, image: np.ndarray, prev: int) -> np.ndarray:
+    def probabilities(self, image: np.ndarray, depth: np.ndarray, prev: int) -> np.ndarray:
         p = torch.zeros(1, self.net.n_moves)
         p[0, int(prev)] = 1.0
-        return torch.softmax(self.net(to_input(image), p), dim=1)[0].numpy()
+        net = self._fast or self.net
+        return torch.softmax(net(to_input(image, depth), p), dim=1)[0].numpy()
 
-    def decide(self, image: np.ndarray, prev: int) -> tuple[int, float, np.ndarray]:
-        probs = self.probabilities(image, prev)
+    def decide(self, image: np.ndarray, depth: np.ndarray, prev: int) -> tuple[int, float, np.ndarray]:
+        """The move (index), the margin between the best two probabilities, all probabilities."""
+        probs = self.probabilities(image, depth, prev)
         order = np.argsort(probs)[::-1]
         return int(order[0]), float(probs[order[0]] - probs[order[1]]), probs

@@ -3,7 +3,7 @@
 :class:`Servo` runs one move per control step::
 
     a_{t-1} = go
-    loop: I_t = the gripper camera's picture; a_t = argmax g(I_t, a_{t-1});
+    loop: I_t = the gripper camera's RGB-D picture; a_t = argmax g(I_t, a_{t-1});
           move the hand one step along a_t (in the target's approach frame); a_{t-1} = a_t;
           contact (the arm's joint effort beyond its expected value, the hand held back along
           the approach): stop
@@ -82,6 +82,7 @@ class Servo(Primitive):
         self._travel = 0.0
         self._wall: list[float] = []
         self._infer: list[float] = []
+        self._render: list[float] = []
         self._last_wall: float | None = None
 
     # ---- helpers ------------------------------------------------------------------------------------
@@ -125,7 +126,8 @@ class Servo(Primitive):
                 "contact": self.contact, "guard": self.fired, "last_move": MOVES[self.prev],
                 "min_margin": round(min(self.margins), 3) if self.margins else None,
                 "loop_hz_wall": round(1.0 / float(np.median(wall)), 1) if len(wall) else None,
-                "infer_ms": round(1e3 * float(np.median(self._infer)), 3) if self._infer else None}
+                "infer_ms": round(1e3 * float(np.median(self._infer)), 3) if self._infer else None,
+                "render_ms": round(1e3 * float(np.median(self._render)), 2) if self._render else None}
 
     # ---- the loop -------------------------------------------------------------------------------------
     def advance(self, skill: ArmSkill) -> Progress:
@@ -172,8 +174,11 @@ class Servo(Primitive):
                    else f"no contact after {self._travel * 100:.0f} cm forward")
             return self._fire(skill, why)
         t = time.perf_counter()
-        move, margin, _probs = self.policy.decide(robot.hand_image(self.policy.meta.get("image_size", 64)), self.prev)
-        self._infer.append(time.perf_counter() - t)
+        rgb, depth = robot.hand_rgbd(self.policy.meta.get("image_size", 64))
+        t1 = time.perf_counter()
+        move, margin, _probs = self.policy.decide(rgb, depth, self.prev)
+        self._infer.append(time.perf_counter() - t1)
+        self._render.append(t1 - t)
         self.moves.append(move)
         self.margins.append(margin)
         why = self.guard.update(move, margin)

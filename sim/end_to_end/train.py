@@ -60,10 +60,10 @@ def accuracy(net: EndToEndNet, images: torch.Tensor, prev: torch.Tensor, labels:
     return right / len(labels)
 
 
-def train(images: np.ndarray, labels: np.ndarray, prev: np.ndarray, episodes: np.ndarray, config: TrainConfig,
-          progress: bool = True, log=None) -> tuple[EndToEndNet, dict]:
-    """Train on arrays (uint8 images (N, S, S, 3), moves, previous moves, kitchens); returns the
-    network (best validation epoch) and a report."""
+def train(images: np.ndarray, depth: np.ndarray, labels: np.ndarray, prev: np.ndarray, episodes: np.ndarray,
+          config: TrainConfig, progress: bool = True) -> tuple[EndToEndNet, dict]:
+    """Train on arrays (uint8 RGB (N, S, S, 3), depth mm (N, S, S), moves, previous moves,
+    kitchens); returns the network (best validation epoch) and a report."""
     torch.manual_seed(config.seed)
     device = torch.device(config.device or ("cuda" if torch.cuda.is_available() else "cpu"))
     if device.type == "cpu":
@@ -76,7 +76,7 @@ def train(images: np.ndarray, labels: np.ndarray, prev: np.ndarray, episodes: np
         lr = SCRATCH_LR if config.lr is None else config.lr
     net = net.to(device)
     tr, va = split(episodes, config.val_fraction)
-    X, P = to_input(images).to(device), torch.from_numpy(one_hot(prev)).to(device)
+    X, P = to_input(images, depth).to(device), torch.from_numpy(one_hot(prev)).to(device)
     Y = torch.from_numpy(np.asarray(labels, np.int64)).to(device)
     opt = torch.optim.Adam(net.parameters(), lr=lr)
     # classes weighted by their rarity ("go" is the rarest, and the one that makes progress)

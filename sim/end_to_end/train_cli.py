@@ -54,7 +54,7 @@ def run(args) -> int:
     data = read(args.data)
     config = TrainConfig(epochs=args.epochs, lr=args.lr, time_limit=args.time_limit, seed=args.seed,
                          pretrained=args.pretrained)
-    net, report = train(data.images, data.labels, data.prev_actions, data.episode, config, progress=not args.quiet)
+    net, report = train(data.images, data.depth, data.labels, data.prev_actions, data.episode, config, progress=not args.quiet)
     command = "kejia train " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia train {args.data}"
     meta = {"target": data.attrs["target"], "command": command, "data": {k: data.attrs[k] for k in (
         "target", "seed", "radius", "tolerance", "randomize_background", "randomize_light", "randomize_camera",

@@ -206,6 +206,18 @@ class Robot:
             rgb = cv2.resize(rgb, (size, size), interpolation=cv2.INTER_AREA)
         return rgb
 
+    def hand_rgbd(self, size: int = HAND_SMALL_SIZE) -> tuple[np.ndarray, np.ndarray]:
+        """The small gripper camera's RGB (with the colour noise) and depth (mm, uint16) at
+        ``size`` (its own size), mounted where the main one is now: the end-to-end layer's input."""
+        sensors = self._env._sensors
+        sensors[HAND_CAMERA_SMALL].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
+        obs = capture(self._env, HAND_CAMERA_SMALL, depth=True)[0]
+        rgb = self.faults.image(obs["rgb"][0].cpu().numpy())
+        depth = np.clip(obs["depth"][0, ..., 0].cpu().numpy(), 0, None).astype(np.uint16)
+        if rgb.shape[0] != size:
+            raise ValueError(f"the small gripper camera is {rgb.shape[0]} pixels, not {size}")
+        return rgb, depth
+
     # ---- the base (kejia_bt.navigation.interfaces.BaseController) --------------------------------
     def laser_scan(self) -> LaserScan:
         """A sweep of the simulated laser (PhysX raycasts at Fetch's laser_link)."""

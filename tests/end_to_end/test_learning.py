@@ -22,7 +22,8 @@ def toy(n: int = 250, seed: int = 0, size: int = 64):
     for i, m in enumerate(labels):
         r, c = corners[m]
         images[i, r:r + 14, c:c + 14] = 230
-    cols = {"images": images, "labels": labels.astype(np.int8), "prev_actions": rng.integers(0, 5, n).astype(np.int8),
+    depth = np.full((n, size, size), 200, np.uint16)
+    cols = {"images": images, "depth": depth, "labels": labels.astype(np.int8), "prev_actions": rng.integers(0, 5, n).astype(np.int8),
             "error": rng.normal(0, 0.01, (n, 3)), "gripper_pose": np.tile([0, 0, 1, 1, 0, 0, 0], (n, 1)),
             "target_point": np.zeros((n, 3)), "camera_mount": np.zeros((n, 6)), "light": np.ones((n, 3)),
             "background": np.zeros((n, 3)), "episode": np.arange(n) // 25}
@@ -70,16 +71,16 @@ def test_a_tiny_training_run_learns_a_separable_toy_set(tmp_path):
     from sim.end_to_end.train import TrainConfig, train
 
     cols, _ = toy(250)
-    net, report = train(cols["images"], cols["labels"], cols["prev_actions"], cols["episode"],
+    net, report = train(cols["images"], cols["depth"], cols["labels"], cols["prev_actions"], cols["episode"],
                         TrainConfig(epochs=8, time_limit=60), progress=False)
     assert report["val_accuracy"] >= 0.9, report
     test, _ = toy(60, seed=1)
     path = tmp_path / "w.pt"
     save(net, path, {"target": "button"})
     policy = Policy(*load(path))
-    moves = [policy.decide(img, 0)[0] for img in test["images"]]
+    moves = [policy.decide(img, d, 0)[0] for img, d in zip(test["images"], test["depth"], strict=True)]
     assert np.mean(np.array(moves) == test["labels"]) >= 0.9
-    assert 0.0 <= policy.decide(test["images"][0], 0)[1] <= 1.0
+    assert 0.0 <= policy.decide(test["images"][0], test["depth"][0], 0)[1] <= 1.0
 
 
 def test_the_cli_answers_bad_input_with_one_line_and_exit_2(tmp_path, capsys):

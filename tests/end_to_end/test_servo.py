@@ -64,9 +64,9 @@ class ScriptedArm:
     def arm_effort_error(self):
         return float(np.abs(self.ctl.arm - self.true).max())
 
-    def hand_image(self, size=64):
+    def hand_rgbd(self, size=64):
         self.images += 1
-        return np.zeros((size, size, 3), np.uint8)
+        return np.zeros((size, size, 3), np.uint8), np.full((size, size), 150, np.uint16)
 
 
 class Scripted:
@@ -75,7 +75,7 @@ class Scripted:
     def __init__(self, moves=(), margin=0.9):
         self.moves, self.margin, self.meta, self.seen = list(moves), margin, {"image_size": 64}, []
 
-    def decide(self, image, prev):
+    def decide(self, image, depth, prev):
         self.seen.append(prev)
         move = self.moves.pop(0) if self.moves else GO
         return move, self.margin, np.eye(5)[move]

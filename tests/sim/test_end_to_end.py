@@ -1,0 +1,65 @@
+"""The end-to-end layer in the kitchen: Algorithm 3 with the shipped button weights presses the
+heat button from 3 cm off it (sideways and up), and stops on the contact."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.sim
+
+
+class _Stage:
+    """What the Servo needs of its skill (the real ArmSkill gives the same)."""
+
+    def __init__(self, robot):
+        self.robot, self.action, self.feedback = robot, "press(button)", ""
+        self.end_to_end_log, self.guard_fired, self.handed_back = [], [], []
+
+    def hand_back(self, why):
+        self.handed_back.append(why)
+        return why
+
+
+def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
+    pytest.importorskip("torch")
+    from sim.end_to_end.network import shipped
+    from sim.end_to_end.servo import Servo
+    from sim.end_to_end.targets import spec
+    from sim.env.agent import Q_ARM
+    from sim.navigation import teleport
+    from sim.skills.poses import CLOSED
+    from sim.world import SapienWorld
+
+    assert shipped("button").is_file(), "the button's weights are committed"
+    world = SapienWorld.around(kitchen, seed=0)
+    world.people.put_in_oven("cup")
+    teleport(world, world.places["counter"])
+    robot = world.robot
+    s = spec(kitchen, "button", base=robot.base_pose())
+    # the finger tips 4 cm in front of the button, 2 cm to its right and 2.2 cm below: 3 cm off its axis
+    tool = s.point - s.frame.forward * 0.04 - s.frame.left * 0.02 - s.frame.up * 0.022
+    q = robot.ik(s.gripper_pose(tool), q_init=robot.qpos())
+    assert q is not None
+    robot.ctl.torso, robot.ctl.finger = robot.ctl.torso, CLOSED
+    robot.ctl.arm_to(q[Q_ARM], speed=0.8)
+    for _ in range(200):
+        world.step()
+        if robot.ctl.arm_settled() and robot.arm_effort_error() < 0.01:
+            break
+    servo = Servo("button", s.frame.forward, finish="press")
+    stage = _Stage(robot)
+    result = False
+    for _ in range(300):
+        result = servo.advance(stage)
+        if result is not False:
+            break
+        world.step()
+    record = stage.end_to_end_log[-1]
+    assert result is True, (result, record)
+    assert record["contact"] and record["counts"]["right"] + record["counts"]["left"] >= 5, record
+    for _ in range(10):
+        world.step()
+    m = kitchen.mechanics
+    assert bool(m.heating[0] or m.done[0]), record
+    assert not stage.guard_fired
