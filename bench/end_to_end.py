@@ -107,8 +107,8 @@ def main(argv=None) -> int:
     conditions = [c for c in args.conditions.split(",") if c]
     import gymnasium as gym
 
-    from sim.env import ENV_ID
     from sim.end_to_end.network import shipped
+    from sim.env import ENV_ID
 
     started = time.perf_counter()
     meta = json.loads(shipped("button").with_suffix(".json").read_text())

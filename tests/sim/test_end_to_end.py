@@ -3,7 +3,6 @@ heat button from 3 cm off it (sideways and up), and stops on the contact."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 pytestmark = pytest.mark.sim
