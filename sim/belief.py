@@ -103,6 +103,7 @@ class Belief:
         positions: where each object was last seen (or put down), world x, y, z.
         oven: the oven's last percept (pose, door, display), None before it was seen.
         last_percept: the last look's :class:`~sim.perception.Percept`.
+        colours: each object's colour as last seen (named from its pixels), see :meth:`attributes`.
     """
 
     #: metres from the head camera to the oven within which the door's state is read (from the
@@ -123,6 +124,9 @@ class Belief:
     #: how well the robot knows where it put something down itself (a sighting's quality is
     #: pixels, less with distance: a cup 1 m away fills ~2,000)
     put_quality = 4000.0
+    #: the object models perception matches, by constant (None: :data:`sim.perception.TEMPLATES`;
+    #: a kitchen with a second cup gives its model too: sim.env.two_cups.TEMPLATES)
+    templates = None
 
     def __init__(self, robot: Robot, planner: Planner, surfaces: Sequence[PlaceRegion], places: Iterable[str],
                  where_am_i: Callable[[], str], oven_model, prior: WorldState | None = None) -> None:
@@ -137,7 +141,9 @@ class Belief:
         self.oven_name = ovens[0] if ovens else "oven"
         self.memory: set[str] = set(prior.fluents) if prior is not None else set()
         self.positions: dict[str, np.ndarray] = {}
+        self.colours: dict[str, str] = {}
         self.oven: OvenPercept | None = None
+        self._oven_well_seen = False  # self.oven is of the whole oven, in the middle of a picture
         self.last_percept: Percept | None = None
         self.perceive_seconds: list[float] = []
         self._looked_at: float | None = None
@@ -161,7 +167,7 @@ class Belief:
         self._looked_at = self.robot.time
         frame = self.robot.head_frame()
         self._hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)  # where the gripper is for this look
-        percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name)
+        percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name, templates=self.templates)
         self.last_percept = percept
         mem = self.memory
         seen_objects = {d.category for d in percept.detections if d.category}
@@ -176,14 +182,20 @@ class Belief:
         for fluent, det in accepted:
             seen.add(fluent)
             self.positions[det.category] = det.position.copy()
+            if det.colour:
+                self.colours[det.category] = det.colour
         mem |= seen
         finished = False
         if oven is not None:
-            self.oven = oven
+            # the pose and door fitted to part of the oven (at the picture's edge, the hand in
+            # front) are off: such a percept does not replace one of the whole oven
+            well_seen = self._door_in_view(frame, oven)
+            if self.oven is None or well_seen or not self._oven_well_seen:
+                self.oven, self._oven_well_seen = oven, well_seen
             v = self.oven_name
             if oven.inside_seen >= self.cavity_seen:  # the cavity in view: what is not seen there is not in it
                 mem -= {f"in({obj},{v})" for obj in self.objects if obj not in seen_objects | {d.category for d in inside}}
-            if oven.door_angle is not None and self._near(frame, oven) and self._door_in_view(frame, oven):
+            if oven.door_angle is not None and self._near(frame, oven) and well_seen:
                 door = {f for f in percept.fluents if f.startswith("door_")}
                 if door <= mem or door == self._door_pending:  # as believed, or read so twice in a row
                     mem -= {f"door_open({v})", f"door_close({v})"}
@@ -206,6 +218,12 @@ class Belief:
             self._heating_finished(mem)
         self.perceive_seconds.append(_time.perf_counter() - t0)
         return WorldState.of(mem)
+
+    def attributes(self) -> list[str]:
+        """What the objects look like, as the symbolic world's static facts say it (``colour(cup,blue)``),
+        from what the camera saw: for the dialogue layer (``parse_command(..., attributes=...)``:
+        "the red cup" is the cup seen red)."""
+        return [f"colour({obj},{c})" for obj, c in sorted(self.colours.items())]
 
     def put(self, obj: str, fluent: str, position: np.ndarray | None) -> None:
         """The hand let go of ``obj`` where the robot meant to put it: ``fluent`` holds (e.g.
@@ -291,12 +309,19 @@ class Belief:
         u, v, depth = frame.project(centre)
         if not (depth > 0 and 0.15 * w <= u < 0.85 * w and 0.1 * h <= v < 0.9 * h):
             return False
-        # the hand (holding a cup up, reaching) between the camera and the oven's front hides
-        # part of the door: its angle is then fitted to what is left, and read open when shut
-        hand = self._hand
-        hu, hv, hdepth = frame.project(hand)
+        return not self._hand_in_front(frame, oven)
+
+    def _hand_in_front(self, frame: Frame, oven: OvenPercept) -> bool:
+        """Whether the hand (holding a cup up, reaching) is between the camera and the oven's
+        front: it hides part of the oven, whose pose and door are then fitted to what is left
+        (a shut door read 52 degrees open and the oven 16 cm nearer, with the cup carried before it)."""
+        g = self.oven_model
+        h, w = frame.depth.shape
+        centre = np.array([oven.position[0], oven.position[1], oven.top - g.s.height / 2])
+        u, v, depth = frame.project(centre)
+        hu, hv, hdepth = frame.project(self._hand)
         near = abs(hu - u) < 0.3 * w and abs(hv - v) < 0.35 * h
-        return not (0 < hdepth < depth and near)
+        return bool(0 < hdepth < depth and near)
 
     def _proprioceived(self, mem: set[str]) -> set[str]:
         holding = self.robot.holding()

@@ -20,7 +20,7 @@ import unicodedata
 from collections.abc import Iterable
 from pathlib import Path
 
-from kejia_bt.errors import close_matches
+from kejia_bt.errors import KejiaError, close_matches
 from kejia_bt.nlu.command import CONSTRAINT, FACT, GOAL, Command, Item, Span
 from kejia_bt.nlu.errors import (
     AmbiguousReferenceError,
@@ -39,7 +39,7 @@ from kejia_bt.planning.state import WorldState
 __all__ = [
     "CONSTRAINT", "FACT", "GOAL", "AmbiguousReferenceError", "AmbiguousSentenceError", "Command", "Item",
     "MeaningError", "NLUError", "NoReferentError", "NotUnderstoodError", "Span", "UnknownWordError",
-    "check_lexicon", "language", "load_world", "paraphrase", "parse_command",
+    "check_lexicon", "language", "load_world", "paraphrase", "parse_command", "with_attributes",
 ]
 
 _LANGUAGES: dict[int, tuple[World, Language]] = {}
@@ -78,6 +78,7 @@ def language(domain: str | Path, instance: str | Path | None = None, lexicon: st
 def parse_command(
     sentence: str, domain_path: str | Path, instance_path: str | Path | None = None, *, lexicon: str | Path | None = None,
     state: WorldState | Iterable[str] | None = None, choices: dict[str, str] | None = None,
+    attributes: Iterable[str] | None = None,
 ) -> Command:
     """Understand one command against a domain (and an instance; by default the lexicon's).
 
@@ -85,6 +86,9 @@ def parse_command(
     descriptions are read in ("the cup on the counter", "the cup that is in the oven"): what the
     robot believes or perceives now (default: the instance's initial state). ``choices``: answers
     to earlier questions, a description's words to the constant meant (``{"the cup": "red_cup"}``).
+    ``attributes``: what the things look like as perceived now, static atoms such as
+    ``colour(cup,red)`` (:meth:`sim.belief.Belief.attributes`); each replaces the instance's facts
+    of its name about the same thing ("the red cup" is then the cup seen red).
 
     Raises:
         UnknownWordError: a word outside the domain's vocabulary (with close matches).
@@ -96,6 +100,8 @@ def parse_command(
     """
     lang = language(domain_path, instance_path, lexicon)
     world = lang.world
+    if attributes is not None:
+        world = with_attributes(world, attributes)
     if len(sentence) > MAX_CHARS:
         raise NotUnderstoodError(f"the command is too long ({len(sentence)} characters; I take at most {MAX_CHARS} "
                                  f"at once): {shown(sentence, 40)}; say it in parts", shown(sentence, 40))
@@ -143,6 +149,34 @@ def parse_command(
         )
     reading = next(iter(results.values()))
     return Command(sentence, reading.items, world.domain, world.instance, reading.clauses)
+
+
+def with_attributes(world: World, attributes: Iterable[str]) -> World:
+    """The world with perceived static facts (``colour(cup,red)``) in place of the instance's facts
+    of the same name about the same thing (``colour(cup,blue)``).
+
+    Raises:
+        kejia_bt.errors.KejiaError: an attribute that is not a ground atom ``name(thing, ...)``.
+    """
+    import dataclasses
+
+    import clingo
+
+    perceived = []
+    for text in attributes:
+        try:
+            atom = clingo.parse_term(str(text))
+        except RuntimeError:
+            atom = None
+        if (atom is None or atom.type != clingo.SymbolType.Function or not atom.arguments
+                or str(atom.arguments[0]) not in world.entities):
+            raise KejiaError(f"perceived attribute {shown(str(text), 40)}: not an atom name(thing, value) "
+                             f"about a thing of {world.instance or world.domain}")
+        perceived.append(atom)
+    replaced = {(a.name, len(a.arguments), str(a.arguments[0])) for a in perceived}
+    kept = [s for s in world.statics if not (s.type == clingo.SymbolType.Function and s.arguments and
+                                             (s.name, len(s.arguments), str(s.arguments[0])) in replaced)]
+    return dataclasses.replace(world, statics=kept + [a for a in perceived if a not in kept])
 
 
 def paraphrase(

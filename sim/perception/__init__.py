@@ -38,7 +38,7 @@ from sim.perception.surfaces import clusters_above, horizontal_planes, surface_n
 
 
 def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name: str = "oven",
-             min_pixels: int = 15) -> Percept:
+             min_pixels: int = 15, templates: dict[str, Template] | None = None) -> Percept:
     """Objects on the places in view (``on(O,P)``), the oven's door (``door_open`` /
     ``door_close``), its display (``heating``; ``done`` means ``cooked(corn)`` when the cup is
     inside), objects seen inside the oven through its open door (``in(O,oven)``)."""
@@ -55,7 +55,8 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
         if not on_place:
             continue
         skip = None if oven is None else (lambda xy: in_footprint(xy, oven, oven_geom))
-        for det in clusters_above(frame, plane, pts, min_pixels=min_pixels, normals=normals, skip=skip):
+        for det in clusters_above(frame, plane, pts, min_pixels=min_pixels, normals=normals, skip=skip,
+                                  templates=templates):
             if det.category in ROUND and not det.centred:
                 # the camera sees a round object's near half: the visible points' centre lies
                 # 2r/pi nearer the camera than the axis

@@ -85,6 +85,7 @@ class Detection:
     bottom: float = 0.0  # lowest z of the cluster
     centred: bool = False  # position from the top face (no near-side correction needed)
     place: str = ""  # the place it stands on ("" inside the oven, or not on a place)
+    colour: str = ""  # its colour's name from its pixels (sim.perception.colour: "blue", "red", ...)
 
 
 @dataclass

@@ -11,6 +11,7 @@ import math
 import cv2
 import numpy as np
 
+from sim.perception.colour import name_of
 from sim.perception.frame import ROUND, TEMPLATES, Detection, Frame, Plane, Template
 
 
@@ -146,8 +147,10 @@ def classify(hue: float, saturation: float, height: float, length: float, width:
 
 def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None, min_pixels: int = 15,
                    max_height: float = 0.45, region: np.ndarray | None = None,
-                   normals: np.ndarray | None = None, skip=None) -> list[Detection]:
-    """Clusters of points standing on ``plane``, each with colour/size features and a category.
+                   normals: np.ndarray | None = None, skip=None,
+                   templates: dict[str, Template] | None = None) -> list[Detection]:
+    """Clusters of points standing on ``plane``, each with colour/size features, a category (the
+    nearest of ``templates``, default :data:`TEMPLATES`) and its colour's name.
 
     A cluster's horizontal position is the centre of its top face (points within a few mm of its
     top whose normals point up) where that face is seen whole: a camera above the objects sees
@@ -219,7 +222,8 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
             inside_image &= int((depth[ys, xs][ring] <= far).sum()) < 3
         if inside_image and length < 0.1 and width > 0.25 * length:  # a round one (not a thin one)
             width = max(width, 0.6 * length)
-        category, dist = classify(hue, saturation, height, length, width, cut=not inside_image)
+        category, dist = classify(hue, saturation, height, length, width, templates=templates or TEMPLATES,
+                                  cut=not inside_image)
         centred = False
         flat_top = (p[:, 2] > top - 0.004) & (nz_own > 0.9)
         if flat_top.sum() >= 8 and inside_image and category not in ROUND:
@@ -229,7 +233,8 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
             centred = True
         out.append(Detection(category=category, position=np.array([*centre, plane.height + height / 2]),
                              height=height, length=length, width=width, hue=hue, saturation=saturation,
-                             pixels=int(own.sum()), distance=dist, bottom=bottom, centred=centred))
+                             pixels=int(own.sum()), distance=dist, bottom=bottom, centred=centred,
+                             colour=name_of(colour)))
     return out
 
 
