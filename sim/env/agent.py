@@ -51,6 +51,12 @@ TUCK_TORSO = 0.20
 TUCK_HEAD = (0.0, 0.70)  # pan, tilt: looking down at a table in front
 
 
+#: the base's velocity drives (N s/m, N): stiff enough that the arm's swing and a hand that meets
+#: the counter do not slide the base sideways, as Fetch's wheels do not (1000/500 let it slide 7 cm
+#: while the arm swung a cup over the counter)
+BASE_DAMPING, BASE_FORCE = 2.0e4, 5.0e3
+
+
 def qpos_from(arm=TUCK_ARM, torso=TUCK_TORSO, head=TUCK_HEAD, fingers=0.04, base=(0.0, 0.0, 0.0)) -> np.ndarray:
     """A full 15-D qpos in SAPIEN's order from its parts."""
     q = np.zeros(15)
@@ -150,7 +156,7 @@ class KejiaFetch(Fetch):
             normalize_action=False,
         )
         base = PDBaseForwardVelControllerConfig(
-            self.base_joint_names, lower=[-1, -3.14], upper=[1, 3.14], damping=1000, force_limit=500
+            self.base_joint_names, lower=[-1, -3.14], upper=[1, 3.14], damping=BASE_DAMPING, force_limit=BASE_FORCE
         )
         configs = dict(
             pd_joint_pos=dict(arm=arm_abs, gripper=gripper, body=body, base=base),

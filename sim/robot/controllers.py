@@ -35,6 +35,8 @@ class Controllers:
     torso: float = 0.2
 
     CONTINUOUS = (2, 4, 6)  # upperarm, forearm and wrist roll: no limits, go the short way round
+    _path: list = field(default_factory=list, repr=False)  # waypoints before arm_goal (arm_along)
+    _path_goal: np.ndarray | None = field(default=None, repr=False)
 
     def arm_to(self, q, speed: float | None = None) -> None:
         goal = np.asarray(q, float).copy()
@@ -44,12 +46,44 @@ class Controllers:
         if speed is not None:
             self.arm_speed = speed
 
+    def arm_along(self, waypoints, speed: float | None = None) -> None:
+        """Follow joint-space waypoints (a planned path) to the last, along the straight segments
+        between them (the ones the collision checker passed), the fastest joint at the speed
+        limit, without stopping at each: the step left at a waypoint goes on along the next.
+        Any later :meth:`arm_to` (or a new ``arm_goal``) ends it."""
+        points, ref = [], self.arm
+        for q in waypoints:
+            q = np.asarray(q, float).copy()
+            for j in self.CONTINUOUS:
+                q[j] = ref[j] + wrap(q[j] - ref[j])
+            points.append(q)
+            ref = q
+        if not points:
+            return
+        self.arm_goal = points[-1]
+        self._path, self._path_goal = points[:-1], self.arm_goal
+        if speed is not None:
+            self.arm_speed = speed
+
     def arm_settled(self, tol: float = 1e-6) -> bool:
         return bool(np.abs(self.arm_goal - self.arm).max() <= tol)
 
     def advance(self, dt: float) -> None:
         step = self.arm_speed * dt
-        self.arm = self.arm + np.clip(self.arm_goal - self.arm, -step, step)
+        if self._path_goal is not self.arm_goal:  # (a move commanded since: the path is over)
+            self._path, self._path_goal = [], None
+        if self._path_goal is None:
+            self.arm = self.arm + np.clip(self.arm_goal - self.arm, -step, step)
+            return
+        for q in [*self._path, self.arm_goal]:
+            delta = q - self.arm
+            need = float(np.abs(delta).max())
+            if need > step:
+                self.arm = self.arm + delta * (step / need)
+                return
+            self.arm, step = q.copy(), step - need
+            if self._path:
+                self._path.pop(0)
 
     def action(self) -> np.ndarray:
         gripper = float(np.clip((self.finger + 0.01) / 0.03 - 1.0, -1.0, 1.0))  # [-0.01, 0.05] -> [-1, 1]

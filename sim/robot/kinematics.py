@@ -60,7 +60,7 @@ class ArmKinematics:
         rel = _qmul(pose.q * np.array([1, -1, -1, -1]), target.q)
         return dp, float(2 * np.arccos(min(1.0, abs(rel[0]))))
 
-    def solve(self, target: sapien.Pose, q_init, use_torso: bool = False, tries: int = 10, pos_tol: float = 0.003,
+    def solve(self, target: sapien.Pose, q_init, use_torso: bool = False, tries: int = 24, pos_tol: float = 0.003,
               rot_tol: float = 0.03, seed: int = 0, max_jump: float | None = None):
         """Arm (and optionally torso) joints putting the gripper at ``target``; None if none found.
 

@@ -78,6 +78,15 @@ class Place(ArmSkill):
 
     name = "place"
 
+    def look_target(self):
+        """The surface ahead, where the free spot will be looked for (and what stands by it: the oven)."""
+        region = self.kitchen.surface(self.args[1])
+        if region is None:
+            return None
+        x, y, yaw = self.robot.base_pose()
+        f = heading(yaw)
+        return np.array([x + 0.7 * f[0], y + 0.7 * f[1], region.height])
+
     def script(self):
         obj, place = self.args
         if self.robot.holding() != obj:

@@ -172,11 +172,11 @@ class Manipulate(Primitive):
             skill.rrt_log.append((self.label, planner.planning_s, len(planner.path)))
             self._k = 0
         d = self.decision
+        if self._k < len(d.path):  # the whole path (or its part up to p), without a stop at each waypoint
+            ctl.arm_along(d.path[self._k:], speed=0.8)
+            self._k = len(d.path)
+            return False
         if ctl.arm_settled(1e-3):
-            if self._k < len(d.path):
-                ctl.arm_to(d.path[self._k], speed=0.8)
-                self._k += 1
-                return False
             if robot.arm_effort_error() > 0.05:
                 return False
             if d.kind == "execute":

@@ -11,7 +11,10 @@ from sim.robot.kinematics import look_pose
 
 GRASP_OFFSET = 0.02  # m from gripper_link's origin forward to the middle of the finger pads
 SIDE_PITCH = 0.35  # rad: side grasps tilt the hand down so the wrist clears the surface
-CARRY = (0.70, 0.0, 0.95)  # gripper position in the base frame while carrying (x ahead, z up; torso 0.3)
+#: gripper position in the base frame while carrying (x ahead, y left, z up; torso 0.3): to the
+#: right, out of the head camera's line to what is ahead (carried straight ahead, the cup hid the
+#: oven's front: its door was fitted 52 degrees open when shut)
+CARRY = (0.60, -0.25, 0.95)
 OPEN, CLOSED = 0.05, -0.01  # finger targets: wide open, squeezing
 
 __all__ = ["CARRY", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "carry_pose", "heading", "lerp_pose", "look_pose",

@@ -125,12 +125,11 @@ class Joints(Primitive):
             self._path, self._k = planner.path, 0
             skill.rrt_log.append((self.label, planner.planning_s, len(planner.path)))
         path = self._path
-        if ctl.arm_settled(1e-3):
-            if self._k >= len(path):
-                return robot.arm_effort_error() < 0.05
-            ctl.arm_to(path[self._k], speed=0.8)
-            self._k += 1
-        return False
+        if self._k < len(path):
+            ctl.arm_along(path[self._k:], speed=0.8)
+            self._k = len(path)
+            return False
+        return ctl.arm_settled(1e-3) and robot.arm_effort_error() < 0.05
 
 
 class Reach(Primitive):

@@ -74,6 +74,9 @@ class FakeCtl:
     def arm_to(self, q, speed=0.8):
         self.arm_goal = self.arm = np.asarray(q, float)
 
+    def arm_along(self, waypoints, speed=0.8):  # (at once: the test is about where the arm ends)
+        self.arm_to(waypoints[-1], speed)
+
     def arm_settled(self, tol=1e-3):
         return True
 
