@@ -77,6 +77,7 @@ class Servo(Primitive):
         self._goal: np.ndarray | None = None  # the working point's commanded position (gripper_link origin)
         self._R: np.ndarray | None = None  # the hand's orientation, held
         self._free_effort: list[float] = []
+        self._blocked = 0
         self._hold = 0
         self._backing = False
         self._travel = 0.0
@@ -155,7 +156,9 @@ class Servo(Primitive):
                         f"(the last move was {MOVES[self.prev]}, after {len(self.moves)} moves)")
             return True
         effort = robot.arm_effort_error()
-        if self.moves and effort > self.expected_effort() and self._held_back(skill) > self.contact_depth:
+        blocked = len(self.moves) >= 3 and effort > self.expected_effort() and self._held_back(skill) > self.contact_depth
+        self._blocked = self._blocked + 1 if blocked else 0
+        if self._blocked >= 2:  # two control steps in a row (one is a jolt: the first moves, a shove)
             # Algorithm 3, line 8: collision detected: stop (then press / close / open)
             self.contact = True
             skill.feedback = f"{skill.action}: end-to-end: contact after {len(self.moves)} moves"
@@ -167,7 +170,7 @@ class Servo(Primitive):
             self._hold = self.hold
             skill.end_to_end_log[-1] = self.record()
             return False
-        if self.moves:
+        if self.moves and not blocked:
             self._free_effort.append(effort)
         if len(self.moves) >= self.max_steps or self._travel > self.max_travel:
             why = (f"no contact after {len(self.moves)} moves" if len(self.moves) >= self.max_steps

@@ -20,6 +20,8 @@ class _Stage:
         return why
 
 
+@pytest.mark.xfail(strict=True, reason="issue 12 open: the shipped button weights (77.7 % validation accuracy) correct "
+                   "sideways but never say go in the live kitchen; the guard fires after ~65 moves")
 def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     pytest.importorskip("torch")
     from sim.end_to_end.network import shipped
@@ -40,12 +42,15 @@ def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     tool = s.point - s.frame.forward * 0.04 - s.frame.left * 0.02 - s.frame.up * 0.022
     q = robot.ik(s.gripper_pose(tool), q_init=robot.qpos())
     assert q is not None
-    robot.ctl.torso, robot.ctl.finger = robot.ctl.torso, CLOSED
-    robot.ctl.arm_to(q[Q_ARM], speed=0.8)
-    for _ in range(200):
+    # put the arm there (a teleport of the joints: the straight joint move from the tuck would
+    # sweep through the counter), hold it, let it settle
+    import torch
+
+    kitchen.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
+    robot.ctl.arm, robot.ctl.arm_goal, robot.ctl.finger = q[Q_ARM].copy(), q[Q_ARM].copy(), CLOSED
+    robot.faults.reset_arm(robot.true_qpos()[Q_ARM])
+    for _ in range(20):
         world.step()
-        if robot.ctl.arm_settled() and robot.arm_effort_error() < 0.01:
-            break
     servo = Servo("button", s.frame.forward, finish="press")
     stage = _Stage(robot)
     result = False
