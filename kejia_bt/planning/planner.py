@@ -595,7 +595,7 @@ class Planner:
                 symbol = clingo.Function("kejia_prev", [self._relevance.parse(action) if self._relevance
                                                         else clingo.parse_term(action)])
                 self._set(symbol, previous is not None and action in previous)
-        self._preferences = bool(self._costs) or self._stability
+        self._preferences = bool(self._costs) or self._stability or bool(self._declared_costs)
         return active or previous is not None
 
     # --- solving -----------------------------------------------------------------------------
