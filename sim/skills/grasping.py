@@ -130,6 +130,17 @@ class Place(ArmSkill):
 class _IntoOven(ArmSkill):
     """Shared by put_in and take_out: the oven is where the head looks, the cavity's centre."""
 
+    #: rad: a door seen open less than this is in the way (it swings out to 80 degrees)
+    door_open_enough = math.radians(50)
+
+    def door_in_the_way(self) -> str | None:
+        """Why the hand cannot go in, by what the look saw of the door (a person, or the robot's
+        own arm on the way, may have pushed it to)."""
+        angle = self.belief.oven.door_angle
+        if angle is not None and angle < self.door_open_enough:
+            return f"the {self.args[1]}'s door is seen {math.degrees(angle):.0f} degrees open: in the way"
+        return None
+
     #: m in front of the cavity the hand starts its straight move in, and how far it stands off
     #: to the side away from the hinge (an open door swings out on the hinge's side: a door read
     #: 6 degrees short of its 80 put the gripper in it, in the model)
@@ -165,6 +176,9 @@ class PutIn(_IntoOven):
             return "the oven is not in view"
         if self.robot.holding() != obj:
             return f"not holding {obj}"
+        shut = self.door_in_the_way()
+        if shut:
+            return shut
         front = oven_front(oven)
         centre = self.cavity_point(obj, lift=0.012)
         fwd = pitched(-front, SIDE_PITCH)
@@ -203,6 +217,9 @@ class TakeOut(_IntoOven):
         oven = self.belief.oven
         if oven is None:
             return "the oven is not in view"
+        shut = self.door_in_the_way()
+        if shut:
+            return shut
         front = oven_front(oven)
         fwd = pitched(-front, SIDE_PITCH)
         target = oven_to_world(oven, self.kitchen.oven, self.cavity_point(obj, lift=0.0)) - fwd * GRASP_OFFSET
