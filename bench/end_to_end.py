@@ -112,7 +112,9 @@ def main(argv=None) -> int:
 
     started = time.perf_counter()
     meta = json.loads(shipped("button").with_suffix(".json").read_text())
-    result = {"weights": meta, "inference": inference_rate(), "rows": []}
+    command = "python bench/end_to_end.py" + "".join(f" {a}" for a in (sys.argv[1:] if argv is None else argv))
+    result = {"weights": meta, "inference": inference_rate(), "rows": [], "command": command,
+              "reduced": args.per_condition < 15 or set(conditions) != set(CONDITIONS)}
     for condition in conditions:
         for seed in range(args.first_seed, args.first_seed + args.per_condition):
             for method in METHODS:
@@ -136,9 +138,11 @@ def write(result: dict, out: str, seconds: float) -> None:
     rep = w["report"]
     loops = [s["loop_hz_wall"] for r in rows for s in r["stages"] if s.get("loop_hz_wall")]
     renders = [s["render_ms"] for r in rows for s in r["stages"] if s.get("render_ms")]
+    reduced = (" **A reduced run** (the issue's figure is 15 presses a condition, 45 in all): read the counts "
+               "as a quick check, not as the benchmark." if result.get("reduced") else "")
     lines = ["# The end-to-end layer (issue 12)", "",
-             "`.venv/bin/python bench/end_to_end.py` on this machine's 2 shared CPU cores (no GPU; other "
-             f"simulations ran at the same time). {len(rows)} presses in {seconds / 60:.0f} min.", "",
+             f"`{result.get('command', 'python bench/end_to_end.py')}` on this machine's 2 shared CPU cores (no GPU; other "
+             f"simulations may have run at the same time). {len(rows)} presses in {seconds / 60:.0f} min.{reduced}", "",
              "## Data, training, inference, loop", "",
              f"- collection: `{w['data']['command']}`: {w['data']['images']} RGB-D pictures of the button; "
              f"see the weights' provenance `sim/end_to_end/weights/button.json`",

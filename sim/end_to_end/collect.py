@@ -1,9 +1,9 @@
 """``kejia collect TARGET``: labelled gripper-camera pictures round a target (Section 6.3).
 
 The paper's reality-simulation-unified method, in the simulator: the gripper is put at poses
-sampled round the target (its working point within ``radius`` of the target, in front of it,
-the hand turned a little), the gripper camera takes an RGB-D picture with the fingers in view, and
-the picture is labelled with the move that reduces the error (:mod:`sim.end_to_end.labels`),
+sampled in front of the target (its working point short of the target by up to ``radius``,
+within ``side`` of its axis: :func:`draw_offset`; the hand turned a little), the gripper
+camera takes an RGB-D picture with the fingers in view, and the picture is labelled with the move that reduces the error (:mod:`sim.end_to_end.labels`),
 from the known poses (the simulator plays the motion-capture system). Every ``chunk`` pictures
 the kitchen is reset (the oven, the objects and the robot's stance move); every picture draws
 its own background colours, light and camera mount, each randomisation switchable (the ablations
@@ -36,7 +36,8 @@ OWN = {"button": ("oven_button",), "cup": ("cup",), "bottle": ("bottle", "bottle
 class CollectConfig:
     target: str = "button"
     images: int = 3000
-    radius: float = 0.05  # m: working point within this of the target
+    radius: float = 0.05  # m: working point at most this far in front of the target (and within it of the target near it)
+    side: float = 0.035  # m: sideways error at most this (the servo's range: it starts ~4 cm in front, ~3 cm off)
     seed: int = 0
     image_size: int = 64
     randomize_background: bool = True
@@ -45,6 +46,8 @@ class CollectConfig:
     chunk: int = 100  # pictures per kitchen (then a reset: the oven, objects, stance move)
     near_fraction: float = 0.3  # of the poses drawn within radius / 3 (precision near the target)
     aligned_fraction: float = 0.25  # of the poses drawn with the sideways error near the tolerance ("go" and its edge)
+    contact_fraction: float = 0.1  # of the poses drawn at the contact: the finger tips up to ``contact_range`` into the button
+    contact_range: float = 0.012  # m (measured: the closed finger tips meet the panel ~8.5 mm past the button's face)
     tolerance: float = TOLERANCE
     camera_rot: float = math.radians(3.0)  # rad per axis of the mount's randomisation
     camera_pos: float = 0.004  # m per axis
@@ -169,20 +172,7 @@ class Collector:
 
     # ---- poses ------------------------------------------------------------------------------------
     def _offset(self) -> np.ndarray:
-        """A working-point offset (forward, up, left) from the target: in the half ball in front."""
-        c = self.config
-        draw = self.rng.random()
-        if draw < c.aligned_fraction:  # on the approach line, sideways within 1.3 times the tolerance
-            side = self.rng.uniform(-1.3 * c.tolerance, 1.3 * c.tolerance, 2)
-            return np.array([-self.rng.uniform(0.002, c.radius), side[0], side[1]])
-        r = c.radius / 3 if draw < c.aligned_fraction + c.near_fraction else c.radius
-        while True:
-            v = self.rng.uniform(-1, 1, 3)
-            if np.linalg.norm(v) <= 1:
-                break
-        v = v * r
-        v[0] = -max(abs(v[0]), 0.002)  # in front: the working point short of the target
-        return v
+        return draw_offset(self.rng, self.config)
 
     def _kitchen(self, episode: int):
         """Reset the kitchen (a new oven pose, objects, stance); returns the target spec and a qpos."""
@@ -247,6 +237,9 @@ class Collector:
                     q_seed = sol
                     true = kin.fk(sol)  # the "motion capture": where the gripper really is
                     err = error_in_frame(spec_.tool_point(true), spec_.point, spec_.frame)
+                    if err[0] < -c.contact_range - 0.001:  # (IK within its tolerance: not deeper than drawn)
+                        failures += 1
+                        continue
                     qs.append(sol)
                     rows.append((err, true))
                 if not qs:
@@ -276,7 +269,8 @@ class Collector:
         finally:
             bar.close()
         seconds = time.perf_counter() - t0
-        attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "tolerance": c.tolerance,
+        attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "side": c.side,
+                 "contact_range": c.contact_range, "tolerance": c.tolerance,
                  "image_size": c.image_size, "randomize_background": c.randomize_background,
                  "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
                  "collect_seconds": round(seconds, 2), "ik_failures": failures, "num_envs": self.n_envs}
@@ -288,6 +282,40 @@ class Collector:
         if self.rng.random() < 0.6:
             return int(label(err + self.rng.normal(0.0, 0.003, 3), self.config.tolerance))
         return int(self.rng.integers(len(MOVES)))
+
+
+def draw_offset(rng, c: CollectConfig) -> np.ndarray:
+    """A labelled picture's error ``target - working point`` (forward, up, left) in the approach
+    frame: the working point *short of* the target (forward error > 0: in front of the button,
+    not through the oven's panel), within ``c.side`` sideways and ``c.radius`` forward. A share
+    ``aligned_fraction`` on the approach line (sideways within 1.3 times the tolerance: "go" and
+    its edge), ``near_fraction`` in the half ball of ``radius / 3`` in front of the target,
+    ``contact_fraction`` at the contact (from 2 mm short of the target to ``contact_range``
+    into it, where the loop must keep saying go until the arm feels the contact), the rest
+    uniform in the cylinder (the region the servo moves through: sideways corrections at the
+    start's distance, then forward along the axis)."""
+    draw = rng.random()
+    if draw < c.aligned_fraction:
+        side = rng.uniform(-1.3 * c.tolerance, 1.3 * c.tolerance, 2)
+        return np.array([rng.uniform(0.002, c.radius), side[0], side[1]])
+    draw -= c.aligned_fraction
+    if draw < c.contact_fraction:
+        side = rng.uniform(-1.3 * c.tolerance, 1.3 * c.tolerance, 2) * (1.0 if rng.random() < 0.8 else 3.0)
+        return np.array([rng.uniform(-c.contact_range, 0.002), side[0], side[1]])
+    draw -= c.contact_fraction
+    if draw < c.near_fraction:
+        while True:
+            v = rng.uniform(-1, 1, 3)
+            if np.linalg.norm(v) <= 1:
+                break
+        v = v * c.radius / 3
+        v[0] = max(abs(v[0]), 0.002)
+        return v
+    while True:
+        s = rng.uniform(-1, 1, 2)
+        if np.linalg.norm(s) <= 1:
+            break
+    return np.array([rng.uniform(0.002, c.radius), *(s * c.side)])
 
 
 def _place(target: str) -> str:

@@ -116,6 +116,10 @@ def read(path: str | Path) -> Samples:
             if key == "moves":
                 value = json.loads(value)
             attrs[key] = value
+        for key in f.attrs:  # any extra (the collector's sampling parameters, its timing)
+            if key not in attrs:
+                value = f.attrs[key]
+                attrs[key] = value.item() if isinstance(value, np.generic) else value
         if tuple(attrs["moves"]) != MOVES:
             raise DataError(f"{path}: attribute moves is {attrs['moves']}, not {list(MOVES)}")
         size = int(attrs["image_size"])

@@ -11,9 +11,12 @@
 
 The joint "effort" is the tracking error of the arm's position drives (targets vs readings),
 the simulated counterpart of the paper's motor-current spike; its expected value is learnt on
-the way (``contact_factor`` times its running mean in free motion, at least ``contact_error``),
-and a spike counts as contact only when the hand is held back *along the approach* (a push from
-the side is not a contact: the loop carries on and the pictures correct it).
+the way, in free motion *forward* (after two go moves in a row: the sideways moves' tracking
+error is larger and would hide a contact): ``contact_factor`` times its running mean, at least
+``contact_error``. A spike counts as contact only when the hand is also held back *along the
+approach* by ``contact_depth`` more than it lags its command in free forward motion (the drives
+lag a moving command by ~1.5 steps here), so a push from the side is not a contact: the loop
+carries on and the pictures correct it.
 
 The confidence guard (:mod:`sim.end_to_end.guard`) watches every decision; when it fires the
 hand backs off ``backoff`` and the skill hands back to RRT planning with a fresh percept
@@ -58,14 +61,15 @@ class Servo(Primitive):
     kind = "end_to_end"
 
     def __init__(self, target: str, forward, label: str = "", *, up=(0.0, 0.0, 1.0), policy=None, step: float = 0.002,
-                 contact_error: float = 0.008, contact_factor: float = 3.0, contact_depth: float = 0.0015,
-                 max_steps: int = 160, max_travel: float = 0.08, finish: str | None = None, press_depth: float = 0.006,
+                 contact_error: float = 0.008, contact_factor: float = 1.5, contact_depth: float = 0.0015,
+                 lag_prior: float | None = None, max_steps: int = 160, max_travel: float = 0.08, finish: str | None = None, press_depth: float = 0.006,
                  hold: int = 6, backoff: float = 0.03, guard: ConfidenceGuard | None = None, **options) -> None:
         super().__init__(label or "end-to-end", **options)
         self.target = target
         self.frame = ApproachFrame.of(forward, up)
         self.policy = policy
         self.step, self.contact_error, self.contact_factor, self.contact_depth = step, contact_error, contact_factor, contact_depth
+        self.lag_prior = 1.75 * step if lag_prior is None else lag_prior
         self.max_steps, self.max_travel, self.finish = max_steps, max_travel, finish
         self.press_depth, self.hold, self.backoff = press_depth, hold, backoff
         self.guard = guard or ConfidenceGuard(step=step)
@@ -76,7 +80,8 @@ class Servo(Primitive):
         self.fired: str | None = None
         self._goal: np.ndarray | None = None  # the working point's commanded position (gripper_link origin)
         self._R: np.ndarray | None = None  # the hand's orientation, held
-        self._free_effort: list[float] = []
+        self._free_effort: list[float] = []  # tracking error in free forward motion
+        self._free_lag: list[float] = []  # how far the hand lags its command along the approach then (m)
         self._blocked = 0
         self._hold = 0
         self._backing = False
@@ -116,10 +121,26 @@ class Servo(Primitive):
         along = float(d @ self.frame.forward)
         return along if along >= 0.7 * float(np.linalg.norm(d)) else 0.0
 
+    #: free-motion samples a baseline needs; the newest ``RECENT`` are left out of it (a contact's
+    #: first steps must not raise the bar they are measured against)
+    BASELINE, RECENT = 3, 3
+
+    def _baseline(self, values: list[float], n: int) -> list[float]:
+        older = values[:-self.RECENT][-n:]
+        return older if len(older) >= self.BASELINE else []
+
     def expected_effort(self) -> float:
-        if not self._free_effort:
+        free = self._baseline(self._free_effort, 20)
+        if not free:
             return self.contact_error
-        return max(self.contact_error, self.contact_factor * float(np.mean(self._free_effort[-20:])))
+        return max(self.contact_error, self.contact_factor * float(np.mean(free)))
+
+    def expected_lag(self) -> float:
+        """How far the hand lags its command along the approach in free forward motion (m): the
+        median of the older free steps, before those the prior ``lag_prior`` (the drives here:
+        ~1.5 steps behind a moving command)."""
+        free = self._baseline(self._free_lag, 10)
+        return float(np.median(free)) if free else self.lag_prior
 
     def record(self) -> dict:
         wall = np.diff(self._wall) if len(self._wall) > 1 else np.array([])
@@ -156,7 +177,9 @@ class Servo(Primitive):
                         f"(the last move was {MOVES[self.prev]}, after {len(self.moves)} moves)")
             return True
         effort = robot.arm_effort_error()
-        blocked = len(self.moves) >= 3 and effort > self.expected_effort() and self._held_back(skill) > self.contact_depth
+        held = self._held_back(skill)
+        blocked = (len(self.moves) >= 3 and effort > self.expected_effort()
+                   and held > self.expected_lag() + self.contact_depth)
         self._blocked = self._blocked + 1 if blocked else 0
         if self._blocked >= 2:  # two control steps in a row (one is a jolt: the first moves, a shove)
             # Algorithm 3, line 8: collision detected: stop (then press / close / open)
@@ -170,8 +193,10 @@ class Servo(Primitive):
             self._hold = self.hold
             skill.end_to_end_log[-1] = self.record()
             return False
-        if self.moves and not blocked:
+        if (len(self.moves) >= 2 and self.moves[-1] == GO and self.moves[-2] == GO
+                and not blocked and held <= self.expected_lag() + self.contact_depth):  # (not held back: free)
             self._free_effort.append(effort)
+            self._free_lag.append(held)
         if len(self.moves) >= self.max_steps or self._travel > self.max_travel:
             why = (f"no contact after {len(self.moves)} moves" if len(self.moves) >= self.max_steps
                    else f"no contact after {self._travel * 100:.0f} cm forward")

@@ -39,8 +39,11 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     try:
+        import numpy as np
+
         from sim.end_to_end.collect import commit
         from sim.end_to_end.dataset import read
+        from sim.end_to_end.labels import MOVES
         from sim.end_to_end.network import load, save
         from sim.end_to_end.train import TrainConfig, train
     except ImportError as exc:
@@ -57,8 +60,10 @@ def run(args) -> int:
     net, report = train(data.images, data.depth, data.labels, data.prev_actions, data.episode, config, progress=not args.quiet)
     command = "kejia train " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia train {args.data}"
     meta = {"target": data.attrs["target"], "command": command, "data": {k: data.attrs[k] for k in (
-        "target", "seed", "radius", "tolerance", "randomize_background", "randomize_light", "randomize_camera",
-        "command", "commit")} | {"file": Path(args.data).name, "images": len(data)}, "commit": commit(),
+        "target", "seed", "radius", "side", "contact_range", "tolerance", "randomize_background", "randomize_light",
+        "randomize_camera", "command", "commit", "collect_seconds") if k in data.attrs} | {"file": Path(args.data).name,
+        "images": len(data), "label_counts": dict(zip(MOVES, np.bincount(data.labels, minlength=len(MOVES)).tolist(),
+                                                       strict=True))}, "commit": commit(),
         "pretrained": Path(args.pretrained).name if args.pretrained else None,
         "report": {k: v for k, v in report.items() if k != "history"}}
     save(net, out, meta)

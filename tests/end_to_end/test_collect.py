@@ -1,0 +1,43 @@
+"""Where ``kejia collect`` puts the hand: in front of the target (never through it), over the
+region the servo moves through, every move labelled."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim.end_to_end.collect import CollectConfig, draw_offset
+from sim.end_to_end.labels import GO, MOVES, ApproachFrame, error_in_frame, label
+
+
+def test_the_hand_is_put_short_of_the_target_within_the_servos_range():
+    c = CollectConfig()
+    rng = np.random.default_rng(0)
+    offsets = np.array([draw_offset(rng, c) for _ in range(4000)])
+    # the error's forward part: the target ahead of the working point, but for the pictures at
+    # the contact (the finger tips on the button, pushing it in)
+    contact = offsets[:, 0] < 0.002
+    assert (offsets[:, 0] >= -c.contact_range).all() and 0.05 < contact.mean() < 0.15
+    assert (label(offsets[contact], c.tolerance) == GO).mean() > 0.4  # pushing on is mostly "go" there
+    assert offsets[:, 0].max() <= c.radius and np.linalg.norm(offsets[:, 1:], axis=1).max() <= c.side + 1e-12
+    # the servo's start (4 cm in front, 3 cm off the axis) lies inside what is drawn, not at its edge
+    start = (offsets[:, 0] > 0.03) & (offsets[:, 0] < 0.05) & (np.linalg.norm(offsets[:, 1:], axis=1) > 0.025)
+    assert start.sum() > 100
+    counts = np.bincount(label(offsets, c.tolerance), minlength=len(MOVES))
+    assert (counts > 0.1 * len(offsets)).all(), dict(zip(MOVES, counts.tolist(), strict=True))
+
+
+def test_a_drawn_offset_puts_the_working_point_in_front_of_the_target_in_the_world():
+    """The collector's tool = target - frame^T offset: the error read back is the offset, and the
+    tool lies on the side the approach comes from."""
+    c = CollectConfig()
+    rng = np.random.default_rng(1)
+    frame = ApproachFrame.of([0.2, -0.95, -0.1])
+    target = np.array([0.16, -1.92, 0.9])
+    for _ in range(200):
+        offset = draw_offset(rng, c)
+        tool = target - frame.matrix().T @ offset
+        err = error_in_frame(tool, target, frame)
+        assert np.allclose(err, offset)
+        assert np.isclose(float((target - tool) @ frame.forward), offset[0])  # going forward closes on it
+        if label(err, c.tolerance) == GO:
+            assert np.linalg.norm(target - (tool + frame.forward * err[0])) <= np.sqrt(2) * c.tolerance + 1e-9
