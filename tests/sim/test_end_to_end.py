@@ -20,8 +20,6 @@ class _Stage:
         return why
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12 open: the shipped button weights (77.7 % validation accuracy) correct "
-                   "sideways but never say go in the live kitchen; the guard fires after ~65 moves")
 def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     pytest.importorskip("torch")
     from sim.end_to_end.network import shipped
