@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the sim package, not bench/sim.py
 CONDITIONS = ("undisturbed", "pushed", "cameras")
 METHODS = ("end_to_end", "open_loop")
 

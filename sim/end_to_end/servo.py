@@ -11,7 +11,7 @@
 
 The joint "effort" is the tracking error of the arm's position drives (targets vs readings),
 the simulated counterpart of the paper's motor-current spike; its expected value is learnt on
-the way, in free motion *forward* (after two go moves in a row: the sideways moves' tracking
+the way, in free motion *forward* (after three go moves in a row: the sideways moves' tracking
 error is larger and would hide a contact): ``contact_factor`` times its running mean, at least
 ``contact_error``. A spike counts as contact only when the hand is also held back *along the
 approach* by ``contact_depth`` more than it lags its command in free forward motion (the drives
@@ -137,10 +137,11 @@ class Servo(Primitive):
 
     def expected_lag(self) -> float:
         """How far the hand lags its command along the approach in free forward motion (m): the
-        median of the older free steps, before those the prior ``lag_prior`` (the drives here:
-        ~1.5 steps behind a moving command)."""
+        most of the older free steps, at least ``lag_prior`` (the drives here: ~1.5 steps behind
+        a moving command). Not their median: after a sideways move, and with gear backlash, the
+        first go steps lag little, and a baseline of those made the steady lag look like a contact."""
         free = self._baseline(self._free_lag, 10)
-        return float(np.median(free)) if free else self.lag_prior
+        return max(self.lag_prior, float(np.max(free))) if free else self.lag_prior
 
     def record(self) -> dict:
         wall = np.diff(self._wall) if len(self._wall) > 1 else np.array([])
@@ -193,8 +194,7 @@ class Servo(Primitive):
             self._hold = self.hold
             skill.end_to_end_log[-1] = self.record()
             return False
-        if (len(self.moves) >= 2 and self.moves[-1] == GO and self.moves[-2] == GO
-                and not blocked and held <= self.expected_lag() + self.contact_depth):  # (not held back: free)
+        if len(self.moves) >= 3 and self.moves[-3:] == [GO, GO, GO] and not blocked:  # free forward motion
             self._free_effort.append(effort)
             self._free_lag.append(held)
         if len(self.moves) >= self.max_steps or self._travel > self.max_travel:
