@@ -134,6 +134,7 @@ def main(argv=None) -> int:
 
 def write(result: dict, out: str, seconds: float) -> None:
     rows = result["rows"]
+    result["seconds"] = round(seconds, 1)
     Path(out + ".json").write_text(json.dumps(result, indent=1) + "\n")
     w = result["weights"]
     rep = w["report"]
@@ -145,8 +146,10 @@ def write(result: dict, out: str, seconds: float) -> None:
              f"`{result.get('command', 'python bench/end_to_end.py')}` on this machine's 2 shared CPU cores (no GPU; other "
              f"simulations may have run at the same time). {len(rows)} presses in {seconds / 60:.0f} min.{reduced}", "",
              "## Data, training, inference, loop", "",
-             f"- collection: `{w['data']['command']}`: {w['data']['images']} RGB-D pictures of the button; "
-             f"see the weights' provenance `sim/end_to_end/weights/button.json`",
+             f"- collection: `{w['data']['command']}`: {w['data']['images']} RGB-D pictures of the button"
+             + (f" in {w['data']['collect_seconds']:.0f} s ({w['data']['images'] / w['data']['collect_seconds']:.0f} a second)"
+                if w["data"].get("collect_seconds") else "")
+             + "; see the weights' provenance `sim/end_to_end/weights/button.json`",
              f"- training: `{w['command']}`: {rep['epochs']} epochs in {rep['seconds']:.0f} s on the {rep['device']}, "
              f"validation accuracy {rep['val_accuracy']:.1%} ({rep['val_images']} pictures of held-out kitchens), "
              f"training {rep['train_accuracy']:.1%}",

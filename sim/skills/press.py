@@ -4,11 +4,11 @@ centimetres by the end-to-end layer (or open loop).
 Look at the oven, put the closed gripper 10 cm in front of the perceived button (Algorithm 2's
 RRT reach), then close in:
 
-* ``method = "end_to_end"``: a line to ``servo_start`` in front of the perceived
+* ``method = "end_to_end"`` (the default): a line to ``servo_start`` in front of the perceived
   button, then Algorithm 3 (:class:`~sim.end_to_end.servo.Servo`): the gripper camera's
   pictures through the button's network, one move per control step, until contact; then a
   push past the contact. Its confidence guard may hand back to planning (a fresh look);
-* ``method = "open_loop"`` (the paper's baseline, the default for now): advance along the perceived button's axis
+* ``method = "open_loop"`` (the paper's baseline): advance along the perceived button's axis
   until the arm meets resistance (:class:`~sim.skills.primitives.Approach`);
 
 then back off, tuck the arm, and check the display (heating, or already done, is success).
@@ -39,7 +39,7 @@ class Press(ArmSkill):
     redock = False
     #: how the last centimetres are closed: "end_to_end" (Algorithm 3 on the gripper camera) or
     #: "open_loop" (along the perceived axis until resistance: the paper's baseline)
-    method = "open_loop"  # (the end-to-end layer does not yet close on the button: issue 12, tests/sim/test_end_to_end.py)
+    method = "end_to_end"  # (bench/results/end_to_end.md: 45/45 presses, the open loop 20/45 in the same kitchens)
     servo_start = 0.04  # m in front of the perceived button where the end-to-end stage starts
 
     def closing(self, approach: Approach, button, front):
