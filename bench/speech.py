@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from kejia_bt.nlu import NLUError, parse_command  # noqa: E402
-from kejia_bt.nlu.speech import SpeechError, recognise, resample  # noqa: E402
+from kejia_bt.nlu.speech import SpeechError, recognition, resample  # noqa: E402
 
 DOMAINS = {"kitchen": ROOT / "domains" / "kitchen.lp", "household": ROOT / "domains" / "household.lp"}
 VOICES = ["en-us", "en-gb", "en-us+f3"]
@@ -136,9 +136,13 @@ def one(job: tuple[str, str, str, int]) -> dict:
         synthesise(text, wav, voice, speed)
         start = time.perf_counter()
         try:
-            heard = recognise(wav, DOMAINS[world])
+            r = recognition(wav, DOMAINS[world])
+            heard = r.text or "<I heard no command>"
+            passes = {"first": r.first, "first_score": round(r.first_score, 1), "typed": r.typed,
+                      "typed_score": None if r.typed_score is None else round(r.typed_score, 1),
+                      "second_pass": r.text != r.first}
         except SpeechError as exc:
-            heard = f"<{exc}>"
+            heard, passes = f"<{exc}>", {}
         seconds = time.perf_counter() - start
     want = [i.asp for i in parse_command(text, DOMAINS[world]).items]
     try:
@@ -146,7 +150,7 @@ def one(job: tuple[str, str, str, int]) -> dict:
     except NLUError:
         got = None
     return {"world": world, "text": text, "voice": voice, "speed": speed, "heard": heard,
-            "ok": got == want, "parsed": got is not None, "seconds": round(seconds, 2)}
+            "ok": got == want, "parsed": got is not None, "seconds": round(seconds, 2), **passes}
 
 
 def main() -> int:
@@ -177,6 +181,10 @@ def main() -> int:
     ok = sum(r["ok"] for r in results)
     print(f"{'all':10} {'':4} {ok:6d} / {len(results):<3d} ({100 * ok / len(results):.1f} %); "
           f"median {np.median([r['seconds'] for r in results]):.1f} s per utterance")
+    wrong = sum(r["parsed"] and not r["ok"] for r in results)
+    second = sum(r.get("second_pass", False) for r in results)
+    print(f"understood wrongly {wrong}; refused {sum(not r['parsed'] for r in results)}; "
+          f"heard in the second (typed) pass {second}, of them right {sum(r['ok'] for r in results if r.get('second_pass'))}")
     for r in results:
         if not r["ok"]:
             print(f"  {r['voice']:9} {r['speed']} {r['text']!r} -> heard {r['heard']!r}")

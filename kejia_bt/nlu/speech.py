@@ -16,6 +16,12 @@ rules by the regular approximation of Mohri and Nederhof (2001) (exact unless th
 self-embedding, and a superset then), each rule's automaton determinised and minimised before it
 is used, so the public rule becomes a minimal automaton of a few hundred states, which is given
 to the decoder as its finite-state grammar.
+
+Two passes: that regular approximation has lost the types only the parser checks, so the
+first pass may hear words that mean nothing ("press the mug" for "press the button"). Then the
+same samples are searched again in a grammar of plain commands typed by their verbs' arguments,
+made from the lexicon alone (:func:`typed_jsgf`), and what that hears is taken if it means
+something (:class:`Recognition`; bench/results/speech.md).
 """
 
 from __future__ import annotations
@@ -579,21 +585,61 @@ def _fsg_of(lang: Language) -> tuple[int, int, list[tuple]]:
     cached = _FSGS.get(id(lang))
     if cached is None or cached[0] is not lang:
         auto = compile_jsgf(jsgf(lang))
-        counts = arc_counts(auto, canonical_commands(lang))
-        # No null transitions (pocketsphinx's search loses its way on some of them): a word that
-        # can end the command goes both to its state and to the one final state. Each arc's
-        # probability is its count in the canonical commands of the lexicon, smoothed.
-        final = auto.size
-        transitions: list[tuple] = []
-        for q, out in enumerate(auto.arcs):
-            arcs = [(d, w) for w, ds in out.items() for d in sorted(ds)]
-            arcs += [(final, w) for w, ds in out.items() for d in sorted(ds) if d in auto.finals]
-            weights = [counts.get((q, w, d if d != final else -1), 0) + SMOOTHING for d, w in arcs]
-            total = sum(weights)
-            for (d, w), weight in zip(arcs, weights, strict=True):
-                transitions.append((q, d, weight / total, w))
-        transitions.append((final, final, 1.0, "<sil>"))
-        cached = _FSGS[id(lang)] = (lang, auto.start, final, transitions)
+        cached = _FSGS[id(lang)] = (lang, *_transitions(auto, arc_counts(auto, canonical_commands(lang))))
+    return cached[1:]
+
+
+def _transitions(auto: Automaton, counts: dict[tuple[int, str, int], int] | None) -> tuple[int, int, list[tuple]]:
+    """The decoder's finite-state grammar of an automaton: start, final state, transitions.
+
+    No null transitions (pocketsphinx's search loses its way on some of them): a word that can
+    end the command goes both to its state and to the one final state. Each arc's probability is
+    its count in ``counts`` (the canonical commands of the lexicon), smoothed; uniform over each
+    state's arcs without counts."""
+    final = auto.size
+    transitions: list[tuple] = []
+    for q, out in enumerate(auto.arcs):
+        arcs = [(d, w) for w, ds in out.items() for d in sorted(ds)]
+        arcs += [(final, w) for w, ds in out.items() for d in sorted(ds) if d in auto.finals]
+        weights = [(counts or {}).get((q, w, d if d != final else -1), 0) + SMOOTHING for d, w in arcs]
+        total = sum(weights)
+        for (d, w), weight in zip(arcs, weights, strict=True):
+            transitions.append((q, d, weight / total, w))
+    transitions.append((final, final, 1.0, "<sil>"))
+    return auto.start, final, transitions
+
+
+_TYPED: dict[int, tuple[Language, int, int, list[tuple]]] = {}
+
+
+def typed_jsgf(lang: Language) -> str:
+    """The grammar of the second pass: plain commands typed by their verbs' arguments.
+
+    The first pass's grammar is the regular approximation of the command grammar, which has lost
+    the types only the parser checks ("press the mug", "open the kitchen" are in it). This one is
+    made from the lexicon alone, as :func:`canonical_commands` (each verb with each noun of its
+    argument types, each state and relation as a fact; "never" beside "don't"), with an optional
+    politeness before, one more such command after "and" / "and then" / "then" / "but", and "for me"."""
+    dictionary = _dictionary()
+    vocabulary = lang.vocabulary
+    sentences = [words for words in canonical_commands(lang, typed=True) if all(w in dictionary for w in words)]
+    if not sentences:
+        raise SpeechError(f"{lang.world.domain}: no plain command of the lexicon can be said (no pronunciations)")
+    polite = [p for p in (["please"], ["could", "you"], ["can", "you"], ["would", "you"])
+              if all(w in vocabulary and w in dictionary for w in p)]
+    joins = [j for j in (["and"], ["and", "then"], ["then"], ["but"]) if all(w in vocabulary for w in j)]
+    head = f"[ {' | '.join(' '.join(p) for p in polite)} ] " if polite else ""
+    tail = f" [ ( {' | '.join(' '.join(j) for j in joins)} ) <c> ]" if joins else ""
+    lines = ["#JSGF V1.0;", "grammar kejia_typed;", f"public <command> = {head}<c>{tail};",
+             "<c> = " + " | ".join(_factor(sentences)) + ";"]
+    return "\n".join(lines) + "\n"
+
+
+def _typed_fsg_of(lang: Language) -> tuple[int, int, list[tuple]]:
+    """The second pass's finite-state grammar (uniform weights), built once per language."""
+    cached = _TYPED.get(id(lang))
+    if cached is None or cached[0] is not lang:
+        cached = _TYPED[id(lang)] = (lang, *_transitions(compile_jsgf(typed_jsgf(lang)), None))
     return cached[1:]
 
 
@@ -605,11 +651,13 @@ LANGUAGE_WEIGHT = float(os.environ.get("KEJIA_FSG_LW", "1.0"))
 
 
 
-def canonical_commands(lang: Language) -> list[list[str]]:
+def canonical_commands(lang: Language, typed: bool = False) -> list[list[str]]:
     """Plain commands made from the lexicon alone, to weigh the recogniser's grammar with: each
     verb word with "the" and each noun of each thing of its argument types ("put the cup in the
     oven"), also after "don't" and "please"; each state and relation as a fact ("the oven is
-    open", "the cup is on the table"). Not a corpus of what people say: no tuning to a test set."""
+    open", "the cup is on the table"). Not a corpus of what people say: no tuning to a test set.
+    ``typed``: only what the parser understands (a verb that can only be forbidden only after
+    "don't" and "never"; "for me" after the tasks), for the second pass's grammar."""
     world, lex = lang.world, lang.world.lexicon
     vocabulary = lang.vocabulary
 
@@ -630,9 +678,17 @@ def canonical_commands(lang: Language) -> list[list[str]]:
                         m = re.fullmatch(r"\{(\d)\}", p)
                         words.append(combo[int(m.group(1))] if m else PREPOSITIONS[p])
                     base = " ".join(words)
-                    out += [base, f"don't {base}" if verb.constraint_bodies else base, f"please {base}"]
+                    if not typed:
+                        out += [base, f"don't {base}" if verb.constraint_bodies else base, f"please {base}"]
+                        continue
+                    if verb.goal:
+                        out += [base, f"{base} for me"]
+                    if verb.constraint_bodies:
+                        out += [f"don't {base}", f"never {base}"]
     for kind, table in (("state", lex.states), ("relation", lex.relations)):
         for state in table.values():
+            if typed and kind == "relation" and state.key not in ("on", "in", "at"):
+                continue  # (where a thing is; "the drink is from the hall" is no fact the parser takes)
             for sense in state.senses:
                 if not sense.fluent:
                     continue
@@ -668,12 +724,13 @@ def arc_counts(auto: Automaton, sentences: list[list[str]]) -> dict[tuple[int, s
     return counts
 
 
-def _decoder(lang: Language):
-    """A fresh decoder (no state carried over from an earlier utterance: same file, same words)."""
+def _decoder(lang: Language, typed: bool = False):
+    """A fresh decoder (no state carried over from an earlier utterance: same file, same words),
+    searching the command grammar (``typed``: the second pass's grammar of plain typed commands)."""
     from pocketsphinx import Decoder
 
     model = _model_dir()
-    start, final, transitions = _fsg_of(lang)
+    start, final, transitions = _typed_fsg_of(lang) if typed else _fsg_of(lang)
     decoder = Decoder(
         hmm=str(model / "en-us" / "en-us"),
         dict=str(model / "en-us" / "cmudict-en-us.dict"),
@@ -695,19 +752,89 @@ def recognise(wav_path: str | Path, domain: str | Path, instance: str | Path | N
     Raises:
         SpeechError: the file cannot be read, or nothing in it matched a command.
     """
+    text = recognition(wav_path, domain, instance).text
+    if not text:
+        raise SpeechError(f"{wav_path}: I heard no command (nothing matched the grammar of {domain})")
+    return text
+
+
+@dataclass
+class Recognition:
+    """The passes of one recognition: the first (the command grammar), and the second (the typed
+    plain commands, searched only when the first's words mean nothing), with their decoder scores
+    (log, per 10 ms frame) and whether their words mean something; ``text`` is what is heard."""
+
+    first: str
+    first_score: float
+    first_means: bool
+    typed: str = ""
+    typed_score: float | None = None
+    typed_means: bool = False
+    frames: int = 0
+
+    @property
+    def text(self) -> str:
+        if self.first_means or not SECOND_PASS or not (self.typed and self.typed_means):
+            return self.first
+        if _negations(self.first) > _negations(self.typed):
+            return self.first  # a "don't" or "never" heard is not given up for a plain command
+        return self.typed
+
+
+_NEGATIONS = frozenset({"don't", "never", "not", "no", "nothing"})
+
+
+def _negations(text: str) -> int:
+    return sum(w in _NEGATIONS for w in text.split())
+
+
+def recognition(wav_path: str | Path, domain: str | Path, instance: str | Path | None = None) -> Recognition:
+    """Both passes of :func:`recognise` (for the benchmark)."""
     from kejia_bt.nlu import language
 
     lang = language(domain, instance)
     samples = _dithered(read_wav(wav_path))
-    decoder = _decoder(lang)
+    frames = max(1, len(samples) // 160)
+    text, score = _search(lang, samples)
+    out = Recognition(text, score / frames, bool(text) and _means_something(text, domain, instance), frames=frames)
+    if SECOND_PASS and not out.first_means:
+        # the words heard mean nothing (untyped: "press the mug"): search again among the plain
+        # commands typed by their verbs' arguments, and take what it hears if that means something
+        typed, score = _search(lang, samples, typed=True)
+        out.typed, out.typed_score = typed, score / frames
+        out.typed_means = bool(typed) and _means_something(typed, domain, instance)
+    return out
+
+
+#: Whether a first hypothesis that means nothing is searched again in the typed grammar
+#: (:func:`typed_jsgf`; KEJIA_SPEECH_SECOND_PASS=0 turns it off, for the benchmark's comparison).
+SECOND_PASS = os.environ.get("KEJIA_SPEECH_SECOND_PASS", "1") != "0"
+
+
+def _search(lang: Language, samples: np.ndarray, typed: bool = False) -> tuple[str, float]:
+    """The words the decoder hears in the samples, and its score (0 when it hears none)."""
+    decoder = _decoder(lang, typed)
     decoder.start_utt()
     decoder.process_raw(samples.tobytes(), no_search=False, full_utt=True)
     decoder.end_utt()
     best = decoder.hyp()
-    text = " ".join(best.hypstr.split()) if best is not None else ""
-    if not text:
-        raise SpeechError(f"{wav_path}: I heard no command (nothing matched the grammar of {domain})")
-    return text
+    if best is None:
+        return "", 0.0
+    return " ".join(best.hypstr.split()), float(best.score)
+
+
+def _means_something(text: str, domain, instance) -> bool:
+    """Whether words heard are a command the parser understands (or one it would ask about)."""
+    from kejia_bt.nlu import parse_command
+    from kejia_bt.nlu.errors import AmbiguousReferenceError, NLUError
+
+    try:
+        parse_command(text, domain, instance)
+    except AmbiguousReferenceError:
+        return True
+    except NLUError:
+        return False
+    return True
 
 
 def understand(wav_path: str | Path, domain: str | Path, instance: str | Path | None = None):

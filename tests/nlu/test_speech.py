@@ -19,7 +19,7 @@ import wave
 import numpy as np
 import pytest
 
-from kejia_bt.nlu import language, parse_command
+from kejia_bt.nlu import AmbiguousReferenceError, language, parse_command
 from kejia_bt.nlu.speech import SpeechError, compile_jsgf, jsgf, jsgf_report, read_wav, recognise, resample, understand
 
 from .conftest import WORLDS
@@ -170,3 +170,67 @@ def test_the_typed_only_forms_and_attributes_are_not_in_the_recognisers_grammar(
     assert automaton.accepts("put the cup in the oven".split())
     for typed in ["put the cup inside", "never open the oven while you are holding the cup", "put the blue cup in the oven"]:
         assert not automaton.accepts(typed.split()), typed
+
+
+def test_the_second_pass_grammar_is_typed_by_the_verbs_arguments():
+    """What the first pass's untyped grammar hears ("press the mug") the typed grammar cannot
+    hear; its sentences are plain commands the parser understands."""
+    import random
+
+    from kejia_bt.nlu.speech import _typed_fsg_of, typed_jsgf
+
+    for world, fine, untyped in [
+        ("kitchen", ["press the button", "please pick up the bottle and then put the pen on the table",
+                     "heat the popcorn but don't put the cup on the counter",
+                     "never open the oven", "the oven door is open"], ["press the mug", "open the table", "heat the cup"]),
+        ("household", ["go to the kitchen", "fetch the milk for me", "could you open the fridge"],
+         ["open the kitchen", "put the milk on the coffee"]),
+    ]:
+        lang = language(*WORLDS[world])
+        typed = compile_jsgf(typed_jsgf(lang))
+        first = compile_jsgf(jsgf(lang))
+        for s in fine:
+            assert typed.accepts(s.split()), s
+            parse_command(s, *WORLDS[world])
+        for s in untyped:
+            assert first.accepts(s.split()) and not typed.accepts(s.split()), s
+        start, final, transitions = _typed_fsg_of(lang)
+        out: dict[int, float] = {}
+        for q, _, p, _ in transitions:
+            out[q] = out.get(q, 0.0) + p
+        assert all(abs(total - 1.0) < 1e-6 for total in out.values())
+        # a sample of its sentences (seeded random walks through the automaton) all parse
+        sample = _walks(typed, random.Random(0), 12)
+        assert len({" ".join(w) for w in sample}) >= 6
+        for words in sample:
+            try:
+                parse_command(" ".join(words), *WORLDS[world])
+            except AmbiguousReferenceError:
+                pass  # "the drink" with two drinks: the robot asks which one
+
+
+def _walks(automaton, rng, n):
+    out = []
+    while len(out) < n:
+        q, words = automaton.start, []
+        while True:
+            arcs = sorted((w, d) for w, ds in automaton.arcs[q].items() if w is not None for d in ds)
+            if q in automaton.finals and (not arcs or rng.random() < 0.3):
+                out.append(words)
+                break
+            w, q = rng.choice(arcs)
+            words.append(w)
+    return out
+
+
+def test_the_second_pass_is_taken_only_when_the_first_means_nothing():
+    from kejia_bt.nlu.speech import Recognition
+
+    assert Recognition("press the button", -1.0, True, "press the button", -2.0, True).text == "press the button"
+    assert Recognition("press the mug", -1.0, False, "press the button", -2.0, True).text == "press the button"
+    assert Recognition("press the mug", -1.0, False, "", None, False).text == "press the mug"
+    assert Recognition("heat the cup", -1.0, False, "heat the popcorn", -2.0, False).text == "heat the cup"
+    # a negation the first pass heard is not given up for a plain command
+    assert Recognition("heat the popcorn but don't cook that cup on that counter", -1.0, False,
+                       "heat the popcorn and put the cup on the counter", -2.0, True).text.endswith("that counter")
+    assert Recognition("don't cook the mug", -1.0, False, "never grab the cup", -2.0, True).text == "never grab the cup"
