@@ -28,6 +28,9 @@ from sim.end_to_end.labels import MOVES, TOLERANCE, error_in_frame, label
 APPEARANCE_OFF = {"light_intensity": (1.0, 1.0), "light_tint": (0.0, 0.0), "light_direction": (0.0, 0.0),
                   "ambient": (0.35, 0.35), "color_jitter": (0.0, 0.0), "head_camera_rot": (0.0, 0.0),
                   "head_camera_pos": (0.0, 0.0), "hand_camera_rot": (0.0, 0.0), "hand_camera_pos": (0.0, 0.0)}
+#: how far past the button's face the working point (the closed finger tips' nominal point) is
+#: when the hand first pushes the button (m; measured in the kitchen: pressed 2.5 mm at ~6 mm)
+BUTTON_TOUCH = 0.0035
 #: materials that are the target itself (not background): kept at their colours
 OWN = {"button": ("oven_button",), "cup": ("cup",), "bottle": ("bottle", "bottle_cap"), "pen": ("pen",)}
 
@@ -248,6 +251,8 @@ class Collector:
                 mount = self._camera_mount()
                 qt = torch.tensor(np.array(qs + [qs[-1]] * (self.n_envs - len(qs)), np.float32))
                 self.u.agent.robot.set_qpos(qt)
+                if c.target == "button":  # at the contact the button is pushed in, as the live loop sees it
+                    self._press_button([err for err, _true in rows])
                 obs, _ = capture(self.u, HAND_CAMERA_SMALL, depth=True, cull=self.n_envs == 1)
                 rgb = obs["rgb"].cpu().numpy()
                 depth = np.clip(obs["depth"][..., 0].cpu().numpy(), 0, None).astype(np.uint16)
@@ -275,6 +280,20 @@ class Collector:
                  "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
                  "collect_seconds": round(seconds, 2), "ik_failures": failures, "num_envs": self.n_envs}
         return cols, attrs
+
+    def _press_button(self, errors: list[np.ndarray]) -> None:
+        """Push the oven's button in as far as finger tips ``-error[0]`` past its face would
+        (from ``BUTTON_TOUCH`` on, up to its travel): the picture at the contact shows it pressed."""
+        import torch
+
+        oven = self.u.oven
+        m = self.u.mechanics
+        q = oven.get_qpos().clone()
+        travel = float(m.spec.button_travel)
+        for k in range(q.shape[0]):
+            err = errors[min(k, len(errors) - 1)]
+            q[k, m.button_idx] = float(np.clip(-err[0] - BUTTON_TOUCH, 0.0, travel))
+        oven.set_qpos(torch.as_tensor(q))
 
     def _previous(self, err: np.ndarray, lab: int) -> int:
         """The previous move a_{t-1} shown with a picture: most often the move the rule made one
