@@ -189,8 +189,21 @@ def _display_state(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, base:
 
 
 def in_footprint(xy, oven: OvenPercept, geom, margin: float = 0.02) -> bool:
+    """Whether ``xy`` is the oven's: its body, or its door where the percept has it (an open door
+    stands out of the body's footprint, and was taken for an object on the counter, then for the cup)."""
     local = _to_local(np.asarray(xy, float)[None], oven)[0]
-    return bool(geom.x0 - margin <= local[0] <= geom.face_x + margin and geom.y0 - margin <= local[1] <= geom.y1 + margin)
+    if geom.x0 - margin <= local[0] <= geom.face_x + margin and geom.y0 - margin <= local[1] <= geom.y1 + margin:
+        return True
+    if oven.door_angle is None or oven.door_angle < 0.05:
+        return False
+    # the door: a slab from the hinge (the front's corner at y0) along (sin a, cos a), its outer
+    # face towards (cos a, -sin a), as sim.env.oven builds it
+    a = oven.door_angle
+    rel = local - np.array([geom.x1, geom.y0])
+    along = rel[0] * math.sin(a) + rel[1] * math.cos(a)
+    out = rel[0] * math.cos(a) - rel[1] * math.sin(a)
+    thick = geom.face_x - geom.x1
+    return bool(-margin <= along <= geom.door_len + margin and -margin <= out <= thick + 0.04 + margin)
 
 
 def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15,
