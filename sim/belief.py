@@ -171,9 +171,10 @@ class Belief:
         self.last_percept = percept
         mem = self.memory
         seen_objects = {d.category for d in percept.detections if d.category}
+        unknown = [d.position for d in percept.detections if not d.category]  # seen, not recognised
         for place in percept.seen_places:  # in view and not seen there: gone (unless hidden)
             for obj in self.objects:
-                if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj):
+                if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj, unknown):
                     mem.discard(f"on({obj},{place})")
         oven = percept.oven
         inside = [d for d in oven.contents if d.category] if oven is not None else []
@@ -362,16 +363,20 @@ class Belief:
             if candidates:
                 mem.add(f"on({obj},{min(candidates, key=lambda p: self._place_seen_at.get(p, -math.inf))})")
 
-    def _should_see(self, frame: Frame, obj: str) -> bool:
+    def _should_see(self, frame: Frame, obj: str, unknown=()) -> bool:
+        """Whether this look would have recognised ``obj`` where it is believed to be (not seeing
+        it there then means it is gone)."""
         pos = self.positions.get(obj)
         if pos is None:  # never seen where it is believed to be: the place is in view and empty of it
             return True
         hand = self._hand
         if np.linalg.norm(np.asarray(pos, float) - hand) < 1.5 * self.hand_reach:
             return False  # the hand is at it (it just let go): the picture shows hand and object as one
+        if any(np.linalg.norm(np.asarray(p, float)[:2] - np.asarray(pos, float)[:2]) < 0.08 for p in unknown):
+            return False  # something is there, not recognised (cut by the picture's edge, half hidden)
         u, v, depth = frame.project(pos)
         h, w = frame.depth.shape
-        if depth <= 0 or not (2 <= u < w - 2 and 2 <= v < h - 2):
-            return False
+        if depth <= 0 or not (0.05 * w <= u < 0.95 * w and 0.05 * h <= v < 0.95 * h):
+            return False  # (at the edge of the picture it is cut: seen, it may not be recognised)
         measured = float(frame.depth[int(v), int(u)])
         return measured <= 0 or measured > depth - 0.05  # nothing nearer hides the spot

@@ -64,6 +64,10 @@ class Grasp(ArmSkill):
             Reach(carry_pose(self.stance_base()), "carry"),
         ]
 
+    def closed(self) -> None:
+        if self.robot.finger_gap() >= 0.008:  # in the hand while it lifts and carries it (not gone from the table)
+            self.robot.grasped(self.args[0])
+
     def finish(self):
         if self.robot.finger_gap() < 0.008:
             self.robot.ctl.finger = OPEN
@@ -233,6 +237,10 @@ class TakeOut(_IntoOven):
             Line(pre, "withdraw", speed=0.06),
             Reach(carry_pose(self.stance_base()), "carry"),
         ]
+
+    def closed(self) -> None:
+        if self.robot.finger_gap() >= 0.008:
+            self.robot.grasped(self.args[0])
 
     def finish(self):
         if self.robot.finger_gap() < 0.008:

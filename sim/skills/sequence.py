@@ -29,7 +29,7 @@ from sim.perception import TEMPLATES
 from sim.scene import collision_scene
 from sim.skills.base import SimSkill
 from sim.skills.manipulate import Manipulate
-from sim.skills.poses import OPEN, carry_pose
+from sim.skills.poses import CLOSED, OPEN, carry_pose
 from sim.skills.primitives import Drive, Joints, Line, Primitive, Reach
 from sim.skills.reach import Unreachable, chain_starts, chained_poses, reach_check
 from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground
@@ -192,6 +192,10 @@ class ArmSkill(SimSkill):
     def finish(self) -> SkillStatus:
         return SkillStatus.SUCCESS
 
+    def closed(self) -> None:
+        """The fingers closed and settled (a grasp's hook: what they hold is in the hand from now
+        on, for the belief and the checks while the skill goes on lifting and carrying it)."""
+
     def released(self) -> None:
         """The hand let go of what it held (the robot knows where it put it: see :meth:`put`)."""
 
@@ -327,6 +331,8 @@ class ArmSkill(SimSkill):
                 self.gripped = True
                 self.wait = max(step.settle, 12)
                 return SkillStatus.RUNNING
+            if step.gripper is not None and step.gripper <= CLOSED:
+                self.closed()  # the fingers have settled on what they hold
             self.wait = 0 if step.gripper is not None else step.settle
             self._next()
         return SkillStatus.RUNNING
