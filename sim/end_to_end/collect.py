@@ -50,6 +50,11 @@ class CollectConfig:
     near_fraction: float = 0.3  # of the poses drawn within radius / 3 (precision near the target)
     aligned_fraction: float = 0.25  # of the poses drawn with the sideways error near the tolerance ("go" and its edge)
     contact_fraction: float = 0.1  # of the poses drawn at the contact: the finger tips up to ``contact_range`` into the button
+    #: show the button pushed in at the contact (:meth:`Collector._press_button`). Off: measured
+    #: (bench/end_to_end.py, 45 presses, same seeds): on, undisturbed lost its one hand-back, but
+    #: pushed gained hand-backs and one failure (14/15; 76.0 % validation), so the shipped
+    #: weights are trained without it
+    pressed_button: bool = False
     contact_range: float = 0.012  # m (measured: the closed finger tips meet the panel ~8.5 mm past the button's face)
     tolerance: float = TOLERANCE
     camera_rot: float = math.radians(3.0)  # rad per axis of the mount's randomisation
@@ -251,7 +256,7 @@ class Collector:
                 mount = self._camera_mount()
                 qt = torch.tensor(np.array(qs + [qs[-1]] * (self.n_envs - len(qs)), np.float32))
                 self.u.agent.robot.set_qpos(qt)
-                if c.target == "button":  # at the contact the button is pushed in, as the live loop sees it
+                if c.target == "button" and c.pressed_button:  # pushed in at the contact, as the live loop sees it
                     self._press_button([err for err, _true in rows])
                 obs, _ = capture(self.u, HAND_CAMERA_SMALL, depth=True, cull=self.n_envs == 1)
                 rgb = obs["rgb"].cpu().numpy()
@@ -275,7 +280,7 @@ class Collector:
             bar.close()
         seconds = time.perf_counter() - t0
         attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "side": c.side,
-                 "contact_range": c.contact_range, "tolerance": c.tolerance,
+                 "contact_range": c.contact_range, "pressed_button": c.pressed_button, "tolerance": c.tolerance,
                  "image_size": c.image_size, "randomize_background": c.randomize_background,
                  "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
                  "collect_seconds": round(seconds, 2), "ik_failures": failures, "num_envs": self.n_envs}

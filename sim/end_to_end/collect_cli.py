@@ -27,8 +27,10 @@ def add_parser(sub) -> None:
                    help="pictures to take (default %(default)s)")
     p.add_argument("--out", type=output_file(".h5", ".hdf5"), metavar="FILE.h5", help="the data file (default TARGET.h5)")
     p.add_argument("--radius", type=number(0.005, 0.2, "a distance in metres"), default=0.05, metavar="M",
-                   help="the hand's working point within this of the target (default %(default)s m)")
+                   help="the hand's working point at most this far in front of the target (default %(default)s m)")
     p.add_argument("--seed", type=whole_number(0, 2**31 - 1), default=0, help="seed of poses and randomisation (default %(default)s)")
+    p.add_argument("--pressed-button", action="store_true",
+                   help="show the button pushed in at the contact (measured worse under pushes: off by default)")
     p.add_argument("--no-background", action="store_true", help="no background colour randomisation")
     p.add_argument("--no-light", action="store_true", help="no light randomisation")
     p.add_argument("--no-camera", action="store_true", help="no randomisation of the gripper camera's mount")
@@ -49,7 +51,8 @@ def run(args) -> int:
         raise KejiaError(f"the default output: {problem} (give --out)")
     config = CollectConfig(target=args.target, images=args.images, radius=args.radius, seed=args.seed,
                            randomize_background=not args.no_background, randomize_light=not args.no_light,
-                           randomize_camera=not args.no_camera, num_envs=args.num_envs)
+                           randomize_camera=not args.no_camera, num_envs=args.num_envs,
+                           pressed_button=args.pressed_button)
     command = "kejia collect " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia collect {args.target}"
     try:
         attrs = collect(config, out, command=command, progress=not args.quiet)
