@@ -101,12 +101,24 @@ def _understand(args, root) -> tuple[Command, list[tuple[str, str]]]:
 
     domain, instance = nodes[0].domain, nodes[0].instance
     sentence = args.say
+    asked: list[tuple[str, str]] = []
     if args.listen:
-        from kejia_bt.nlu.speech import recognise
+        from kejia_bt.nlu.speech import SpeechError, heard, recognition
 
-        sentence = recognise(args.listen, domain, instance)
+        found = recognition(args.listen, domain, instance)
+        sentence = heard(found, args.listen, domain)
+        if found.unsure:
+            question = f'Did you say "{sentence}"? (yes/no)'
+            if not _interactive():
+                raise SpeechError(f"{args.listen}: not sure what I heard (perhaps \"{sentence}\"): "
+                                  "say it again, or run on a terminal to confirm it")
+            answer = _ask(question).strip().lower()
+            asked.append((question, answer))
+            if answer not in ("y", "yes"):
+                raise SpeechError(f"{args.listen}: not understood (not \"{sentence}\", you said)")
         print(f"heard: {sentence}", file=sys.stderr)
     command, turns = understand(sentence, domain, instance, ask=_ask if _interactive() else None)
+    turns = [*asked, *turns]
     if not args.yes:
         print(f"understood: {command.paraphrase}", file=sys.stderr)
     return command, turns

@@ -752,10 +752,14 @@ def recognise(wav_path: str | Path, domain: str | Path, instance: str | Path | N
     Raises:
         SpeechError: the file cannot be read, or nothing in it matched a command.
     """
-    text = recognition(wav_path, domain, instance).text
-    if not text:
+    return heard(recognition(wav_path, domain, instance), wav_path, domain)
+
+
+def heard(found: Recognition, wav_path: str | Path, domain: str | Path) -> str:
+    """The words of a :class:`Recognition`, or the :class:`SpeechError` of hearing none."""
+    if not found.text:
         raise SpeechError(f"{wav_path}: I heard no command (nothing matched the grammar of {domain})")
-    return text
+    return found.text
 
 
 @dataclass
@@ -771,6 +775,13 @@ class Recognition:
     typed_score: float | None = None
     typed_means: bool = False
     frames: int = 0
+
+    @property
+    def unsure(self) -> bool:
+        """What is heard comes from the second pass: the first pass's words meant nothing, and the
+        typed grammar fits any sound to some command (it heard "never open the oven" as "can you
+        open the oven"): a listener asks back before acting on it (``kejia run --listen``)."""
+        return self.text != self.first
 
     @property
     def text(self) -> str:
