@@ -56,14 +56,28 @@ class Servo(Primitive):
     """Algorithm 3 towards ``target`` (a shipped target's name: its weights) along ``forward``
     (the approach direction, from what the robot perceived), ``up`` the frame's up hint.
     ``finish``: "press" (push ``press_depth`` past the contact for ``hold`` ticks), or None
-    (the primitive's ``gripper`` option closes/opens the fingers once done)."""
+    (the primitive's ``gripper`` option closes/opens the fingers once done).
+
+    ``start`` (a gripper_link pose): first a joint move there (the hand's orientation for the
+    loop is the start's), then the loop. ``after_hand_over``: the stage runs only when an
+    earlier step of the skill's script handed over (Algorithm 2's
+    :class:`~sim.skills.manipulate.Manipulate` with ``handed_over``: the skill jumped here by
+    :meth:`~sim.skills.sequence.ArmSkill.end_to_end`); otherwise it is done at once and moves
+    nothing, its ``gripper`` left alone (a grasp's planned approach already closed the hand).
+
+    ``reach_depth`` (mm; a grasp's target): the target pose counts as reached, and the loop
+    stops without a contact (a cup slides away from the palm rather than hold it back), when the
+    gripper camera's median depth over the picture's central ``REACH_PATCH`` is at most this
+    after a go move (Algorithm 3, line 13: then the gripper closes)."""
 
     kind = "end_to_end"
 
     def __init__(self, target: str, forward, label: str = "", *, up=(0.0, 0.0, 1.0), policy=None, step: float = 0.002,
                  contact_error: float = 0.008, contact_factor: float = 1.5, contact_depth: float = 0.0015,
                  lag_prior: float | None = None, max_steps: int = 160, max_travel: float = 0.08, finish: str | None = None, press_depth: float = 0.006,
-                 hold: int = 6, backoff: float = 0.03, guard: ConfidenceGuard | None = None, **options) -> None:
+                 hold: int = 6, backoff: float = 0.03, guard: ConfidenceGuard | None = None, start=None,
+                 after_hand_over: bool = False, start_speed: float = 0.4, reach_depth: float | None = None,
+                 **options) -> None:
         super().__init__(label or "end-to-end", **options)
         self.target = target
         self.frame = ApproachFrame.of(forward, up)
@@ -73,6 +87,12 @@ class Servo(Primitive):
         self.max_steps, self.max_travel, self.finish = max_steps, max_travel, finish
         self.press_depth, self.hold, self.backoff = press_depth, hold, backoff
         self.guard = guard or ConfidenceGuard(step=step)
+        self.start, self.after_hand_over, self.start_speed = start, after_hand_over, start_speed
+        self._to_start = False  # the joint move to ``start`` is under way
+        self.skipped = False  # (after_hand_over and no hand-over: nothing done)
+        self.reach_depth = reach_depth
+        self.reached = False  # stopped by ``reach_depth``
+        self.depths: list[float] = []  # the central patch's median depth of each picture (mm)
         self.prev = GO
         self.moves: list[int] = []
         self.margins: list[float] = []
@@ -121,6 +141,8 @@ class Servo(Primitive):
         along = float(d @ self.frame.forward)
         return along if along >= 0.7 * float(np.linalg.norm(d)) else 0.0
 
+    #: rows and columns (64x64 picture) whose median depth ``reach_depth`` looks at
+    REACH_PATCH = (24, 40, 24, 40)
     #: free-motion samples a baseline needs; the newest ``RECENT`` are left out of it (a contact's
     #: first steps must not raise the bar they are measured against)
     BASELINE, RECENT = 3, 3
@@ -146,22 +168,43 @@ class Servo(Primitive):
     def record(self) -> dict:
         wall = np.diff(self._wall) if len(self._wall) > 1 else np.array([])
         return {"target": self.target, "moves": len(self.moves), "counts": {m: self.moves.count(i) for i, m in enumerate(MOVES)},
-                "contact": self.contact, "guard": self.fired, "last_move": MOVES[self.prev],
+                "contact": self.contact, "reached": self.reached, "guard": self.fired, "last_move": MOVES[self.prev],
                 "min_margin": round(min(self.margins), 3) if self.margins else None,
                 "loop_hz_wall": round(1.0 / float(np.median(wall)), 1) if len(wall) else None,
                 "infer_ms": round(1e3 * float(np.median(self._infer)), 3) if self._infer else None,
                 "render_ms": round(1e3 * float(np.median(self._render)), 2) if self._render else None}
 
+    @staticmethod
+    def handed_over(skill: ArmSkill) -> bool:
+        """Whether a step of ``skill``'s script before the current one handed over to this layer."""
+        steps = getattr(skill, "steps", [])
+        return any(getattr(s, "handed_over", False) for s in steps[:getattr(skill, "i", 0)])
+
     # ---- the loop -------------------------------------------------------------------------------------
     def advance(self, skill: ArmSkill) -> Progress:
         robot = skill.robot
         now = time.perf_counter()
+        if self._goal is None and self.after_hand_over and not self._to_start and not self.handed_over(skill):
+            self.skipped = True
+            self.gripper = None  # (the runner: done, no gripper action)
+            return True
+        if self._goal is None and self.start is not None:
+            if not self._to_start:
+                self._R = self.start.to_transformation_matrix()[:3, :3]
+                if not self._command(skill, np.asarray(self.start.p, float), speed=self.start_speed):
+                    return f"end-to-end {self.target}: no IK solution for the start of the loop"
+                self._to_start = True
+                skill.feedback = f"{skill.action}: end-to-end: to the start of the loop"
+                return False
+            if not robot.ctl.arm_settled():
+                return False
         if self._goal is None:
             if self.policy is None:
                 self.policy = policy_for(self.target)
             pose = robot.fk(robot.commanded_qpos())
             self._goal = np.asarray(pose.p, float)
-            self._R = pose.to_transformation_matrix()[:3, :3]
+            if self._R is None:
+                self._R = pose.to_transformation_matrix()[:3, :3]
             skill.end_to_end_log.append(self.record())
         if self._backing:  # the guard fired: back off, then hand back to planning
             if robot.ctl.arm_settled():
@@ -209,6 +252,21 @@ class Servo(Primitive):
         self._render.append(t1 - t)
         self.moves.append(move)
         self.margins.append(margin)
+        if self.reach_depth is not None:
+            r0, r1, c0, c1 = self.REACH_PATCH
+            patch = np.asarray(depth, float)[r0:r1, c0:c1]
+            patch = patch[patch > 0]
+            self.depths.append(float(np.median(patch)) if patch.size else float("inf"))
+            if self.prev == GO and len(self.moves) >= 3 and self.depths[-1] <= self.reach_depth:
+                # Algorithm 3, line 13: the target pose is reached (the picture says so): stop here
+                self.moves.pop()
+                self.margins.pop()
+                self.reached, self.contact, self._hold = True, False, 0
+                robot.ctl.arm = robot.qpos()[Q_ARM]
+                robot.ctl.arm_goal = robot.ctl.arm.copy()
+                skill.feedback = f"{skill.action}: end-to-end: the {self.target} reached after {len(self.moves)} moves"
+                skill.end_to_end_log[-1] = self.record()
+                return False
         why = self.guard.update(move, margin)
         if why is not None:
             return self._fire(skill, why)

@@ -20,6 +20,12 @@ from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, look_pose, 
 
 TARGETS = ("button", "cup", "bottle", "pen")
 PRESS_REACH = 0.035  # m from gripper_link's origin to the closed finger tips (Press.finger_reach)
+#: a grasp target's reach depth (mm, :class:`~sim.end_to_end.servo.Servo`'s ``reach_depth``): the
+#: gripper camera's median depth over the picture's centre with the pads at the grasp point
+#: (the cup's data, kejia collect cup --seed 0: 110 mm at 0 +- 2 mm forward error, 112 mm at
+#: 2-6 mm short; in the kitchen, from 4 offsets 3.5-4.5 cm in front and up to 3 cm off the axis,
+#: the loop stopped 0.8 cm short to 0.8 cm past the grasp point, within 0.5 cm sideways)
+REACH_DEPTH = {"cup": 112.0}
 #: the kitchen's place each target is worked at
 PLACE = {"button": "counter", "cup": "table", "bottle": "counter", "pen": "table"}
 
