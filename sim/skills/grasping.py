@@ -29,9 +29,31 @@ class Grasp(ArmSkill):
     or a top grasp of a flat one (pen, box), from where it was last seen; then carry it."""
 
     name = "grasp"
+    #: an end-to-end stage (Algorithm 3 on the object's shipped weights, :mod:`sim.end_to_end`)
+    #: after the approach, run only when Algorithm 2 hands over near the object: a line to
+    #: ``servo_start`` in front of the grasp, the loop until contact, then the fingers close.
+    #: Without a hand-over it moves nothing and the planned approach closes the hand as before
+    end_to_end_stage = True
+    servo_start = 0.04  # m in front of the grasp where the end-to-end loop starts
 
     def look_target(self):
         return self.belief.positions.get(self.args[0])
+
+    def end_to_end_steps(self, obj, at, fwd, up):
+        """The end-to-end stage for ``obj`` (see :attr:`end_to_end_stage`), or none."""
+        if not self.end_to_end_stage:
+            return []
+        try:
+            from sim.end_to_end.network import shipped
+            from sim.end_to_end.servo import Servo
+            from sim.end_to_end.targets import REACH_DEPTH
+        except ImportError:  # no torch
+            return []
+        if obj not in REACH_DEPTH or not shipped(obj).is_file():
+            return []
+        start = look_pose(np.asarray(at.p, float) - fwd * self.servo_start, fwd, up=up)
+        return [Servo(obj, fwd, "end-to-end", up=up, start=start, after_hand_over=True, reach_depth=REACH_DEPTH[obj],
+                      gripper=CLOSED, settle=15)]
 
     def script(self):
         (obj,) = self.args
@@ -48,17 +70,20 @@ class Grasp(ArmSkill):
             grasp_p = np.array([pos[0], pos[1], bottom + min(0.6 * _height(obj), 0.07)]) - fwd * GRASP_OFFSET
             at = look_pose(grasp_p, fwd)
             pre = look_pose(grasp_p - fwd * 0.15, fwd)
+            up = np.array([0.0, 0.0, 1.0])
         else:  # from above, the hand's top towards the robot's heading (fingers across it)
             centre_z = bottom + _height(obj, 0.03) / 2
             down = np.array([0.0, 0.0, -1.0])
             at = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET]), down, up=a)
             pre = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET + 0.12]), down, up=a)
+            fwd, up = down, a
         lift = moved(at, [0, 0, 0.10])
         back = moved(lift, -a * 0.12)
         self.robot.ctl.finger = OPEN
         return [
             Reach(pre, "pre-grasp", avoid=True),
             Line(at, "approach", speed=0.06, gripper=CLOSED, settle=15),
+            *self.end_to_end_steps(obj, at, fwd, up),
             Line(lift, "lift", speed=0.08),
             Line(back, "back off", speed=0.10, optional=True),
             Reach(carry_pose(self.stance_base()), "carry"),

@@ -1,0 +1,158 @@
+"""The grasp's end-to-end stage (no simulator): a hand-over of Algorithm 2 during the pre-grasp
+reach jumps onto it, the loop runs to the contact and the fingers close; without a hand-over the
+stage moves nothing and leaves the gripper to the planned approach."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch", reason="the learn extra (torch) is not installed")
+sapien = pytest.importorskip("sapien", reason="the sim extra (sapien) is not installed")
+
+import sim.end_to_end.network as network  # noqa: E402
+from sim.end_to_end.labels import GO, LEFT  # noqa: E402
+from sim.end_to_end.servo import Servo  # noqa: E402
+from sim.env.agent import Q_ARM  # noqa: E402
+from sim.skills.grasping import Grasp  # noqa: E402
+from sim.skills.manipulate import Manipulate  # noqa: E402
+from sim.skills.poses import CLOSED  # noqa: E402
+from sim.skills.sequence import ArmSkill  # noqa: E402
+
+
+class Ctl:
+    def __init__(self):
+        self.arm, self.arm_goal, self.finger = np.zeros(7), np.zeros(7), 0.0
+        self.moves = 0
+
+    def arm_to(self, q, speed=0.8):
+        self.moves += 1
+        self.arm, self.arm_goal = np.asarray(q, float).copy(), np.asarray(q, float).copy()
+
+    def arm_settled(self, tol=1e-3):
+        return True
+
+
+class Arm:
+    """The hand's position is the first three joints; a wall at x = ``wall`` holds it back."""
+
+    def __init__(self, wall, near=np.inf):
+        self.wall, self.near, self.ctl = wall, near, Ctl()
+        self.true = np.zeros(7)
+
+    def _q(self, arm):
+        q = np.zeros(15)
+        q[Q_ARM] = arm
+        return q
+
+    def step(self):
+        self.true = self.ctl.arm.copy()
+        self.true[0] = min(self.true[0], self.wall)
+
+    def qpos(self):
+        return self._q(self.true)
+
+    def commanded_qpos(self):
+        return self._q(self.ctl.arm_goal)
+
+    def fk(self, q):
+        return sapien.Pose(p=np.asarray(q, float)[Q_ARM][:3].tolist())
+
+    def ik(self, pose, q_init=None, max_jump=None):
+        arm = np.zeros(7)
+        arm[:3] = pose.p
+        return self._q(arm)
+
+    def arm_effort_error(self):
+        return float(np.abs(self.ctl.arm - self.true).max())
+
+    def hand_rgbd(self, size=64):
+        # the object's face fills the picture's centre nearer than the reach depth past x = near
+        depth = np.full((size, size), 150, np.uint16)
+        if self.true[0] >= self.near:
+            depth[16:48, 16:48] = 100
+        return np.zeros((size, size, 3), np.uint8), depth
+
+
+class Scripted:
+    def __init__(self, moves=()):
+        self.moves, self.meta = list(moves), {"image_size": 64}
+
+    def decide(self, image, depth, prev):
+        move = self.moves.pop(0) if self.moves else GO
+        return move, 0.9, np.eye(5)[move]
+
+
+CUP = np.array([0.8, 0.0, 0.8])
+
+
+def grasp(monkeypatch, tmp_path, wall=0.9, stage=True, near=np.inf):
+    weights = tmp_path / "cup.pt"
+    weights.write_bytes(b"")
+    monkeypatch.setattr(network, "shipped", lambda target: weights if target == "cup" else tmp_path / "none.pt")
+    g = Grasp.__new__(Grasp)  # (the script needs the belief, the stance and the hand only)
+    g.args, g.action, g.feedback = ("cup",), "grasp(cup)", ""
+    g.belief = SimpleNamespace(positions={"cup": CUP})
+    g.stance_base = lambda: (0.0, 0.0, 0.0)
+    g.robot = Arm(wall, near)
+    g.end_to_end_log, g.guard_fired, g.hand_backs = [], [], 0
+    g.end_to_end_stage = stage
+    return g
+
+
+def test_without_the_option_the_script_is_the_planned_grasp(monkeypatch, tmp_path):
+    g = grasp(monkeypatch, tmp_path, stage=False)
+    assert [s.label for s in g.script()] == ["pre-grasp", "approach", "lift", "back off", "carry"]
+    g = grasp(monkeypatch, tmp_path)
+    assert [s.label for s in g.script()] == ["pre-grasp", "approach", "end-to-end", "lift", "back off", "carry"]
+
+
+def test_without_a_hand_over_the_stage_moves_nothing_and_leaves_the_gripper(monkeypatch, tmp_path):
+    g = grasp(monkeypatch, tmp_path)
+    g.steps = g.script()
+    g.i = 2  # the planned approach ran (it closed the hand)
+    servo = g.steps[2]
+    assert isinstance(servo, Servo) and servo.gripper == CLOSED
+    before = g.robot.ctl.arm_goal.copy()
+    assert servo.advance(g) is True
+    assert servo.skipped and servo.gripper is None and g.robot.ctl.moves == 0
+    assert np.array_equal(g.robot.ctl.arm_goal, before) and g.end_to_end_log == []
+
+
+@pytest.mark.parametrize("stop", ["contact", "reached"])
+def test_a_hand_over_in_the_reach_goes_to_the_servo_which_closes_on_the_cup(monkeypatch, tmp_path, stop):
+    # contact: a wall at x = 0.78 holds the hand back; reached: the picture's centre is nearer
+    # than the reach depth from x = 0.77 on (the cup slides, no contact)
+    g = grasp(monkeypatch, tmp_path, wall=0.78 if stop == "contact" else 0.9, near=0.77 if stop == "reached" else np.inf)
+    steps = g.script()
+    reach = Manipulate([np.zeros(7)], steps[0].pose.p, "pre-grasp")  # Algorithm 2's reach, as plan_starts makes it
+    g.steps, g.i = [reach, *steps[1:]], 0
+    reach.handed_over = True  # (Manipulate.advance, blocked within reach of the target)
+    assert ArmSkill.end_to_end(g, CUP)
+    g.i += 1  # (the runner's _next after the reach)
+    servo = g.steps[g.i]
+    assert isinstance(servo, Servo)
+    servo.policy = Scripted([LEFT, GO, GO])
+    start = servo.start
+    fwd = servo.frame.forward
+    assert np.allclose(np.asarray(steps[1].pose.p) - np.asarray(start.p), fwd * Grasp.servo_start)
+    result = False
+    for _ in range(200):
+        result = servo.advance(g)
+        if result is not False:
+            break
+        g.robot.step()
+    assert result is True and not servo.skipped
+    assert (servo.contact, servo.reached) == ((True, False) if stop == "contact" else (False, True))
+    assert servo.gripper == CLOSED  # the runner closes the fingers now (Algorithm 3, line 14)
+    assert g.robot.ctl.moves == 1  # the move to the loop's start
+    record = g.end_to_end_log[-1]
+    assert record["counts"]["left"] == 1 and record["last_move"] == "go"
+    # the hand stopped at the wall (x = 0.78) or where the cup filled the picture (x >= 0.77),
+    # having moved along the approach from the start
+    g.robot.step()
+    x = g.robot.true[0]
+    assert (abs(x - 0.78) < 1e-9) if stop == "contact" else (0.77 <= x < 0.77 + 0.004), x
+    assert x > start.p[0] + 0.02
