@@ -65,3 +65,57 @@ def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     m = kitchen.mechanics
     assert bool(m.heating[0] or m.done[0]), record
     assert not stage.guard_fired
+
+
+def test_the_shipped_cup_weights_close_on_the_cup_from_a_3_cm_offset(kitchen):
+    """Algorithm 3 for the grasp: from 4 cm in front of the cup's grasp point and 2.5 cm off its
+    axis, the loop aligns and stops where the gripper camera sees the cup at its reach depth
+    (the cup slides from the palm: no contact stop), the pads within 1.5 cm of the grasp point,
+    the cup unmoved; the fingers then close on it."""
+    pytest.importorskip("torch")
+    import numpy as np
+    import torch
+
+    from sim.end_to_end.labels import error_in_frame
+    from sim.end_to_end.network import shipped
+    from sim.end_to_end.servo import Servo
+    from sim.end_to_end.targets import REACH_DEPTH, spec
+    from sim.env.agent import Q_ARM
+    from sim.navigation import teleport
+    from sim.skills.poses import CLOSED, OPEN
+    from sim.world import SapienWorld
+
+    assert shipped("cup").is_file(), "the cup's weights are committed"
+    world = SapienWorld.around(kitchen, seed=0)
+    teleport(world, world.places["table"])
+    robot = world.robot
+    s = spec(kitchen, "cup", base=robot.base_pose())
+    cup0 = kitchen.objects["cup"].pose.p[0].cpu().numpy().copy()
+    tool = s.point - s.frame.forward * 0.04 + s.frame.left * 0.02 - s.frame.up * 0.015
+    q = robot.ik(s.gripper_pose(tool), q_init=robot.qpos())
+    assert q is not None
+    q[13:15] = 0.045
+    kitchen.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
+    robot.ctl.arm, robot.ctl.arm_goal, robot.ctl.finger = q[Q_ARM].copy(), q[Q_ARM].copy(), OPEN
+    robot.faults.reset_arm(robot.true_qpos()[Q_ARM])
+    for _ in range(20):
+        world.step()
+    servo = Servo("cup", s.frame.forward, gripper=CLOSED, reach_depth=REACH_DEPTH["cup"])
+    stage = _Stage(robot)
+    result = False
+    for _ in range(300):
+        result = servo.advance(stage)
+        if result is not False:
+            break
+        world.step()
+    record = stage.end_to_end_log[-1]
+    assert result is True, (result, record)
+    assert record["reached"] and record["counts"]["right"] + record["counts"]["up"] >= 5, record
+    err = error_in_frame(s.tool_point(robot.fk(robot.qpos())), s.point, s.frame)
+    assert np.abs(err).max() < 0.015, err
+    assert np.linalg.norm(kitchen.objects["cup"].pose.p[0].cpu().numpy()[:2] - cup0[:2]) < 0.005
+    robot.ctl.finger = CLOSED
+    for _ in range(30):
+        world.step()
+    assert robot.finger_gap() >= 0.008  # on the cup, not closed on nothing
+    assert not stage.guard_fired
