@@ -190,6 +190,8 @@ class Collector:
         c = self.config
         self.env.reset(seed=c.seed * 100003 + episode)
         base0 = np.array(self.u.layout.places[_place(c.target)], float)
+        if c.target != "button":  # an object far along the furniture: where a grasp would stand
+            base0 = stance_near(base0, self.u.objects[c.target].pose.p[0].cpu().numpy()[:2])
         base = base0 + np.array([*self.rng.uniform(-0.03, 0.03, 2), self.rng.uniform(-0.05, 0.05)])
         s = spec(self.u, c.target, base=base)
         q = qpos_from(base=tuple(base), torso=0.3)
@@ -340,6 +342,27 @@ def draw_offset(rng, c: CollectConfig) -> np.ndarray:
         if np.linalg.norm(s) <= 1:
             break
     return np.array([rng.uniform(0.002, c.radius), *(s * c.side)])
+
+
+#: m from a place's stance an object can be grasped from (the cup: 0.8-0.9 m); beyond, the
+#: collector stands as the skills' stances do (:func:`sim.skills.stance.candidate_stances`)
+REACH_FROM_PLACE = 1.0
+NEARER = 0.08  # m a stance may step towards the furniture (stance.TOWARDS)
+
+
+def stance_near(place, target_xy) -> np.ndarray:
+    """The place's stance (x, y, yaw) if ``target_xy`` is within :data:`REACH_FROM_PLACE` of it;
+    else the stance along the furniture opposite the target (up to ``MAX_ALONG``), a step nearer
+    (the bottle stands 1.3 m from the counter's place, far along it: no IK solution there)."""
+    from sim.skills.stance import MAX_ALONG
+
+    x, y, yaw = (float(v) for v in place)
+    tx, ty = float(target_xy[0]), float(target_xy[1])
+    if math.hypot(tx - x, ty - y) <= REACH_FROM_PLACE:
+        return np.array([x, y, yaw])
+    c, s = math.cos(yaw), math.sin(yaw)
+    along = max(-MAX_ALONG, min(MAX_ALONG, (tx - x) * -s + (ty - y) * c))
+    return np.array([x - along * s + NEARER * c, y + along * c + NEARER * s, yaw])
 
 
 def _place(target: str) -> str:

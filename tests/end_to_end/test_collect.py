@@ -41,3 +41,15 @@ def test_a_drawn_offset_puts_the_working_point_in_front_of_the_target_in_the_wor
         assert np.isclose(float((target - tool) @ frame.forward), offset[0])  # going forward closes on it
         if label(err, c.tolerance) == GO:
             assert np.linalg.norm(target - (tool + frame.forward * err[0])) <= np.sqrt(2) * c.tolerance + 1e-9
+
+
+def test_an_object_far_along_the_furniture_is_collected_from_a_stance_opposite_it():
+    import math
+
+    from sim.end_to_end.collect import NEARER, REACH_FROM_PLACE, stance_near
+
+    counter = (0.32, -1.1, -math.pi / 2)  # facing -y
+    assert np.allclose(stance_near(counter, (0.0, -1.9)), counter)  # within reach: the place itself
+    base = stance_near(counter, (-0.59, -2.14))  # the bottle: 1.38 m away, 0.91 m along the counter
+    assert np.allclose(base, (-0.59, -1.1 - NEARER, -math.pi / 2))
+    assert math.hypot(base[0] + 0.59, base[1] + 2.14) < REACH_FROM_PLACE
