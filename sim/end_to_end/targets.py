@@ -25,7 +25,10 @@ PRESS_REACH = 0.035  # m from gripper_link's origin to the closed finger tips (P
 #: (the cup's data, kejia collect cup --seed 0: 110 mm at 0 +- 2 mm forward error, 112 mm at
 #: 2-6 mm short; in the kitchen, from 4 offsets 3.5-4.5 cm in front and up to 3 cm off the axis,
 #: the loop stopped 0.8 cm short to 0.8 cm past the grasp point, within 0.5 cm sideways)
-REACH_DEPTH = {"cup": 112.0}
+#: The bottle: 59.5 mm at 0 +- 2 mm, 62 mm at 2-6 mm short (kejia collect bottle --seed 0); in
+#: the kitchen from the same 4 offsets 4/4 reached within 0.4 cm forward, the pads 0.9-1.5 cm
+#: low (its side looks the same a little up or down), the fingers closed on it
+REACH_DEPTH = {"cup": 112.0, "bottle": 62.0}
 #: the kitchen's place each target is worked at
 PLACE = {"button": "counter", "cup": "table", "bottle": "counter", "pen": "table"}
 
