@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from kejia_bt import graphs
+
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("kejia_bt", "sim")
 
@@ -102,51 +104,8 @@ def graph() -> tuple[dict[str, dict[str, Import]], list[Import]]:
 
 
 def strongly_connected(edges: dict[str, dict[str, Import]]) -> list[list[str]]:
-    """Tarjan's components of more than one module (iterative: no recursion limit)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    components: list[list[str]] = []
-    counter = 0
-    for start in edges:
-        if start in index:
-            continue
-        work = [(start, iter(sorted(edges[start])))]
-        index[start] = low[start] = counter
-        counter += 1
-        stack.append(start)
-        on_stack.add(start)
-        while work:
-            v, successors = work[-1]
-            advanced = False
-            for w in successors:
-                if w not in index:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on_stack.add(w)
-                    work.append((w, iter(sorted(edges[w]))))
-                    advanced = True
-                    break
-                if w in on_stack:
-                    low[v] = min(low[v], index[w])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[v])
-            if low[v] == index[v]:
-                component = []
-                while True:
-                    w = stack.pop()
-                    on_stack.discard(w)
-                    component.append(w)
-                    if w == v:
-                        break
-                if len(component) > 1:
-                    components.append(sorted(component))
-    return components
+    """The import cycles: components of more than one module (kejia_bt.graphs' Tarjan)."""
+    return [sorted(c) for c in graphs.strongly_connected(edges) if len(c) > 1]
 
 
 def a_cycle(component: list[str], edges: dict[str, dict[str, Import]]) -> list[Import]:
