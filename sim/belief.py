@@ -125,7 +125,7 @@ class Belief:
     #: pixels, less with distance: a cup 1 m away fills ~2,000)
     put_quality = 4000.0
     #: the object models perception matches, by constant (None: :data:`sim.perception.TEMPLATES`;
-    #: a kitchen with a second cup gives its model too: sim.env.two_cups.TEMPLATES)
+    #: the kitchen with a second cup gives its model too: sim.world.kitchen_for)
     templates = None
 
     def __init__(self, robot: Robot, planner: Planner, surfaces: Sequence[PlaceRegion], places: Iterable[str],

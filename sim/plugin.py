@@ -35,10 +35,18 @@ def camera_picture(world):
     return camera_picture(world)
 
 
+def perceived_attributes(world):
+    """What the head camera sees the things look like (``colour(cup,blue)``): one look (or the
+    last, within half a second of world time), as :meth:`sim.belief.Belief.attributes` reports it."""
+    world.perceive()
+    return world.belief.attributes()
+
+
 SAPIEN = WorldKind(
     "sapien",
     make=make_sapien_world,
     recorder=video_recorder,
     camera=camera_picture,
+    attributes=perceived_attributes,
     description="the simulated kitchen (ManiSkill/SAPIEN, the Fetch robot; needs the sim extra)",
 )

@@ -44,6 +44,23 @@ DOMAINS = Path(__file__).resolve().parent.parent / "domains"
 DEFAULT_DOMAIN, DEFAULT_INSTANCE = DOMAINS / "kitchen.lp", DOMAINS / "instances" / "popcorn.lp"
 
 
+def kitchen_for(objects) -> tuple[str, dict | None]:
+    """The env of the kitchen whose things an instance names, and the object models perception
+    matches there (None: :data:`sim.perception.TEMPLATES`). An instance with ``spare_cup``
+    (``tests/nlu/fixtures/two_cups_seen.lp``) is the kitchen with a second, red cup
+    (``KejiaKitchenTwoCups-v1``, :mod:`sim.env.two_cups`), the spare cup known as the cup's shape
+    in its colour; any other instance is the default kitchen (``KejiaKitchen-v1``)."""
+    from sim.env import ENV_ID
+
+    if "spare_cup" not in set(objects):
+        return ENV_ID, None
+    from sim.env import two_cups
+    from sim.perception import TEMPLATES
+    from sim.perception.colour import in_colour
+
+    return two_cups.ENV_ID, {**TEMPLATES, "spare_cup": in_colour(TEMPLATES["cup"], two_cups.SPARE_CUP_RGB)}
+
+
 class SapienWorld:
     """The simulated kitchen as a :class:`kejia_bt.world.World` for the ``kitchen`` domain.
 
@@ -57,7 +74,9 @@ class SapienWorld:
         seed: the episode's seed (layout, colours, lights, camera mounts, sensor drift).
         prior: what the robot believes before it looks (observable fluents).
         env: an existing env to use (see :meth:`around`); else one is made with ``env_kwargs``
-            passed to ``gym.make`` (``randomization``, ``oven_spec``, ...).
+            passed to ``gym.make`` (``randomization``, ``oven_spec``, ...), of the kitchen
+            whose things the instance names (:func:`kitchen_for`: with ``spare_cup``, the
+            kitchen with two cups).
     """
 
     domains = ("kitchen",)
@@ -71,13 +90,12 @@ class SapienWorld:
             prior = self.planner.initial
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario) if scenario else Scenario()
         self._owns_env = env is None
+        env_id, templates = kitchen_for(o for (o,) in self.planner.static("object", 1))
         if env is None:
             import gymnasium as gym
 
-            from sim.env import ENV_ID
-
             env_kwargs.setdefault("obs_mode", "none")
-            env = gym.make(ENV_ID, **env_kwargs)
+            env = gym.make(env_id, **env_kwargs)
         self.gym_env, self.env = env, env.unwrapped
         self.gym_env.reset(seed=seed)
         self.seed = seed
@@ -91,6 +109,8 @@ class SapienWorld:
         self._navigation: SimNavigation | None = None
         self.belief = Belief(self.robot, self.planner, self.kitchen.surfaces, self.places, self.nearest_place,
                              self.env.oven_geom, prior)
+        if templates is not None:
+            self.belief.templates = templates
         self.robot_interface = RobotInterface(self.robot, self.belief, self.kitchen, self)
         self.skills = SkillRegistry()
         for name, cls in SKILLS.items():

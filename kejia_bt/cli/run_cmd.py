@@ -90,15 +90,13 @@ def _takes(function, name: str) -> bool:
     return name in parameters or any(p.kind is p.VAR_KEYWORD for p in parameters.values())
 
 
-def _understand(args, root) -> tuple[Command, list[tuple[str, str]]]:
-    """The command of ``--say`` or ``--listen``, understood against the tree's first plan node,
-    and the questions asked back about it with their answers (on a terminal only: "Which cup:
-    the red one on the table or the blue one on the counter?"; elsewhere it is refused as is)."""
+def _hear(args, root) -> tuple[str, list[tuple[str, str]]]:
+    """The sentence of ``--say``, or the one ``--listen`` recognised, and the question asked
+    about it with its answer (on a terminal only: 'Did you say "..."?'; elsewhere an unsure
+    recognition is refused)."""
     nodes = _plan_nodes(root)
     if not nodes:
         raise KejiaError(f"{args.tree}: --say/--listen need a <Plan> node whose domain the command is about")
-    from kejia_bt.nlu.dialogue import understand
-
     domain, instance = nodes[0].domain, nodes[0].instance
     sentence = args.say
     asked: list[tuple[str, str]] = []
@@ -117,11 +115,62 @@ def _understand(args, root) -> tuple[Command, list[tuple[str, str]]]:
             if answer not in ("y", "yes"):
                 raise SpeechError(f"{args.listen}: not understood (not \"{sentence}\", you said)")
         print(f"heard: {sentence}", file=sys.stderr)
-    command, turns = understand(sentence, domain, instance, ask=_ask if _interactive() else None)
+    return sentence, asked
+
+
+def _understand(args, root, said: tuple[str, list[tuple[str, str]]] | None = None,
+                **seen) -> tuple[Command, list[tuple[str, str]]]:
+    """The command of ``--say`` or ``--listen`` (``said``: :func:`_hear`'s, heard already),
+    understood against the tree's first plan node, and the questions asked back about it with
+    their answers (on a terminal only: "Which cup: the red one on the table or the blue one on
+    the counter?"; elsewhere it is refused as is). ``seen``: what the world perceives the things
+    look like (``attributes``: :func:`kejia_bt.nlu.parse_command`'s), for a world kind that
+    reports it (:func:`_perceived`)."""
+    from kejia_bt.nlu.dialogue import understand
+
+    sentence, asked = said if said is not None else _hear(args, root)
+    node = _plan_nodes(root)[0]
+    command, turns = understand(sentence, node.domain, node.instance, ask=_ask if _interactive() else None, **seen)
     turns = [*asked, *turns]
     if not args.yes:
         print(f"understood: {command.paraphrase}", file=sys.stderr)
     return command, turns
+
+
+def _check_words(sentence: str, root) -> None:
+    """Refuse now, before a world that perceives is made (seconds of simulator start-up), what
+    no percept can change: an unknown word (unless a terminal will be asked "Did you mean ...?"
+    once the world is there) or a sentence outside the grammar. A description that fits no thing
+    or several waits for the world: what it sees may settle it ("the red cup")."""
+    from kejia_bt.nlu import NLUError, NotUnderstoodError, UnknownWordError, parse_command
+
+    node = _plan_nodes(root)[0]
+    try:
+        parse_command(sentence, node.domain, node.instance)
+    except UnknownWordError as exc:
+        if not (exc.known and _interactive()):
+            raise
+    except NotUnderstoodError:
+        raise
+    except NLUError:
+        pass
+
+
+def _perceived(kind: WorldKind, world: World) -> dict:
+    """What ``world`` perceives the things look like now (``colour(cup,red)``), as the dialogue
+    layer reads descriptions with (in place of the instance's facts of the same name)."""
+    return {"attributes": list(kind.attributes(world))}
+
+
+def _noted(args, root, command: Command) -> dict:
+    """The planners the executive starts from when the command tells facts: what a fact excludes
+    is removed by the domain's own state constraints, a contradiction is bad input."""
+    node = _plan_nodes(root)[0]
+    planner = Planner(node.domain, node.instance, strict=args.strict)
+    removed, added = command.changes(planner.initial, planner)
+    if not args.yes:
+        print(f"noted: {' '.join([*(f'-{f}' for f in removed), *(f'+{f}' for f in added)])}", file=sys.stderr)
+    return {(str(Path(node.domain)), str(Path(node.instance)) if node.instance else None): planner}
 
 
 def _interactive() -> bool:
@@ -145,16 +194,19 @@ def _run(args) -> int:
     if not _plan_nodes(root):
         raise KejiaError(f"{args.tree}:1: the tree has no <Plan> node: the world needs a domain "
                          "(kejia render draws the tree)")
-    goals: tuple[str, ...] = ()
-    constraints: tuple[Constraint, ...] = ()
-    facts: tuple[str, ...] = ()
     command = None
     turns: list[tuple[str, str]] = []
+    said = None
     if args.say or args.listen:
         if args.say and args.listen:
             raise KejiaError("give --say or --listen, not both")
-        command, turns = _understand(args, root)
-        goals, constraints, facts = tuple(command.goals), tuple(command.constraints), tuple(command.facts)
+        if kind.attributes is None:
+            command, turns = _understand(args, root)
+        else:
+            # the command is read with what the world sees ("the red cup"): the world first, but
+            # what no percept changes is refused before it is made
+            said = _hear(args, root)
+            _check_words(said[0], root)
     if args.record and kind.recorder is None:
         others = [name for name in world_kinds() if name != kind.name]
         suggestion = f"--world {' or '.join(others)}" if others else "a world kind with a recorder"
@@ -162,23 +214,24 @@ def _run(args) -> int:
     if args.record and Path(args.record).suffix.lower() != ".mp4":
         raise KejiaError(f"--record {args.record}: give a .mp4 file")
     planners = {}
-    if facts and command is not None:
-        # what a fact excludes is removed by the domain's own state constraints; a contradiction is bad input
-        node = _plan_nodes(root)[0]
-        planner = Planner(node.domain, node.instance, strict=args.strict)
-        removed, added = command.changes(planner.initial, planner)
-        if not args.yes:
-            print(f"noted: {' '.join([*(f'-{f}' for f in removed), *(f'+{f}' for f in added)])}", file=sys.stderr)
-        planners[(str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)] = planner
+    if command is not None and command.facts:
+        planners = _noted(args, root, command)
     world = make_world(kind, root, args.scenario, args.ticks_per_action, args.seed)
-    if facts and command is not None and isinstance(world, SymbolicWorld):
-        # the symbolic world is what it is said to be: a told fact holds in it
-        world.state = command.apply(world.state, world.planner)
-    inner = world
     try:
+        if said is not None:
+            command, turns = _understand(args, root, said, **_perceived(kind, world))
+            if command.facts:
+                planners = _noted(args, root, command)
+        goals: tuple[str, ...] = tuple(command.goals) if command is not None else ()
+        constraints: tuple[Constraint, ...] = tuple(command.constraints) if command is not None else ()
+        facts: tuple[str, ...] = tuple(command.facts) if command is not None else ()
+        if facts and isinstance(world, SymbolicWorld):
+            # the symbolic world is what it is said to be: a told fact holds in it
+            world.state = command.apply(world.state, world.planner)
+        inner = world
         outputs = Outputs(args, kind, world, goals=goals, constraints=constraints, facts=facts)
-    except Exception:
-        world.close()
+    except BaseException:
+        world.close()  # a command refused against what the world sees leaves no simulator running
         raise
     if outputs.recorder is not None:  # every percept read and skill step goes into the episode record
         world = outputs.recorder.wrap(world)

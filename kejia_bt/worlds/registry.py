@@ -15,7 +15,7 @@ touches the other kinds.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint
 from typing import Any, Protocol
@@ -68,13 +68,21 @@ class MakeRecorder(Protocol):
 class WorldKind:
     """A kind of world: its ``--world`` name, how to make one, what ``--record`` uses (None: no
     recorder), and ``camera(world) -> RGB array`` (H x W x 3, uint8), the picture an episode
-    record's frames show (``kejia run --log FILE --frames HZ``; None: the kind has no camera)."""
+    record's frames show (``kejia run --log FILE --frames HZ``; None: the kind has no camera).
+
+    ``attributes(world) -> atoms``: what the things look like as the world perceives them now,
+    static atoms such as ``colour(cup,red)``, which a spoken command's descriptions are read with
+    ("the red cup" is the cup seen red; :func:`kejia_bt.nlu.parse_command`'s ``attributes``).
+    ``kejia run --say`` with such a kind makes the world first, then understands the command
+    against what it perceives. None: the instance's facts say what things look like (the
+    command is understood before the world is made)."""
 
     name: str
     make: MakeWorld
     description: str = ""
     recorder: MakeRecorder | None = None
     camera: Callable[[World], Any] | None = None
+    attributes: Callable[[World], Iterable[str]] | None = None
 
 
 def _make_symbolic(domain: str, instance: str | None, *, scenario: str | None, ticks_per_action: int,

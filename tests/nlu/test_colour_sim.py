@@ -3,10 +3,14 @@
 ``KejiaKitchenTwoCups-v1`` (sim/env/two_cups.py) adds a red cup to the table; the instance
 (fixtures/two_cups_seen.lp) states no colours. The robot looks once; perception names each
 detected object's colour from its pixels, the belief reports them as the symbolic world's static
-facts (``colour(O,C)``), and the dialogue layer reads the descriptions with them.
+facts (``colour(O,C)``), and the dialogue layer reads the descriptions with them. ``kejia run
+--world sapien --say`` does the same: the world first (the instance names the spare cup, so it is
+the kitchen with two cups), then the command read with what the robot sees.
 """
 
 from __future__ import annotations
+
+import json
 
 import pytest
 
@@ -20,22 +24,25 @@ KITCHEN = DOMAINS / "kitchen.lp"
 TWO_CUPS = FIXTURES / "two_cups_seen.lp"
 
 
+TREE = str(FIXTURES / "two_cups_seen.xml")
+
+
 @pytest.fixture(scope="module")
 def world():
-    import gymnasium as gym
+    from sim.plugin import make_sapien_world
 
-    import sim.env.two_cups as two_cups
-    from sim.perception import TEMPLATES
-    from sim.perception.colour import in_colour
-    from sim.world import SapienWorld
-
-    env = gym.make(two_cups.ENV_ID, obs_mode="none")
-    w = SapienWorld(str(KITCHEN), str(TWO_CUPS), env=env, seed=0)
-    # the robot's models: the spare cup is the cup's shape in the spare cup's colour
-    w.belief.templates = {**TEMPLATES, "spare_cup": in_colour(TEMPLATES["cup"], two_cups.SPARE_CUP_RGB)}
+    # as kejia run --world sapien makes it: the instance names spare_cup, so the kitchen with two
+    # cups, whose spare cup the robot knows as the cup's shape in red (sim.world.kitchen_for)
+    w = make_sapien_world(str(KITCHEN), str(TWO_CUPS), seed=0)
     w.perceive()
     yield w
     w.close()
+
+
+def test_an_instance_with_a_spare_cup_is_the_kitchen_with_two_cups(world):
+    import sim.env.two_cups as two_cups
+
+    assert isinstance(world.env, two_cups.KejiaKitchenTwoCupsEnv) and "spare_cup" in world.belief.templates
 
 
 def test_the_belief_reports_the_colours_seen(world):
@@ -53,3 +60,42 @@ def test_the_red_cup_is_the_one_seen_red(world):
                          attributes=seen).goals == ["on(cup,counter)"]
     with pytest.raises(NoReferentError):  # nothing in the instance says which cup is red
         parse_command("pick up the red cup", KITCHEN, TWO_CUPS)
+
+
+def _kejia_run(world, monkeypatch, *argv: str) -> tuple[int, list[bool]]:
+    """``kejia run TREE --world sapien ARGV`` on the module's world (one simulator for the file)."""
+    from kejia_bt.cli import main, run_cmd
+
+    closed: list[bool] = []
+
+    def make_world(kind, root, *args, **kwargs):
+        assert kind.name == "sapien"
+        return world
+
+    monkeypatch.setattr(run_cmd, "make_world", make_world)
+    monkeypatch.setattr(world, "close", lambda: closed.append(True))  # the fixture closes it at the end
+    return main(["run", TREE, "--world", "sapien", *argv]), closed
+
+
+@pytest.mark.parametrize(("sentence", "message"), [
+    ("put the green cup on the counter", "there is no green cup"),
+    ("put the cup on the counter", '"the cup" is ambiguous'),  # off a terminal: refused, not asked
+])
+def test_kejia_run_refuses_what_the_percepts_refuse_and_closes_the_world(world, monkeypatch, capsys, sentence,
+                                                                          message):
+    code, closed = _kejia_run(world, monkeypatch, "--say", sentence)
+    err = capsys.readouterr().err
+    assert code == 2 and closed == [True]
+    assert err.count("\n") == 1 and err.startswith(f"kejia run: error: {message}") and "Traceback" not in err
+
+
+def test_kejia_run_says_the_red_cup_and_plans_for_the_cup_seen_red(world, monkeypatch, capsys, tmp_path):
+    # the last test of the file: it ticks the world twice (the plan is made on the first tick)
+    log = tmp_path / "run.jsonl"
+    code, closed = _kejia_run(world, monkeypatch, "--say", "bring the red cup to the counter, then put the blue cup "
+                              "in the oven", "--time-limit", "0.05", "--log", str(log))
+    assert code == 1 and closed == [True]  # gave up at the time limit, just after planning
+    events = [json.loads(line) for line in log.read_text().splitlines()]
+    assert events[0]["options"]["goals"] == ["on(spare_cup,counter)", "in(cup,oven)"]
+    plan = next(e for e in events if e["event"] == "PlanMade")["actions"]
+    assert {"place(spare_cup,counter)", "put_in(cup,oven)"} <= set(plan)
