@@ -22,7 +22,7 @@ from pathlib import Path
 
 from kejia_bt.errors import KejiaError
 from kejia_bt.navigation.geometry import Pose2D, Rect
-from kejia_bt.navigation.navigator import Navigator
+from kejia_bt.navigation.navigator import Approach, Navigator
 from kejia_bt.planning.planner import Planner
 from kejia_bt.planning.state import WorldState
 from kejia_bt.skills.base import Skill, SkillRegistry
@@ -38,6 +38,10 @@ from sim.robot.robot import Robot
 from sim.scene import KitchenModel
 from sim.skills import SKILLS
 from sim.skills.base import RobotInterface
+
+#: how drives leave and reach furniture with a held object out in front (the cup 65 cm from the
+#: base's centre): 35 cm straight out and in, the turns there clear of the counter and an open door
+CARRYING = Approach(straight_in=0.35, back_out=0.35)
 
 DOMAINS = Path(__file__).resolve().parent.parent / "domains"
 #: the domain and instance whose objects, ovens and rules the belief uses when none is given
@@ -190,10 +194,14 @@ class SapienWorld:
     def navigator(self) -> Navigator:
         return self.navigation.navigator
 
-    def prepare_to_drive(self) -> None:
-        """Fold the arm in to drive (a held object stays in the carry pose)."""
+    def prepare_to_drive(self) -> Approach | None:
+        """Fold the arm in to drive. A held object stays in the carry pose, 60 cm ahead of the
+        base: then the drive leaves furniture backing straight out and reaches it driving
+        straight in (turning in place in front of the oven swept its open door shut)."""
         if self.robot.held is None:
             self.robot.ctl.arm_to(TUCK_ARM)
+            return None
+        return CARRYING
 
     def nearest_place(self) -> str:
         """The place nearest to where the robot believes it is: the localised pose of the

@@ -83,7 +83,8 @@ class FlatWorld:
         self.sim.step()
 
     def prepare_to_drive(self) -> None:
-        """Nothing to fold in: a 2D robot is its base."""
+        """Nothing to fold in: a 2D robot is its base (it drives as the path goes)."""
+        return None
 
     def close(self) -> None:
         self.sim.stop()

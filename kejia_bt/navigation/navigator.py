@@ -45,6 +45,26 @@ class NavState(enum.Enum):
 
 
 @dataclass(frozen=True)
+class Approach:
+    """How a drive leaves and reaches furniture when something sticks out of the base (an arm
+    holding a cup 60 cm ahead): turning in place there would sweep it across the furniture (an
+    open oven door swept shut).
+
+    Attributes:
+        straight_in: the last this-many metres to the goal are driven straight along its
+            heading: the base first lines up that far back, facing the goal's way, turns there.
+        back_out: when furniture stands within ``clear_ahead`` in front as the drive starts, the
+            base first backs straight away this far (if the way behind is clear) and turns only then.
+        clear_ahead: what "in front" means for ``back_out`` (m ahead of the base's centre, and as
+            far to either side, half of it).
+    """
+
+    straight_in: float = 0.0
+    back_out: float = 0.0
+    clear_ahead: float = 0.8
+
+
+@dataclass(frozen=True)
 class NavConfig:
     """Parameters of the navigation loop (times are world seconds).
 
@@ -157,13 +177,17 @@ class Navigator:
         self._stuck_since: float | None = None
         self._backup_from: Pose2D | None = None
         self._backup_until = 0.0
+        self._backup_distance = self.config.backup_distance
+        self._final: Pose2D | None = None  # the goal, while the base lines up in front of it
+        self._final_name = ""
         self._initial_length = 0.0
         self._closest, self._closest_time = math.inf, 0.0  # nearest approach to the goal, and when
 
     # -- commands ------------------------------------------------------------------------------
-    def go_to(self, goal: Pose2D, name: str = "", forbidden: Sequence[Rect] = ()) -> None:
+    def go_to(self, goal: Pose2D, name: str = "", forbidden: Sequence[Rect] = (), approach: Approach | None = None) -> None:
         """Start driving to ``goal`` (map frame); ``forbidden`` regions are added to the
-        navigator's own for this goal."""
+        navigator's own for this goal; ``approach`` says how to leave and reach furniture
+        (default: turn wherever the path turns)."""
         self._reset_goal_state()
         self.goal, self.goal_name = goal, name or str(goal)
         self._goal_forbidden = tuple(forbidden)
@@ -173,7 +197,36 @@ class Navigator:
         odom = self.base.odometry()
         self._started = self._closest_time = odom.time
         self.pose = self.localiser.estimate(odom)
+        if approach is not None and approach.straight_in > 0 and not self._on_line(goal, approach.straight_in):
+            c, s = math.cos(goal.theta), math.sin(goal.theta)
+            self._final, self._final_name = goal, self.goal_name
+            self.goal = Pose2D(goal.x - approach.straight_in * c, goal.y - approach.straight_in * s, goal.theta)
+            self.goal_name = f"the line into {self._final_name}"
+            if approach.back_out > 0:
+                self.obstacles.add(self.pose, self.base.laser_scan())  # (what stands around now)
+            if approach.back_out > 0 and self._furniture_ahead(approach.clear_ahead) and self._front_clear(approach.back_out, backwards=True):
+                self._backup_distance = approach.back_out
+                self._backup_from = self.pose
+                self._backup_until = odom.time + approach.back_out / self.config.backup_speed + 1.0
+                self.state = NavState.BACKING_UP
+                self.feedback = f"backing away from the furniture on the way to {self._final_name}"
+                return
         self._plan(with_obstacles=False)
+
+    def _on_line(self, goal: Pose2D, length: float) -> bool:
+        """Whether the base already stands on the last ``length`` metres in front of ``goal``,
+        facing its way (a short move in, or a correction: no need to line up)."""
+        local = goal.inverse().transform(np.array([[self.pose.x, self.pose.y]]))[0]
+        return -length - 0.05 <= local[0] <= 0.05 and abs(local[1]) < 0.05 and abs(wrap(goal.theta - self.pose.theta)) < math.radians(10)
+
+    def _furniture_ahead(self, ahead: float) -> bool:
+        """Whether the laser sees something within ``ahead`` metres in front of the base (and
+        half that to either side)."""
+        pts = self.obstacles.points()
+        if len(pts) == 0:
+            return False
+        local = self.pose.inverse().transform(pts)
+        return bool(((local[:, 0] > 0) & (local[:, 0] < ahead) & (np.abs(local[:, 1]) < ahead / 2)).any())
 
     def cancel(self) -> None:
         """Stop at once and forget the goal."""
@@ -379,6 +432,7 @@ class Navigator:
                 self.state = NavState.BACKING_UP
                 self._backup_from = self.pose
                 self._backup_until = now + c.backup_distance / c.backup_speed + 1.0
+                self._backup_distance = c.backup_distance
                 return
         else:
             self._stuck_since = None
@@ -410,7 +464,7 @@ class Navigator:
     def _backing_up(self, now: float) -> None:
         c = self.config
         assert self._backup_from is not None
-        done = self._backup_from.distance(self.pose) >= c.backup_distance or now > self._backup_until
+        done = self._backup_from.distance(self.pose) >= self._backup_distance or now > self._backup_until
         if done or not self._front_clear(0.05, backwards=True):
             self.base.stop()
             self._stuck_since = None
@@ -496,6 +550,12 @@ class Navigator:
             return
         d = self._distance_to_goal()
         err = abs(wrap(self.goal.theta - self.pose.theta))
+        if self._final is not None and d <= 3 * c.accept_position and err <= 2 * c.accept_heading:
+            # lined up in front of the goal: the last stretch straight in along its heading
+            self.goal, self.goal_name, self._final = self._final, self._final_name, None
+            self._docking = 0
+            self.state = NavState.APPROACHING
+            return
         if d <= c.accept_position and err <= c.accept_heading:
             self.state = NavState.SUCCEEDED
             self.progress = 1.0

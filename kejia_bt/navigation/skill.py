@@ -7,7 +7,7 @@ from typing import Protocol, runtime_checkable
 
 from kejia_bt.errors import KejiaError, close_matches
 from kejia_bt.navigation.geometry import Pose2D, Rect
-from kejia_bt.navigation.navigator import Navigator, NavState
+from kejia_bt.navigation.navigator import Approach, Navigator, NavState
 from kejia_bt.skills.base import Skill, SkillStatus
 
 
@@ -29,8 +29,9 @@ class NavigationWorld(Protocol):
     regions: Mapping[str, Rect]
     forbidden_regions: Sequence[str]
 
-    def prepare_to_drive(self) -> None:
-        """Make the robot safe to drive (fold an arm in); called as each drive starts."""
+    def prepare_to_drive(self) -> Approach | None:
+        """Make the robot safe to drive (fold an arm in); called as each drive starts. Returns
+        how the drive must leave and reach furniture (None: as the path goes)."""
         ...
 
 
@@ -59,10 +60,10 @@ class NavigateSkill(Skill):
             if name not in world.regions:
                 raise KejiaError(f"{self.action}: no region {name!r} to keep out of{close_matches(name, world.regions)}")
             forbidden.append(world.regions[name])
-        world.prepare_to_drive()
+        approach = world.prepare_to_drive()
         self.nav: Navigator = world.navigator
         self.place = place
-        self.nav.go_to(world.places[place], place, forbidden)
+        self.nav.go_to(world.places[place], place, forbidden, approach)
         self.feedback = self.nav.feedback
 
     def on_step(self) -> SkillStatus:

@@ -142,9 +142,9 @@ class StanceDrive:
         self.navigation = navigation
         self.goal = Pose2D(*base)
         self.name = name
-        navigation.prepare_to_drive()
+        approach = navigation.prepare_to_drive()
         self.nav = navigation.navigator
-        self.nav.go_to(self.goal, name)
+        self.nav.go_to(self.goal, name, approach=approach)
 
     def step(self) -> str:
         state = self.nav.step()
