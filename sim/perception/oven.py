@@ -137,6 +137,11 @@ def _to_local(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:
 
 
 def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float | None:
+    """The door's angle from the points on it. Seen from outside its swing (the door ajar, the
+    camera in front) the camera sees its outer face, which stands the door's thickness off the
+    hinge's line, with the handle on it; seen from inside its swing (a door wide open, the camera
+    in front of the cavity) it sees the inner face, on the hinge's line itself. Which face it is,
+    the line through the points says: its distance from the hinge."""
     s = geom.s
     z = pts[..., 2]
     band = np.isfinite(z) & (z > base + s.feet + 0.06) & (z < base + s.feet + s.height - 0.06)
@@ -156,8 +161,14 @@ def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float 
     if len(cand) < 20:
         return None
     theta = np.arctan2(cand[:, 0], cand[:, 1])
-    # the handle stands proud of the door: use the lower quantile (the door's own surface),
-    # minus the angle the door's thickness makes at that distance
+    # the handle stands proud of the outer face (larger angles): the face is the lower 70 %
+    face = cand[theta <= np.percentile(theta, 70)]
+    if len(face) >= 10:
+        vx, vy, x0, y0 = cv2.fitLine(face.astype(np.float32), cv2.DIST_HUBER, 0, 0.005, 0.01).reshape(-1)
+        if abs(vx * y0 - vy * x0) < s.door_thickness / 2:  # the line runs through the hinge: the inner face
+            return max(0.0, float(np.median(theta)))
+    # the outer face: the lower quantile (the door's own surface, not the handle), minus the
+    # angle the door's thickness makes at that distance
     th = float(np.percentile(theta, 30))
     r = float(np.median(np.linalg.norm(cand, axis=1)))
     return max(0.0, th - math.atan2(s.door_thickness, r))
