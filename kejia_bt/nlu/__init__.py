@@ -176,7 +176,8 @@ def with_attributes(world: World, attributes: Iterable[str]) -> World:
     replaced = {(a.name, len(a.arguments), str(a.arguments[0])) for a in perceived}
     kept = [s for s in world.statics if not (s.type == clingo.SymbolType.Function and s.arguments and
                                              (s.name, len(s.arguments), str(s.arguments[0])) in replaced)]
-    return dataclasses.replace(world, statics=kept + [a for a in perceived if a not in kept])
+    # the things named by what they are seen to look like ("the red cup", not "the spare cup")
+    return dataclasses.replace(world, statics=kept + [a for a in perceived if a not in kept]).named()
 
 
 def paraphrase(

@@ -65,10 +65,12 @@ def understand(sentence: str, domain: str | Path, instance: str | Path | None = 
 
 
 def which_question(exc: AmbiguousReferenceError) -> str:
-    """ "Which cup: the red one on the table or the blue one on the counter?" """
+    """ "Which cup: the red one on the table or the blue one on the counter?"; where they are all
+    in one place, that place once: "Which cup on the table: the blue one or the red one?" """
     options = list(exc.options)
     listed = ", ".join(options[:-1]) + " or " + options[-1] if len(options) > 1 else options[0]
-    return f"Which {exc.noun or 'one'}: {listed}?"
+    where = f" {exc.where}" if getattr(exc, "where", "") else ""
+    return f"Which {exc.noun or 'one'}{where}: {listed}?"
 
 
 def read_choice(answer: str, exc: AmbiguousReferenceError) -> str | None:

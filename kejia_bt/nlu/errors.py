@@ -38,15 +38,18 @@ class AmbiguousReferenceError(NLUError):
         options: each told apart in words ("the red one on the table"), for a question back.
         words: each candidate's words (adjectives, nouns, where it is), to read an answer by.
         noun: the description's noun ("cup").
+        where: where they all are ("on the table"; "" when they are not all in one place).
     """
 
     def __init__(self, message: str, phrase: str = "", known: tuple[str, ...] = (), consts: tuple[str, ...] = (),
-                 options: tuple[str, ...] = (), words: tuple[frozenset[str], ...] = (), noun: str = "") -> None:
+                 options: tuple[str, ...] = (), words: tuple[frozenset[str], ...] = (), noun: str = "",
+                 where: str = "") -> None:
         super().__init__(message, phrase, known)
         self.consts = tuple(consts)
         self.options = tuple(options)
         self.words = tuple(words)
         self.noun = noun
+        self.where = where
 
 
 class NoReferentError(NLUError):

@@ -31,7 +31,7 @@ from __future__ import annotations
 import re
 import tomllib
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -564,6 +564,36 @@ class World:
         """All bindings of the variables of ``pattern`` among the static facts."""
         return [b for s in self.statics if (b := match(pattern, s)) is not None]
 
+    def looks(self, entity: Entity) -> list[str]:
+        """What ``entity`` looks like: the first word of each attribute of the lexicon (a state
+        with ``static`` senses: "red", "big") that the static facts say of it (``colour(cup,red)``,
+        the instance's or the perceived ones), in the lexicon's order."""
+        return [state.words[0] for state in self.lexicon.states.values() if state.words and any(
+            s.static and s.args[0] in entity.types and any(self.static_holds(fill(st, [entity.const])) for st in s.static)
+            for s in state.senses)]
+
+    def named(self) -> World:
+        """The world with its things named by what they look like where their name would not
+        describe them: a thing whose words come from its constant (``spare_cup``) is "the red
+        cup" when it is seen red, not "the spare cup"; a thing the lexicon names by its noun
+        alone ("the cup") is "the blue cup" when another thing here is a cup too and the colour
+        tells them apart. Other names (``name = "the door between ..."``) are kept."""
+        things = [e for e in self.entities.values() if e.const != ROBOT]
+        looks = {e.const: self.looks(e) for e in things}
+        entities = dict(self.entities)
+        for e in things:
+            thing = self.lexicon.things.get(e.const) or _derived(e.const)  # as written, not as named before
+            others = [o for o in things if o is not e and set(o.thing.nouns) & set(thing.nouns)]
+            telling = [w for w in looks[e.const] if all(w not in looks[o.const] for o in others)]
+            if thing.declared:  # its own name, unless that is its bare noun and another thing has it too
+                word = telling[0] if others and telling and thing.display in {f"the {n}" for n in thing.nouns} else None
+            else:  # the words of its constant only when what it looks like does not tell it apart
+                word = telling[0] if telling else looks[e.const][0] if looks[e.const] and not others else None
+            if word is not None:
+                thing = replace(thing, name=f"the {word} {thing.nouns[0]}")
+            entities[e.const] = Entity(e.const, e.types, thing)
+        return replace(self, entities=entities)
+
 
 def _derived(const: str) -> Thing:
     words = [w for w in const.split("_") if w]
@@ -611,7 +641,7 @@ def _load_world(domain: Path, instance: Path | None, lexicon_file: Path, stamp: 
         str(s.arguments[0]) for s in atoms if s.match("h", 2) and s.arguments[1] == clingo.Number(0)
     )
     statics = [s for s in atoms if not s.match("h", 2) and not s.match("fluent", 1) and not s.match("action", 1)]
-    return World(lexicon, domain, instance, entities, statics, fluents, actions, initial)
+    return World(lexicon, domain, instance, entities, statics, fluents, actions, initial).named()
 
 
 def load_world(domain: str | Path, instance: str | Path | None = None, lexicon: str | Path | None = None) -> World:

@@ -639,10 +639,10 @@ class Reading:
         if len(typed) > 1:
             names = tuple(e.name for e in typed)
             noun = next(iter(sorted(_nouns(pred))), "n_thing")[2:].replace("_", " ")
-            options, words = self._tell_apart(typed, noun)
+            options, words, where = self._tell_apart(typed, noun)
             raise AmbiguousReferenceError(
                 f'"{text}" is ambiguous: it could be {_join(names, "or")}; say which one', text, names,
-                tuple(e.const for e in typed), options, words, noun,
+                tuple(e.const for e in typed), options, words, noun, where,
             )
         return Ref(typed, text=text)
 
@@ -759,18 +759,23 @@ class Reading:
             return fill(sense.fluent, consts) in self.state
         return any(self.world.static_holds(fill(s, consts)) for s in sense.static)
 
-    def _tell_apart(self, entities: list[Entity], noun: str) -> tuple[tuple[str, ...], tuple[frozenset[str], ...]]:
+    def _tell_apart(self, entities: list[Entity], noun: str) -> tuple[tuple[str, ...], tuple[frozenset[str], ...], str]:
         """Each of ``entities`` in words that tell it from the others ("the red one on the table"),
-        and the words each can be named by (for reading an answer)."""
+        and the words each can be named by (for reading an answer). What it looks like comes
+        first (the lexicon's attributes the static facts or the percepts say of it: "red"), then
+        the lexicon's adjectives, its states ("open"), and last the words of its constant
+        (``spare_cup``: "spare"), which name it only when nothing else tells it apart; where it
+        is (in the state the command is read in) follows when that tells it apart too; where
+        they all are ("on the table", or "" when they are not all in one place) comes third."""
         def adjectives(e: Entity) -> list[str]:
-            out = list(e.thing.adjectives)
+            out = self.world.looks(e) + (list(e.thing.adjectives) if e.thing.declared else [])
             for state in self._lex.states.values():
                 for s in state.senses:
                     if s.args[0] in e.types and (
                             (s.fluent and fill(s.fluent, [e.const]) in self.state)
                             or any(self.world.static_holds(fill(st, [e.const])) for st in s.static)):
                         out += [w for w in state.words if w not in out]
-            return out
+            return out + [w for w in e.thing.adjectives if w not in out]
 
         adjs = [adjectives(e) for e in entities]
         places = [self._where_is(e) for e in entities]
@@ -789,7 +794,8 @@ class Reading:
                 options.append(e.name)
             said = {w for phrase in [*a, *e.thing.nouns, e.name, place] for w in phrase.split()}
             words.append(frozenset(said - {"the", "a", "an", "of", noun}))
-        return tuple(options), tuple(words)
+        common = places[0] if places[0] and places.count(places[0]) == len(places) else ""
+        return tuple(options), tuple(words), common
 
     def _where_is(self, entity: Entity) -> str:
         for rel in self._lex.relations.values():

@@ -85,6 +85,47 @@ def test_without_anyone_to_ask_it_refuses():
         understand("put the cup in the oven", *WORLDS["two_cups"], ask=None)
 
 
+SPARE = (WORLDS["kitchen"][0], FIXTURES / "spare_cup.lp")  # a blue cup on the table, a red spare cup on the counter
+
+
+def test_the_question_names_each_by_its_colour_and_place_not_its_constant():
+    ask, asked = ask_with("the red one")
+    command, _ = understand("put the cup in the oven", *SPARE, ask=ask)
+    assert asked == ["Which cup: the blue one on the table or the red one on the counter?"]
+    assert command.goals == ["in(spare_cup,oven)"] and command.paraphrase == "I will put the red cup in the oven."
+    exc = pytest.raises(AmbiguousReferenceError, understand, "put the cup in the oven", *SPARE).value
+    assert str(exc) == '"the cup" is ambiguous: it could be the blue cup or the red cup; say which one'
+
+
+@pytest.mark.parametrize(("answer", "const"), [
+    ("the red one", "spare_cup"), ("red", "spare_cup"), ("the one on the counter", "spare_cup"),
+    ("the one on the table", "cup"), ("blue", "cup"), ("the spare one", "spare_cup"), ("the first", "cup"),
+])
+def test_answers_by_colour_or_place(answer, const):
+    exc = pytest.raises(AmbiguousReferenceError, understand, "put the cup in the oven", *SPARE).value
+    assert read_choice(answer, exc) == const
+
+
+def test_the_colours_perceived_name_the_cups_and_a_shared_place_is_said_once():
+    # two_cups_seen.lp states no colours: what is seen names them; both are on the table
+    world = (WORLDS["kitchen"][0], FIXTURES / "two_cups_seen.lp")
+    seen = ["colour(cup,blue)", "colour(spare_cup,red)"]
+    ask, asked = ask_with("red")
+    command, _ = understand("pick up the cup", *world, ask=ask, attributes=seen)
+    assert asked == ["Which cup on the table: the blue one or the red one?"]
+    assert command.goals == ["inagent(spare_cup)"] and command.paraphrase == "I will pick up the red cup."
+    ask, asked = ask_with("the one on the table")  # both are: that settles nothing
+    with pytest.raises(AmbiguousReferenceError):
+        understand("pick up the cup", *world, ask=ask, attributes=seen)
+    # what the command is read against says where they are: the spare cup moved to the counter
+    moved = ["robot_at(table)", "on(cup,table)", "on(spare_cup,counter)", "door_close(oven)"]
+    exc = pytest.raises(AmbiguousReferenceError, understand, "pick up the cup", *world, attributes=seen,
+                        state=moved).value
+    assert which_question(exc) == "Which cup: the blue one on the table or the red one on the counter?"
+    # with no colour known, the words of its constant are all there is
+    assert understand("pick up the spare cup", *world)[0].paraphrase == "I will pick up the spare cup."
+
+
 def test_other_questions():
     exc = pytest.raises(AmbiguousReferenceError, understand, "get me a drink", *WORLDS["household"]).value
     assert which_question(exc) == "Which drink: the coffee on the dining table or the milk in the fridge?"
@@ -143,6 +184,23 @@ def test_kejia_run_asks_back_on_a_terminal_and_logs_the_dialogue(tmp_path):
     assert dialogue == [('Did you mean "microwave" or "microwaves"?', "yes"), (question, "the red one")]
     plan = next(e for e in events if e["event"] == "PlanMade")
     assert "put_in(red_cup,oven)" in plan["actions"] and events[-1]["outcome"] == "success"
+
+
+@pytest.mark.slow
+def test_kejia_run_asks_by_colour_and_place_on_a_terminal(tmp_path):
+    log = tmp_path / "run.jsonl"
+    question = "Which cup: the blue one on the table or the red one on the counter?"
+    code, screen = _run_on_a_terminal(
+        ["run", str(FIXTURES / "spare_cup.xml"), "--say", "put the cup in the oven", "--log", str(log),
+         "--rate", "1000"], {question: "the one on the counter"})
+    assert code == 0, screen[-2000:]
+    said = [line for line in screen.splitlines() if line.startswith(("kejia: Which", "understood:"))]
+    assert len(said) == 2 and "understood: I will put the red cup in the oven." in said[1]
+    assert not any("spare" in line for line in said)  # the words it says, not its constants
+    events = [json.loads(line) for line in log.read_text().splitlines()]
+    assert [(e["question"], e["answer"]) for e in events if e["event"] == "Dialogue"] == [
+        (question, "the one on the counter")]
+    assert "put_in(spare_cup,oven)" in next(e for e in events if e["event"] == "PlanMade")["actions"]
 
 
 @pytest.mark.slow

@@ -105,7 +105,7 @@ def test_on_a_terminal_it_asks_which_one_with_what_it_sees(monkeypatch, tmp_path
     monkeypatch.setattr(run_cmd, "_ask", lambda question: asked.append(question) or "the red one")
     log = tmp_path / "run.jsonl"
     assert _run("--say", "pick up the cup", "--log", str(log), "--rate", "1000") == 0
-    assert len(asked) == 1 and asked[0].startswith("Which cup: the blue one")
+    assert asked == ["Which cup on the table: the blue one or the red one?"]  # what it sees, not "the spare one"
     events = [json.loads(line) for line in log.read_text().splitlines()]
     assert events[0]["options"]["goals"] == ["inagent(spare_cup)"]
     assert [(e["question"], e["answer"]) for e in events if e["event"] == "Dialogue"] == [(asked[0], "the red one")]
