@@ -48,21 +48,29 @@ DOMAINS = Path(__file__).resolve().parent.parent / "domains"
 DEFAULT_DOMAIN, DEFAULT_INSTANCE = DOMAINS / "kitchen.lp", DOMAINS / "instances" / "popcorn.lp"
 
 
-def kitchen_for(objects) -> tuple[str, dict | None]:
-    """The env of the kitchen whose things an instance names, and the object models perception
-    matches there (None: :data:`sim.perception.TEMPLATES`). An instance with ``spare_cup``
-    (``tests/nlu/fixtures/two_cups_seen.lp``) is the kitchen with a second, red cup
-    (``KejiaKitchenTwoCups-v1``, :mod:`sim.env.two_cups`), the spare cup known as the cup's shape
-    in its colour; any other instance is the default kitchen (``KejiaKitchen-v1``)."""
-    from sim.env import ENV_ID
+def kitchen_for(objects, where: str = "the instance") -> tuple[str, dict | None]:
+    """The env of the kitchen whose objects cover an instance's (:func:`sim.env.contents.kitchen_for`:
+    of those, the one with the fewest others; the popcorn instance's is ``KejiaKitchen-v1``, one
+    with ``spare_cup`` ``KejiaKitchenTwoCups-v1``), and the object models perception matches there
+    (None: :data:`sim.perception.TEMPLATES`): an object the kitchen declares like another (the
+    spare cup: the cup's shape, in red) is known by that one's model in its colour.
 
-    if "spare_cup" not in set(objects):
-        return ENV_ID, None
-    from sim.env import two_cups
+    Raises:
+        KejiaError: no kitchen has all of the objects (``where``: the instance, for the message).
+    """
+    import importlib
+
+    from sim.env.contents import kitchen_for as covering
+
+    kitchen = covering(objects, where)
+    importlib.import_module(kitchen.module)  # registers its env
+    if not kitchen.models:
+        return kitchen.env_id, None
     from sim.perception import TEMPLATES
     from sim.perception.colour import in_colour
 
-    return two_cups.ENV_ID, {**TEMPLATES, "spare_cup": in_colour(TEMPLATES["cup"], two_cups.SPARE_CUP_RGB)}
+    models = {o: in_colour(TEMPLATES[like], rgb) for o, (like, rgb) in kitchen.models.items()}
+    return kitchen.env_id, {**TEMPLATES, **models}
 
 
 class SapienWorld:
@@ -79,8 +87,8 @@ class SapienWorld:
         prior: what the robot believes before it looks (observable fluents).
         env: an existing env to use (see :meth:`around`); else one is made with ``env_kwargs``
             passed to ``gym.make`` (``randomization``, ``oven_spec``, ...), of the kitchen
-            whose things the instance names (:func:`kitchen_for`: with ``spare_cup``, the
-            kitchen with two cups).
+            whose objects cover the instance's (:func:`kitchen_for`: with ``spare_cup``, the
+            kitchen with two cups; none: a KejiaError naming the objects no kitchen has).
     """
 
     domains = ("kitchen",)
@@ -94,7 +102,8 @@ class SapienWorld:
             prior = self.planner.initial
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario) if scenario else Scenario()
         self._owns_env = env is None
-        env_id, templates = kitchen_for(o for (o,) in self.planner.static("object", 1))
+        env_id, templates = kitchen_for((o for (o,) in self.planner.static("object", 1)),
+                                        str((instance or domain) if domain is not None else DEFAULT_INSTANCE))
         if env is None:
             import gymnasium as gym
 

@@ -32,6 +32,7 @@ from mani_skill.utils.structs import Pose
 from mani_skill.utils.structs.types import SimConfig
 
 from sim.env.agent import HAND_CAMERA, HEAD_CAMERA, KejiaFetch, qpos_from
+from sim.env.contents import KITCHEN
 from sim.env.lighting import build_lights, randomize_lights
 from sim.env.oven import DISPLAY_COLORS, DISPLAY_EMISSION, OvenGeometry, OvenMechanics, build_oven, material
 from sim.env.params import Layout, OvenSpec, Randomization, coerce
@@ -52,7 +53,9 @@ from sim.env.props import (
     yaw_quat,
 )
 
-ENV_ID = "KejiaKitchen-v1"
+#: what this kitchen has (sim/env/contents.py: readable without the simulator)
+CONTENTS = KITCHEN
+ENV_ID = CONTENTS.env_id
 
 #: nominal colours (RGB); each episode adds ``Randomization.color_jitter`` per channel
 COLORS: dict[str, tuple[float, float, float]] = {

@@ -15,13 +15,14 @@ import torch
 from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs.pose import Pose
 
+from sim.env.contents import SPARE_CUP_RGB, TWO_CUPS  # (the second cup's colour: the first is blue)
 from sim.env.kitchen import KejiaKitchenEnv
 from sim.env.oven import material
 from sim.env.props import _Q_X_TO_Z, CUP_HEIGHT, CUP_RADIUS
 
-ENV_ID = "KejiaKitchenTwoCups-v1"
-#: the second cup's colour (the first is blue)
-SPARE_CUP_RGB = (0.90, 0.10, 0.14)
+#: what this kitchen has (sim/env/contents.py: readable without the simulator)
+CONTENTS = TWO_CUPS
+ENV_ID = CONTENTS.env_id
 
 
 @register_env(ENV_ID, max_episode_steps=None)
