@@ -57,12 +57,13 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
         skip = None if oven is None else (lambda xy: in_footprint(xy, oven, oven_geom))
         for det in clusters_above(frame, plane, pts, min_pixels=min_pixels, normals=normals, skip=skip,
                                   templates=templates):
-            if det.category in ROUND and not det.centred:
+            model = Template.of(det.category, templates)
+            if model is not None and model.round and not det.centred:
                 # the camera sees a round object's near half: the visible points' centre lies
                 # 2r/pi nearer the camera than the axis
                 away = det.position[:2] - cam
                 away /= max(1e-9, np.linalg.norm(away))
-                det.position[:2] += away * (2 / math.pi) * (TEMPLATES[det.category].length / 2)
+                det.position[:2] += away * (2 / math.pi) * (model.length / 2)
             if oven is not None and in_footprint(det.position[:2], oven, oven_geom):
                 continue  # the oven's own parts, or what is inside it (see below)
             base = det.position.copy()
@@ -83,7 +84,8 @@ def perceive(frame: Frame, places: list[PlaceRegion], oven_geom=None, oven_name:
         if oven.display == "heating":
             fluents.add(f"heating({oven_name})")
         if oven.door_angle is None or oven.door_angle > 0.1:  # (a shut door hides the cavity)
-            oven.contents, oven.inside_seen = cavity_contents(frame, pts, oven, oven_geom, normals=normals)
+            oven.contents, oven.inside_seen = cavity_contents(frame, pts, oven, oven_geom, normals=normals,
+                                                              templates=templates)
         for det in oven.contents:
             if det.category is not None:
                 fluents.add(f"in({det.category},{oven_name})")

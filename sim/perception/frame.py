@@ -48,18 +48,29 @@ class Template:
     height: float
     length: float  # longer horizontal extent
     width: float  # shorter horizontal extent
+    #: an upright cylinder (the cup, the bottle): the camera sees its near half, so its centre
+    #: is corrected away from the camera, not taken from its top face; a model made from another
+    #: (:func:`sim.perception.colour.in_colour`: the spare cup, the cup's shape in red) keeps it
+    round: bool = False
+
+    @staticmethod
+    def of(category: str | None, templates: dict[str, "Template"] | None = None) -> "Template | None":
+        """The model of a category among ``templates`` (default :data:`TEMPLATES`); None if none."""
+        return None if category is None else (templates or TEMPLATES).get(category)
 
 
 #: the known objects of the kitchen (the robot's "pre-trained" models)
 TEMPLATES: dict[str, Template] = {
-    "cup": Template(hue=113, min_saturation=120, height=0.09, length=0.07, width=0.07),
-    "bottle": Template(hue=60, min_saturation=120, height=0.20, length=0.064, width=0.064),
+    "cup": Template(hue=113, min_saturation=120, height=0.09, length=0.07, width=0.07, round=True),
+    "bottle": Template(hue=60, min_saturation=120, height=0.20, length=0.064, width=0.064, round=True),
     "pen": Template(hue=162, min_saturation=120, height=0.012, length=0.142, width=0.012),
     "box": Template(hue=88, min_saturation=120, height=0.05, length=0.09, width=0.06),
 }
 
 
-ROUND = ("cup", "bottle")  # upright cylinders
+#: the default objects that are upright cylinders (by their models: ``Template.round``; with
+#: other models, such as the spare cup's, ask the model: ``Template.of(category, templates).round``)
+ROUND = tuple(name for name, t in TEMPLATES.items() if t.round)
 
 
 @dataclass

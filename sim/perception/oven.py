@@ -12,7 +12,7 @@ import math
 import cv2
 import numpy as np
 
-from sim.perception.frame import TEMPLATES, Detection, Frame, OvenPercept, Plane
+from sim.perception.frame import TEMPLATES, Detection, Frame, OvenPercept, Plane, Template
 from sim.perception.surfaces import circular_median, horizontal_planes, hue_distance, surface_normals
 
 # ---- the oven -----------------------------------------------------------------------------------
@@ -218,9 +218,11 @@ def in_footprint(xy, oven: OvenPercept, geom, margin: float = 0.02) -> bool:
 
 
 def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15,
-            normals: np.ndarray | None = None):
+            normals: np.ndarray | None = None, templates: dict[str, Template] | None = None):
     """What stands in the oven's cavity, seen through the open door: (detections, whether the
-    cavity's floor is in view at all)."""
+    cavity's floor is in view at all); the objects matched against ``templates`` (default
+    :data:`TEMPLATES`)."""
+    templates = templates or TEMPLATES
     s = geom.s
     base = oven.top - (s.feet + s.height)
     floor = base + geom.cavity_lo[2]
@@ -267,7 +269,7 @@ def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_
         height = float(np.percentile(p[:, 2], 97)) - floor
         # seen through the door, partly hidden by the oven's walls: judge by colour and height
         best, best_d = None, math.inf
-        for name, t in TEMPLATES.items():
+        for name, t in templates.items():
             if saturation < t.min_saturation * 0.6:
                 continue
             d = (hue_distance(hue, t.hue) / 12.0) ** 2 + (max(0.0, abs(height - t.height) - 0.3 * t.height) / 0.02) ** 2
@@ -279,6 +281,6 @@ def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_
                              length=0.0, width=0.0, hue=hue, saturation=saturation, pixels=int(sel.sum()),
                              distance=best_d, bottom=float(p[:, 2].min())))
     # (what stands inside hides floor too: the floor in view plus the objects' footprints)
-    seen = min(1.0, seen + sum(math.pi * (TEMPLATES[d.category].length / 2) ** 2 for d in out if d.category)
+    seen = min(1.0, seen + sum(math.pi * (templates[d.category].length / 2) ** 2 for d in out if d.category)
                / ((x_hi - x_lo) * (y_hi - y_lo)))
     return out, seen

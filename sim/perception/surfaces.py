@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 
 from sim.perception.colour import name_of
-from sim.perception.frame import ROUND, TEMPLATES, Detection, Frame, Plane, Template
+from sim.perception.frame import TEMPLATES, Detection, Frame, Plane, Template
 
 
 def surface_normals(points: np.ndarray, step: int = 2) -> np.ndarray:
@@ -226,7 +226,8 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
                                   cut=not inside_image)
         centred = False
         flat_top = (p[:, 2] > top - 0.004) & (nz_own > 0.9)
-        if flat_top.sum() >= 8 and inside_image and category not in ROUND:
+        model = Template.of(category, templates)
+        if flat_top.sum() >= 8 and inside_image and not (model is not None and model.round):
             # (a round top's far rim borders the background: its pixels there drop out, which
             # pulls the centre nearer; round objects get the near-half correction instead)
             centre = xy[flat_top].mean(axis=0)

@@ -43,6 +43,8 @@ def test_an_instance_with_a_spare_cup_is_the_kitchen_with_two_cups(world):
     import sim.env.two_cups as two_cups
 
     assert isinstance(world.env, two_cups.KejiaKitchenTwoCupsEnv) and "spare_cup" in world.belief.templates
+    assert sorted(world.env.objects) == sorted(two_cups.CONTENTS.objects)  # what it declares (sim/env/contents.py)
+    assert world.belief.templates["spare_cup"].round  # perceived as the cup is: by its model's shape
 
 
 def test_the_belief_reports_the_colours_seen(world):
@@ -95,6 +97,9 @@ def test_kejia_run_says_the_red_cup_and_plans_for_the_cup_seen_red(world, monkey
     code, closed = _kejia_run(world, monkeypatch, "--say", "bring the red cup to the counter, then put the blue cup "
                               "in the oven", "--time-limit", "0.05", "--log", str(log))
     assert code == 1 and closed == [True]  # gave up at the time limit, just after planning
+    # the echo names each cup by the colour seen, not by its constant ("the spare cup")
+    assert "understood: I will put the red cup on the counter, and I will put the blue cup in the oven." in (
+        capsys.readouterr().err)
     events = [json.loads(line) for line in log.read_text().splitlines()]
     assert events[0]["options"]["goals"] == ["on(spare_cup,counter)", "in(cup,oven)"]
     plan = next(e for e in events if e["event"] == "PlanMade")["actions"]

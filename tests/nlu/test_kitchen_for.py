@@ -3,9 +3,10 @@ knows its things (issue 17's kitchen with two cups).
 
 Each kitchen env declares its objects in ``sim/env/contents.py``; the world makes the kitchen
 whose objects cover the instance's (the fewest others: the popcorn instance gets the default
-kitchen), and refuses, in one line, an instance with objects no kitchen has. The declarations
-are plain data, loaded here from their file: no simulator is imported (``import sim`` loads
-SAPIEN), except in the one test through the CLI.
+kitchen), and refuses, in one line, an instance with objects no kitchen has. An object a kitchen
+declares like another (the spare cup: the cup's shape, in red) is perceived by that one's model,
+round like the cup. The declarations and the models are plain data, loaded here from their files:
+no simulator is imported (``import sim`` loads SAPIEN), except in the one test through the CLI.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ def _load(name: str, path):
 
 
 contents = _load("kejia_contents_under_test", ROOT / "sim" / "env" / "contents.py")
+frame = _load("kejia_frame_under_test", ROOT / "sim" / "perception" / "frame.py")
+colour = _load("kejia_colour_under_test_k", ROOT / "sim" / "perception" / "colour.py")
 
 
 def _objects(instance) -> list[str]:
@@ -66,6 +69,16 @@ def test_objects_no_kitchen_has_are_named_in_one_line():
     message = str(exc.value)
     assert message.startswith("mugs.lp: no simulated kitchen has mug and plate (the kitchens have KejiaKitchen-v1: ")
     assert "\n" not in message and "spare_cup" in message
+
+
+def test_a_model_made_from_the_cups_is_round_like_the_cup():
+    cup = frame.TEMPLATES["cup"]
+    spare = colour.in_colour(cup, contents.SPARE_CUP_RGB)
+    assert spare.round and spare.length == cup.length and spare.hue != cup.hue
+    models = {**frame.TEMPLATES, "spare_cup": spare}
+    assert frame.Template.of("spare_cup", models).round and not frame.Template.of("box", models).round
+    assert frame.Template.of("spare_cup") is None and frame.Template.of(None, models) is None
+    assert frame.ROUND == ("cup", "bottle")  # the default objects that are round, by their models
 
 
 def test_kejia_run_refuses_a_kitchen_that_is_not_there(tmp_path, capsys):
