@@ -16,6 +16,7 @@ it needs CUDA and is unmeasured here (no GPU on this machine).
 
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 import time
@@ -130,6 +131,8 @@ class Collector:
         self.u = self.env.unwrapped
         self.rng = np.random.default_rng(config.seed)
         self.n_envs = int(getattr(self.u, "num_envs", 1))
+        self.skipped_kitchens = 0  # kitchens whose object no stance reaches (replaced by the next seed)
+        self._kin = None
 
     def close(self) -> None:
         if self._own_env:
@@ -183,28 +186,64 @@ class Collector:
         return draw_offset(self.rng, self.config)
 
     def _kitchen(self, episode: int):
-        """Reset the kitchen (a new oven pose, objects, stance); returns the target spec and a qpos."""
+        """Reset the kitchen (a new oven pose, objects, stance); returns the target spec and a qpos.
+
+        An object is collected from where a grasp would stand: its place's stance (or, far along
+        the furniture, :func:`stance_near`); when the arm cannot reach the object's grasp from
+        there (the pen's top grasp, the hand pointing down, reaches ~0.8 m from the base: a pen
+        across the table is out of reach from the table's stance), from the first stance of
+        :func:`sim.skills.stance.candidate_stances` (the skills' own, nearest first) that
+        reaches it; when none does, the skill could not grasp it either, and the kitchen is
+        replaced by the next seed (``skipped_kitchens``)."""
         from sim.end_to_end.targets import spec
         from sim.env.agent import qpos_from
 
         c = self.config
-        self.env.reset(seed=c.seed * 100003 + episode)
-        base0 = np.array(self.u.layout.places[_place(c.target)], float)
-        if c.target != "button":  # an object far along the furniture: where a grasp would stand
-            base0 = stance_near(base0, self.u.objects[c.target].pose.p[0].cpu().numpy()[:2])
-        base = base0 + np.array([*self.rng.uniform(-0.03, 0.03, 2), self.rng.uniform(-0.05, 0.05)])
-        s = spec(self.u, c.target, base=base)
-        q = qpos_from(base=tuple(base), torso=0.3)
-        q[13:15] = 0.0 if c.target == "button" else 0.045
-        return s, q
+        while True:
+            self.env.reset(seed=c.seed * 100003 + episode + self.skipped_kitchens)
+            place = np.array(self.u.layout.places[_place(c.target)], float)
+            base0 = place
+            target_xy = None
+            if c.target != "button":  # an object far along the furniture: where a grasp would stand
+                target_xy = self.u.objects[c.target].pose.p[0].cpu().numpy()[:2]
+                base0 = stance_near(place, target_xy)
+            jitter = np.array([*self.rng.uniform(-0.03, 0.03, 2), self.rng.uniform(-0.05, 0.05)])
+            stances = [base0]
+            if target_xy is not None:
+                from kejia_bt.navigation.geometry import Pose2D
+                from sim.skills.stance import candidate_stances
+
+                stances = itertools.chain(stances, itertools.islice(candidate_stances(Pose2D(*place), target_xy), 40))
+            for stance in stances:
+                base = np.asarray(stance, float) + jitter
+                s = spec(self.u, c.target, base=base)
+                q = qpos_from(base=tuple(base), torso=0.3)
+                q[13:15] = 0.0 if c.target == "button" else 0.045
+                if target_xy is None or self._reaches(s, q):
+                    return s, q
+            self.skipped_kitchens += 1
+            if self.skipped_kitchens > 10 + 2 * episode:
+                raise RuntimeError(f"the {c.target} is out of the arm's reach from every stance in most kitchens")
+
+    def _reaches(self, s, q) -> bool:
+        """Whether the arm reaches the target's grasp (working point on it) and the pose the
+        farthest pictures are taken from (``radius`` back along the approach) from qpos ``q``."""
+        from sim.robot.kinematics import ArmKinematics
+
+        if self._kin is None:
+            self._kin = ArmKinematics(self.u.agent.robot)
+        return all(self._kin.solve(s.gripper_pose(s.point - s.frame.forward * back), q) is not None
+                   for back in (0.0, self.config.radius))
 
     def run(self, progress: bool = True) -> tuple[dict, dict]:
-        """Take ``config.images`` pictures; returns (columns, attrs) for :func:`sim.end_to_end.dataset.write`."""
-        import sapien
+        """Take ``config.images`` pictures; returns (columns, attrs) for :func:`sim.end_to_end.dataset.write`.
+
+        Pipelined: while the renderer draws one picture, the next pose is drawn and solved (IK
+        touches no scene state); the random draws keep their order, so the data is the same as
+        taking the pictures one after the other."""
         import torch
 
         from sim.env.agent import HAND_CAMERA_SMALL
-        from sim.robot.cameras import capture
         from sim.robot.kinematics import ArmKinematics
 
         c = self.config
@@ -219,39 +258,62 @@ class Collector:
         cam = self.u._sensors[HAND_CAMERA_SMALL]
         if cam.config.width != c.image_size:
             raise ValueError(f"the small gripper camera is {cam.config.width}x{cam.config.width}, not {c.image_size}")
+        camera = HandCamera(self.u, HAND_CAMERA_SMALL) if self.n_envs == 1 else _BatchedCamera(self.u, HAND_CAMERA_SMALL)
         bar = _Bar(N, f"collect {c.target}", progress)
         i, episode, failures = 0, -1, 0
-        spec_, q = None, None
+        spec_, q_seed = None, None
+        pending = None  # the picture being rendered: its rows and parameters
+        first_seconds = None
         t0 = time.perf_counter()
+
+        def finish(p) -> None:
+            nonlocal i, first_seconds
+            rgb, depth = camera.result()
+            if first_seconds is None:  # the renderer's one-off start-up (its BRDF table) is in the first picture
+                first_seconds = time.perf_counter() - t0
+            rows, labs, prevs, mount, light, background, ep, point = p
+            n = len(rows)
+            sl = slice(i, i + n)
+            cols["images"][sl] = rgb[:n]
+            cols["depth"][sl] = depth[:n]
+            cols["labels"][sl] = labs
+            cols["prev_actions"][sl] = prevs
+            cols["error"][sl] = [err for err, _true in rows]
+            cols["gripper_pose"][sl] = [np.concatenate([true.p, true.q]) for _err, true in rows]
+            cols["target_point"][sl] = point
+            cols["camera_mount"][sl] = mount
+            cols["light"][sl] = light
+            cols["background"][sl] = background
+            cols["episode"][sl] = ep
+            i += n
+            bar.update(n)
+
         try:
-            while i < N:
-                if spec_ is None or i // c.chunk != episode:
-                    episode = i // c.chunk
+            while True:
+                taken = i + (len(pending[0]) if pending else 0)
+                if taken >= N:
+                    break
+                if spec_ is None or taken // c.chunk != episode:
+                    if pending:  # the reset moves the scene: the picture in flight first
+                        finish(pending)
+                        pending = None
+                    episode = taken // c.chunk
                     spec_, q = self._kitchen(episode)
                     q_seed = q.copy()
-                batch = min(self.n_envs, N - i)
                 qs, rows = [], []
-                for _ in range(batch):
-                    offset = self._offset()
-                    F = spec_.frame.matrix().T  # frame -> world
-                    tool = spec_.point - F @ offset  # offset = target - tool, in the frame
-                    nominal = spec_.gripper_pose(tool)
-                    R = nominal.to_transformation_matrix()[:3, :3] @ _random_rotation(self.rng, c.hand_turn)
-                    goal = sapien.Pose(p=nominal.p, q=_pose_quat(R))
-                    sol = kin.solve(goal, q_seed)
+                for _ in range(min(self.n_envs, N - taken)):
+                    sol, err, true = self._pose(spec_, kin, q_seed)
                     if sol is None:
                         failures += 1
                         if failures > 50 * N:
                             raise RuntimeError(f"no IK solution round the {c.target} ({failures} tries)")
                         continue
                     q_seed = sol
-                    true = kin.fk(sol)  # the "motion capture": where the gripper really is
-                    err = error_in_frame(spec_.tool_point(true), spec_.point, spec_.frame)
-                    if err[0] < -c.contact_range - 0.001:  # (IK within its tolerance: not deeper than drawn)
-                        failures += 1
-                        continue
                     qs.append(sol)
                     rows.append((err, true))
+                if pending:
+                    finish(pending)
+                    pending = None
                 if not qs:
                     continue
                 background, light = self._appearance()
@@ -259,34 +321,45 @@ class Collector:
                 qt = torch.tensor(np.array(qs + [qs[-1]] * (self.n_envs - len(qs)), np.float32))
                 self.u.agent.robot.set_qpos(qt)
                 if c.target == "button" and c.pressed_button:  # pushed in at the contact, as the live loop sees it
-                    self._press_button([err for err, _true in rows])
-                obs, _ = capture(self.u, HAND_CAMERA_SMALL, depth=True, cull=self.n_envs == 1)
-                rgb = obs["rgb"].cpu().numpy()
-                depth = np.clip(obs["depth"][..., 0].cpu().numpy(), 0, None).astype(np.uint16)
-                for k, (err, true) in enumerate(rows):
-                    lab = label(err, c.tolerance)
-                    cols["images"][i] = rgb[k]
-                    cols["depth"][i] = depth[k]
-                    cols["labels"][i] = lab
-                    cols["prev_actions"][i] = self._previous(err, lab)
-                    cols["error"][i] = err
-                    cols["gripper_pose"][i] = np.concatenate([true.p, true.q])
-                    cols["target_point"][i] = spec_.point
-                    cols["camera_mount"][i] = mount
-                    cols["light"][i] = light
-                    cols["background"][i] = background
-                    cols["episode"][i] = episode
-                    i += 1
-                bar.update(len(rows))
+                    self._press_button([err for err, _ in rows])
+                camera.submit()
+                labs = [label(err, c.tolerance) for err, _ in rows]
+                prevs = [self._previous(err, lab) for (err, _), lab in zip(rows, labs, strict=True)]
+                pending = (rows, labs, prevs, mount, light, background, episode, spec_.point)
+            if pending:
+                finish(pending)
         finally:
             bar.close()
+            camera.close()
         seconds = time.perf_counter() - t0
         attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "side": c.side,
                  "contact_range": c.contact_range, "pressed_button": c.pressed_button, "tolerance": c.tolerance,
                  "image_size": c.image_size, "randomize_background": c.randomize_background,
                  "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
-                 "collect_seconds": round(seconds, 2), "ik_failures": failures, "num_envs": self.n_envs}
+                 "collect_seconds": round(seconds, 2), "first_picture_seconds": round(first_seconds or 0.0, 2),
+                 "ik_failures": failures, "skipped_kitchens": self.skipped_kitchens, "num_envs": self.n_envs}
         return cols, attrs
+
+    def _pose(self, spec_, kin, q_seed):
+        """Draw one picture's pose (an offset, the hand turned a little) and solve the arm for it:
+        (qpos, error in the approach frame, the gripper's true pose), or (None, None, None)."""
+        import sapien
+
+        c = self.config
+        offset = self._offset()
+        F = spec_.frame.matrix().T  # frame -> world
+        tool = spec_.point - F @ offset  # offset = target - tool, in the frame
+        nominal = spec_.gripper_pose(tool)
+        R = nominal.to_transformation_matrix()[:3, :3] @ _random_rotation(self.rng, c.hand_turn)
+        goal = sapien.Pose(p=nominal.p, q=_pose_quat(R))
+        sol = kin.solve(goal, q_seed)
+        if sol is None:
+            return None, None, None
+        true = kin.fk(sol)  # the "motion capture": where the gripper really is
+        err = error_in_frame(spec_.tool_point(true), spec_.point, spec_.frame)
+        if err[0] < -c.contact_range - 0.001:  # (IK within its tolerance: not deeper than drawn)
+            return None, None, None
+        return sol, err, true
 
     def _press_button(self, errors: list[np.ndarray]) -> None:
         """Push the oven's button in as far as finger tips ``-error[0]`` past its face would
@@ -308,6 +381,82 @@ class Collector:
         if self.rng.random() < 0.6:
             return int(label(err + self.rng.normal(0.0, 0.003, 3), self.config.tolerance))
         return int(self.rng.integers(len(MOVES)))
+
+
+class HandCamera:
+    """The gripper camera for collection on the CPU: the same pictures as
+    :func:`sim.robot.cameras.capture` (the same textures, the same culling of the robot's links),
+    cheaper per picture. The links' visibility is changed only where the view needs it (the set
+    hidden stays the same from one picture to the next here: toggling it costs the renderer),
+    the test runs vectorised, the textures are read straight from SAPIEN (no torch), and
+    :meth:`submit` returns while the renderer draws (:meth:`result` waits)."""
+
+    def __init__(self, env, uid: str) -> None:
+        from sim.robot.cameras import robot_culler
+
+        self.env = env
+        sensor = env._sensors[uid]
+        self.size = (sensor.config.width, sensor.config.height)
+        self.render_camera = sensor.camera._render_cameras[0]
+        culler = robot_culler(env)
+        self.entities = [e for e, _b, _c, _r in culler.links]
+        self.bodies = [b for _e, b, _c, _r in culler.links]
+        self.centres = np.array([np.append(cc, 1.0) for _e, _b, cc, _r in culler.links])  # (n, 4) link frame
+        self.radii = np.array([r for _e, _b, _c, r in culler.links])
+        self.managed = np.array([b.visibility != 0.0 for b in self.bodies])  # hidden by others: left alone
+        self.shown = self.managed.copy()
+        K = np.asarray(self.render_camera.get_intrinsic_matrix(), np.float64)
+        w, h = self.size
+        fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+        planes = np.array([[fx, 0.0, cx], [-fx, 0.0, w - cx], [0.0, fy, cy], [0.0, -fy, h - cy]])
+        self.planes = planes / np.linalg.norm(planes, axis=1, keepdims=True)
+
+    def submit(self) -> None:
+        self.env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
+        E = np.asarray(self.render_camera.get_extrinsic_matrix(), np.float64)  # world -> camera (OpenCV)
+        T = np.stack([e.pose.to_transformation_matrix() for e in self.entities])  # (n, 4, 4)
+        world = np.einsum("nij,nj->ni", T, self.centres)[:, :3]
+        c = world @ E[:3, :3].T + E[:3, 3]
+        r = self.radii
+        outside = (c[:, 2] < -r) | np.any(c @ self.planes.T < -r[:, None], axis=1)
+        show = self.managed & ~outside
+        for k in np.flatnonzero(show != self.shown):
+            self.bodies[k].visibility = 1.0 if show[k] else 0.0
+        self.shown = show
+        self.render_camera.take_picture()
+
+    def result(self) -> tuple[np.ndarray, np.ndarray]:
+        """(rgb (1, S, S, 3) uint8, depth (1, S, S) uint16 mm) of the last :meth:`submit`, as
+        :func:`~sim.robot.cameras.capture` gives them (depth clipped at 0)."""
+        rgb = self.render_camera.get_picture("Color")[None, ..., :3]
+        z = self.render_camera.get_picture("PositionSegmentation")[None, ..., 2]  # int16 mm, -z in front
+        depth = np.clip(-z.astype(np.int32), 0, None).astype(np.uint16)
+        return rgb, depth
+
+    def close(self) -> None:
+        for k in np.flatnonzero(self.managed & ~self.shown):
+            self.bodies[k].visibility = 1.0
+        self.shown = self.managed.copy()
+
+
+class _BatchedCamera:
+    """The gripper cameras of several kitchens at once (ManiSkill's GPU backend): :func:`capture`."""
+
+    def __init__(self, env, uid: str) -> None:
+        self.env, self.uid, self.obs = env, uid, None
+
+    def submit(self) -> None:
+        from sim.robot.cameras import capture
+
+        self.obs, _ = capture(self.env, self.uid, depth=True, cull=False)
+
+    def result(self) -> tuple[np.ndarray, np.ndarray]:
+        rgb = self.obs["rgb"].cpu().numpy()
+        depth = np.clip(self.obs["depth"][..., 0].cpu().numpy(), 0, None).astype(np.uint16)
+        return rgb, depth
+
+    def close(self) -> None:
+        self.obs = None
 
 
 def draw_offset(rng, c: CollectConfig) -> np.ndarray:

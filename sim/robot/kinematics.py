@@ -76,16 +76,20 @@ class ArmKinematics:
         mask[Q_ARM] = 1
         if use_torso:
             mask[Q_TORSO] = 1
-        rng = np.random.default_rng(seed)
         starts = [q_init[Q_ARM]] + ([] if max_jump is not None else list(self.SEEDS))
         if max_jump is not None:
             tries = 1
-        while len(starts) < tries:
+
+        def arm_starts():  # the random starts drawn only when the ones before them failed
+            yield from starts[:tries]
+            rng = np.random.default_rng(seed)
             lo = np.where(np.isfinite(self.lower[Q_ARM]), self.lower[Q_ARM], -np.pi)
             hi = np.where(np.isfinite(self.upper[Q_ARM]), self.upper[Q_ARM], np.pi)
-            starts.append(rng.uniform(lo, hi))
+            for _ in range(tries - len(starts)):
+                yield rng.uniform(lo, hi)
+
         best, best_cost = None, np.inf
-        for arm in starts[:tries]:
+        for arm in arm_starts():
             q = q_init.copy()
             q[Q_ARM] = arm
             for _round in range(3):
