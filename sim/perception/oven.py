@@ -19,6 +19,12 @@ from sim.perception.surfaces import circular_median, horizontal_planes, hue_dist
 DISPLAY_HUES = {"heating": 14.0, "done": 65.0}  # OpenCV hue of the glowing display
 
 
+#: m: the least depth (across its back edge) a flat top must show to be the oven's body (0.36 m
+#: deep); an open door's top edge, 2.5 cm thick, seen with the body's top off the picture, made
+#: an oven 32 cm off with its door read 27 degrees open instead of 80
+MIN_TOP_DEPTH = 0.08
+
+
 def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=None,
               planes: list[Plane] | None = None, normals: np.ndarray | None = None) -> OvenPercept | None:
     """The oven standing on a plane below it: its pose from its flat top, its door angle from
@@ -46,11 +52,16 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
         if body_top.sum() < 50:
             continue
         # the top's back edge (the farthest mask pixel of each image column) belongs to the
-        # body whatever the door does (the door swings in front of the front face): fit a line
+        # body whatever the door does (the door swings in front of the front face): fit a line.
+        # Where the top runs off the picture's top border the back edge is not seen (the head
+        # looking down at the counter): then its front edge, half the depth nearer
         cols = np.flatnonzero(body_top.any(axis=0))
         lo, hi = np.percentile(cols, [12, 88])
         cols = cols[(cols >= lo) & (cols <= hi)]
         rows = body_top[:, cols].argmax(axis=0)
+        back_seen = float(np.mean(rows == 0)) < 0.3
+        if not back_seen:
+            rows = body_top.shape[0] - 1 - body_top[::-1, cols].argmax(axis=0)
         edge = pts[rows, cols][:, :2]
         edge = edge[np.isfinite(edge).all(axis=1)]
         if len(edge) < 8:
@@ -63,14 +74,22 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
             n = -n  # the front faces the camera
         # lateral centre: the middle of the top's extent along the edge
         xy_all = pts[body_top][:, :2]
+        xy_all = xy_all[np.isfinite(xy_all).all(axis=1)]
+        across = xy_all @ n
+        if len(xy_all) < 20 or np.percentile(across, 95) - np.percentile(across, 5) < MIN_TOP_DEPTH:
+            continue  # a strip, not the body's top: an open door's top edge (the body's cut off)
         along = (xy_all - np.array([x0, y0])) @ d
         a_lo, a_hi = np.percentile(along, [1, 99])
         mid = 0.5 * (a_lo + a_hi)
         if a_hi - a_lo < 0.8 * s.width:  # partly out of view: trust the better-seen end
             mid = a_lo + s.width / 2 if abs(a_lo) < abs(a_hi) else a_hi - s.width / 2
-        centre = np.array([x0, y0]) + d * mid + n * (s.depth / 2)
+        centre = np.array([x0, y0]) + d * mid + (n if back_seen else -n) * (s.depth / 2)
         yaw = math.atan2(n[1], n[0])
-        centre, yaw = _refine_with_front(pts, centre, yaw, geom, support.height, normals=normals)
+        centre, yaw, front_seen = _refine_with_front(pts, centre, yaw, geom, support.height, normals=normals)
+        if not front_seen:
+            continue  # no front face where this pose puts it (a door's top edge taken for the back edge)
+        if not _stands_on(pts, support, centre, s):
+            continue  # (a top at the oven's height over nothing: the held cup's rim, the gripper)
         oven = OvenPercept(position=centre, yaw=yaw, top=top.height, door_angle=None, display=None)
         oven.door_angle = _door_angle(pts, oven, geom, support.height)
         oven.display = _display_state(frame, pts, oven, geom, support.height)
@@ -78,10 +97,22 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
     return None
 
 
+def _stands_on(pts: np.ndarray, support: Plane, centre: np.ndarray, spec) -> bool:
+    """Whether the support plane is seen round the oven's footprint at ``centre``: an oven
+    stands on it. Something the hand holds at the oven's height, in front of the counter, once
+    made an oven float 60 cm off it."""
+    sup = pts[support.mask][:, :2]
+    sup = sup[np.isfinite(sup).all(axis=1)]
+    if len(sup) == 0:
+        return False
+    return float(np.min(np.linalg.norm(sup - centre, axis=1))) <= spec.depth / 2 + 0.10
+
+
 def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, base: float, rounds: int = 2,
                        normals: np.ndarray | None = None):
     """Refine the oven's yaw and depth from its front face (panel and closed door: a vertical
-    plane that faces the camera, far larger in the picture than the top's back edge)."""
+    plane that faces the camera, far larger in the picture than the top's back edge). Returns
+    the centre, the yaw and whether the face was found where the pose puts it."""
     s = geom.s
     z = pts[..., 2]
     n = surface_normals(pts) if normals is None else normals
@@ -89,7 +120,8 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
             & (np.abs(n[..., 2]) < 0.3))
     p = pts[band][:, :2]
     if len(p) < 30:
-        return centre, yaw
+        return centre, yaw, False
+    found = False
     for i in range(rounds):
         oven = OvenPercept(position=centre, yaw=yaw, top=0.0, door_angle=None, display=None)
         local = _to_local(p, oven)
@@ -114,7 +146,8 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
         lateral = float(np.dot(centre - foot, d))
         centre = foot + d * lateral - normal * geom.face_x
         yaw = new_yaw
-    return centre, yaw
+        found = True
+    return centre, yaw, found
 
 
 def wrap_angle(a: float) -> float:

@@ -71,6 +71,27 @@ def test_oven_pose_and_door_angle(kitchen, Driver, door):
     assert oven.display == "idle"
 
 
+def test_an_oven_whose_top_is_off_the_picture_is_not_misplaced(kitchen):
+    """Looking down at a cup on the counter beside the oven (kitchen 3) the head sees the open
+    door's top edge but not the body's top: that strip gave an oven 32 cm off with its door 27
+    degrees open instead of 80. No percept is better than that one."""
+    from sim.navigation import teleport
+    from sim.world import SapienWorld
+
+    world = SapienWorld.around(kitchen, seed=3)
+    world.people.move_object("cup", place="counter")
+    world.people.set_door(math.radians(80))
+    teleport(world, world.places["counter"])
+    world.robot.look_at(kitchen.objects["cup"].pose.p[0].cpu().numpy())
+    for _ in range(10):
+        world.step()
+    world.look()
+    oven = world.belief.last_percept.oven
+    truth = kitchen.oven.pose.sp
+    assert oven is None or (np.linalg.norm(oven.position - truth.p[:2]) < 0.03
+                            and abs(oven.door_angle - math.radians(80)) < 0.1), oven
+
+
 def test_display_states(kitchen, Driver):
     from sim.perception import find_oven
 
