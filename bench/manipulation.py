@@ -8,7 +8,10 @@ comparison in the same run, with the PhysX checker of the live scene (the simula
 as the skills did before). Motions: from the tuck pose to the hand inside the open oven (the
 put_in reach), and back; from the tuck pose to beside the door's free edge (open's reach round
 the door). Each motion is planned ``--trials`` times (OMPL seeded once per process: the trials
-differ, the run repeats). Writes bench/results/manipulation.md and .json.
+differ, the run repeats). Last, the reach into the oven as the skills make it: the arm's branch
+for a pre-pose 25 cm in front of the cavity from which the straight line in keeps clear of the
+model, then RRT to it (the line itself needs no search). Writes bench/results/manipulation.md
+and .json.
 """
 
 from __future__ import annotations
@@ -31,8 +34,23 @@ LO = np.array([-1.6056, -1.221, -3.14, -2.251, -3.14, -2.16, -3.14])
 HI = np.array([1.6056, 1.518, 3.14, 2.251, 3.14, 2.16, 3.14])
 
 
+Q_ARM_INDEX = [5, 7, 8, 9, 10, 11, 12]  # (sim.env.agent.Q_ARM, without importing the simulator at start)
+
+
 def _pct(values, q):
     return float(np.percentile(values, q)) if values else float("nan")
+
+
+def _chain(kin, start, line):
+    """The arm configurations IK follows along ``line`` from the full qpos ``start`` (no jumps),
+    or None where it cannot."""
+    q, out = start, []
+    for pose in line:
+        q = kin.solve(pose, q, max_jump=0.3)
+        if q is None:
+            return None
+        out.append(q[Q_ARM_INDEX])
+    return out
 
 
 def main(argv=None) -> int:
@@ -49,6 +67,7 @@ def main(argv=None) -> int:
         args.trials, args.samples, args.physx_trials = 3, 1000, 0
 
     import gymnasium as gym
+    import sapien
 
     from sim.env import ENV_ID
     from sim.env.agent import Q_ARM, TUCK_ARM
@@ -153,6 +172,40 @@ def main(argv=None) -> int:
                 r = results[f"{name} [{kind}]"]
                 print(f"{name} [{kind}]: median {r['median_ms']:.0f} ms, p95 {r['p95_ms']:.0f} ms, "
                       f"{fails}/{trials} failed", flush=True)
+
+    # 3. the reach into the oven as the skills make it (put_in, take_out): the arm's branch for
+    #    the pre-pose in front of the cavity from which IK follows the straight line in (1 cm
+    #    steps) with the arm clear of the model all the way (sim.skills.reach.chain_starts, the
+    #    line ``clear``), then RRT to those configurations; timed from the first IK to the path
+    if "into the oven" in goals:
+        from sim.skills.reach import chain_starts
+
+        standoff = 0.25
+        pre_pose = look_pose(oven_to_world(oven, g, centre) - fwd * (GRASP_OFFSET + 0.05) + front * standoff, fwd)
+        steps = int(round(standoff / 0.01))
+        line = [sapien.Pose(pre_pose.p + (inside.p - pre_pose.p) * (k / steps), inside.q) for k in range(1, steps + 1)]
+        robot.ctl.arm = TUCK_ARM.copy()
+        times, fails, rrt_ms, clear_found = [], 0, [], 0
+        for _ in range(args.trials):
+            t = time.perf_counter()
+            starts = chain_starts(robot, [pre_pose, *line], tries=5, most=4, free=model.is_free, clear=[False] + [True] * steps)
+            clear = [st for st in starts if (c := _chain(kin, st, line)) is not None and all(model.is_free(q) for q in c)]
+            ok = bool(clear)
+            if ok:
+                t_rrt = time.perf_counter()
+                planner = ArmMotionPlanner(model, TUCK_ARM, [st[Q_ARM] for st in clear])
+                ok = planner.solve(timeout=60.0) is not None
+                rrt_ms.append(1000 * (time.perf_counter() - t_rrt))
+            times.append(time.perf_counter() - t)
+            fails += not ok
+            clear_found = max(clear_found, len(clear))
+        key = (f"tuck -> into the oven as the skills reach: a branch whose straight line in from {100 * standoff:.0f} cm "
+               "keeps clear, RRT to it [model, RRTConnect]")
+        results[key] = dict(trials=len(times), failures=fails, median_ms=1000 * statistics.median(times),
+                            p95_ms=1000 * _pct(times, 95), max_ms=1000 * max(times),
+                            rrt_median_ms=statistics.median(rrt_ms) if rrt_ms else None, clear_branches=clear_found)
+        print(f"{key}: median {results[key]['median_ms']:.0f} ms (RRT {results[key]['rrt_median_ms']} ms), "
+              f"{clear_found} clear branches, {fails}/{len(times)} failed", flush=True)
     env.close()
 
     out = Path(args.out)

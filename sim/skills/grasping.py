@@ -24,6 +24,9 @@ def _height(obj: str, default: float = 0.09) -> float:
     return t.height if t else default
 
 
+PRE_LIFT = 0.04  # m: a side grasp's pre-grasp stands this much above its line of approach
+
+
 class Grasp(ArmSkill):
     """``grasp(O)``: a side grasp of an upright object (cup, bottle) at two thirds of its height
     or a top grasp of a flat one (pen, box), from where it was last seen; then carry it."""
@@ -69,7 +72,9 @@ class Grasp(ArmSkill):
             fwd = pitched(a, SIDE_PITCH)
             grasp_p = np.array([pos[0], pos[1], bottom + min(0.6 * _height(obj), 0.07)]) - fwd * GRASP_OFFSET
             at = look_pose(grasp_p, fwd)
-            pre = look_pose(grasp_p - fwd * 0.15, fwd)
+            # 15 cm back along the approach and 4 cm up: straight back, the hand's model met the
+            # surface under it (by 2-3 cm) from most stances
+            pre = look_pose(grasp_p - fwd * 0.15 + np.array([0.0, 0.0, PRE_LIFT]), fwd)
             up = np.array([0.0, 0.0, 1.0])
         else:  # from above, the hand's top towards the robot's heading (fingers across it)
             centre_z = bottom + _height(obj, 0.03) / 2
@@ -217,7 +222,7 @@ class PutIn(_IntoOven):
         pre = self.pre_pose(target, front, fwd)
         return [
             Reach(pre, "in front of the oven", avoid=True),
-            Line(at, "into the oven", speed=0.06, gripper=OPEN, settle=10),
+            Line(at, "into the oven", speed=0.06, gripper=OPEN, settle=10, clear=True),
             Line(pre, "withdraw", speed=0.08, optional=True),
             *home(self.stance_base()),
         ]
@@ -257,11 +262,14 @@ class TakeOut(_IntoOven):
         self.robot.ctl.finger = OPEN
         return [
             Reach(pre, "in front of the oven", avoid=True),
-            Line(at, "into the oven", speed=0.05, gripper=CLOSED, settle=15),
+            Line(at, "into the oven", speed=0.05, gripper=CLOSED, settle=15, clear=True),
             Line(moved(at, [0, 0, 0.01]), "lift", speed=0.03),
             Line(pre, "withdraw", speed=0.06),
             Reach(carry_pose(self.stance_base()), "carry"),
         ]
+
+    def unmodelled(self) -> list[str]:
+        return [*super().unmodelled(), self.args[0]]  # (the hand closes round it)
 
     def closed(self) -> None:
         if self.robot.finger_gap() >= 0.008:

@@ -217,14 +217,17 @@ class Arc(Follow):
 
 
 class Line(Follow):
-    """A straight Cartesian line from where the hand is commanded to ``pose`` at ``speed`` m/s."""
+    """A straight Cartesian line from where the hand is commanded to ``pose`` at ``speed`` m/s.
+    ``clear``: the arm must keep clear of the scene model along it (into the oven past its open
+    door): the reach before it picks, of the arm's branches that follow the line, one that does."""
 
     kind = "line"
 
-    def __init__(self, pose: sapien.Pose, label: str = "", *, speed: float = 0.08, **options) -> None:
+    def __init__(self, pose: sapien.Pose, label: str = "", *, speed: float = 0.08, clear: bool = False, **options) -> None:
         super().__init__(lambda s: pose, 1.0, label, **options)
         self.pose = pose
         self.speed = speed
+        self.clear = clear
         self._started = False
 
     def advance(self, skill: ArmSkill) -> Progress:

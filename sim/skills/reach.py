@@ -23,12 +23,15 @@ class Unreachable(str):
 
 
 def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, most: int = 4,
-                 q_from: np.ndarray | None = None):
+                 q_from: np.ndarray | None = None, free=None, clear=None):
     """Up to ``most`` distinct arm configurations (full qpos) for ``poses[0]`` from which IK can
     follow every later pose in turn without a jump (within the joint limits), the current
     arm's seed first: the start of a path (approach, grasp, pull round the hinge) is chosen so
     the whole path stays feasible. ``q_from``: the full qpos to start from (another base pose:
-    :mod:`sim.skills.stance`), else the commanded arm where the base stands."""
+    :mod:`sim.skills.stance`), else the commanded arm where the base stands. With ``free(q_arm)``
+    (the scene model) and ``clear`` (per pose: whether the arm must keep clear there, see
+    :class:`~sim.skills.primitives.Line`), the starts whose paths keep clear come first; the
+    others only when none does."""
     kin = robot.kinematics
     if q_from is not None:
         q_now = np.asarray(q_from, float).copy()
@@ -43,23 +46,37 @@ def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: flo
         hi = np.where(np.isfinite(kin.upper[Q_ARM]), kin.upper[Q_ARM], np.pi)
         seeds.append(rng.uniform(lo, hi))
     found: list[np.ndarray] = []
-    for arm in seeds:
-        q0 = q_now.copy()
-        q0[Q_ARM] = arm
-        start = kin.solve(poses[0], q0, max_jump=10.0)
-        if start is None or any(np.abs(start[Q_ARM] - f[Q_ARM]).max() < 0.1 for f in found):
+    touching: list[tuple[int, int, np.ndarray]] = []  # (feasible, but the arm meets the scene where it must keep clear: how often)
+    check = free is not None and clear is not None and any(clear[1:])
+
+    def candidates():
+        for arm in seeds:
+            q0 = q_now.copy()
+            q0[Q_ARM] = arm
+            yield kin.solve(poses[0], q0, max_jump=10.0)
+        for k in range(3):  # none of the seeds' branches will do: IK's own restarts (random seeds)
+            if found:
+                return
+            yield kin.solve(poses[0], q_now, seed=k)
+
+    for start in candidates():
+        if start is None or any(np.abs(start[Q_ARM] - f[Q_ARM]).max() < 0.1 for f in found + [t[2] for t in touching]):
             continue
-        q, ok = start, True
-        for pose in poses[1:]:
+        q, ok, touches = start, True, 0
+        for k, pose in enumerate(poses[1:], 1):
             q = kin.solve(pose, q, max_jump=max_jump)
             if q is None:
                 ok = False
                 break
-        if ok:
+            if check and clear[k] and not free(q[Q_ARM]):
+                touches += 1
+        if ok and touches:
+            touching.append((touches, len(touching), start))
+        elif ok:
             found.append(start)
             if len(found) >= most:
                 break
-    return found
+    return found or [start for _, _, start in sorted(touching)[:most]]  # (the least touching first)
 
 
 def chain_start(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, q_from: np.ndarray | None = None):
@@ -98,13 +115,17 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
             last = None
             continue
         if isinstance(step, Reach):
-            poses = [step.pose]
+            poses, clear = [step.pose], [False]
             if step.chain:
-                later = chained_poses(steps[i + 1:], step.pose)
-                poses += later[2::3] + later[-1:] if coarse else later
+                later, flags = chained_poses(steps[i + 1:], step.pose, flags=True)
+                if coarse:
+                    keep = list(range(2, len(later), 3)) + ([len(later) - 1] if later else [])
+                    later, flags = [later[k] for k in keep], [flags[k] for k in keep]
+                poses, clear = poses + later, clear + flags
             tries = 3 if coarse else 1 + len(kin.SEEDS)
             most = 4 if (step.avoid and free is not None) else 1
-            found = chain_starts(robot, poses, tries=tries, most=most, q_from=q, max_jump=0.6 if coarse else 0.3) if len(poses) > 1 else []
+            found = chain_starts(robot, poses, tries=tries, most=most, q_from=q, max_jump=0.6 if coarse else 0.3,
+                                 free=free, clear=clear) if len(poses) > 1 else []
             if step.avoid and free is not None:
                 if not found:
                     one = kin.solve(step.pose, q)
@@ -141,22 +162,26 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
     return None
 
 
-def chained_poses(rest: list[Primitive], start) -> list:
+def chained_poses(rest: list[Primitive], start, flags: bool = False):
     """The gripper poses of the lines and arcs that follow a reach to ``start`` (up to the
-    first other move or optional line: one that may stop where IK does)."""
-    poses, last = [], start
+    first other move or optional line: one that may stop where IK does); with ``flags``, also
+    whether the arm must keep clear of the scene at each (a ``clear`` line's)."""
+    poses, clear, last = [], [], start
     for nxt in rest:
         if nxt.optional:
             break
         if isinstance(nxt, Line):
-            poses += nxt.samples_from(last)
+            more = nxt.samples_from(last)
+            clear += [nxt.clear] * len(more)
             last = nxt.end()
         elif isinstance(nxt, Arc):
-            poses += nxt.samples()
+            more = nxt.samples()
+            clear += [False] * len(more)
             last = nxt.end()
         else:
             break
-    return poses
+        poses += more
+    return (poses, clear) if flags else poses
 
 
 def _poses_of(step: Primitive, last, coarse: bool = False) -> list:

@@ -166,12 +166,18 @@ class ArmSkill(SimSkill):
             return robot.collision_checker(margin=self.rrt_margin if margin is None else margin)
         held = robot.holding()
         scene = collision_scene(self.kitchen, self.belief.oven, self.belief.positions,
-                                robot.base_pose() if base is None else base, skip=[held] if held else [])
+                                robot.base_pose() if base is None else base, skip=self.unmodelled())
         radius = None
         if held:
             t = TEMPLATES.get(held)
             radius = float(np.hypot(t.length / 2, t.height / 2)) if t else 0.06
         return robot.collision_model(scene, margin=self.model_margin if margin is None else margin, held_radius=radius)
+
+    def unmodelled(self) -> list[str]:
+        """The objects the arm's collision model leaves out: the one held (it moves with the
+        hand: a sphere round it instead) and any the skill's hand closes round."""
+        held = self.robot.holding()
+        return [held] if held else []
 
     def _point_head(self) -> None:
         target = self.look_target()
@@ -374,13 +380,17 @@ def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
             break
         if not isinstance(step, Reach):
             continue
-        poses = [step.pose] + (chained_poses(steps[i + 1:], step.pose) if step.chain else [])
+        later, clear = chained_poses(steps[i + 1:], step.pose, flags=True) if step.chain else ([], [])
+        poses = [step.pose] + later
         if len(poses) == 1 and not step.avoid:
             continue
         # no random seeds: sane arms; an RRT move gets several goals (any will do: RRT is far
-        # more reliable with several, shared/FACTS.md)
+        # more reliable with several, shared/FACTS.md); lines that must keep clear of the scene
+        # pick the arm's branch that does
         if len(poses) > 1:
-            starts = chain_starts(robot, poses, tries=1 + len(robot.kinematics.SEEDS), most=4 if step.avoid else 1)
+            free = skill._free_at(robot.base_pose()) if any(clear) else None
+            starts = chain_starts(robot, poses, tries=1 + len(robot.kinematics.SEEDS), most=4 if step.avoid else 1,
+                                  free=free, clear=[False] + clear)
         else:
             q = robot.ik(step.pose, q_init=robot.commanded_qpos())
             starts = [q] if q is not None else []

@@ -1,0 +1,73 @@
+"""Which branch of the arm's solutions a reach takes, for the lines after it (sim.skills.reach):
+a line that must keep clear of the scene (into the oven past its open door) picks a branch that
+does, and the least touching one when none does; without that, the current arm's branch first."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from sim.env.agent import Q_ARM
+from sim.skills.reach import chain_starts
+
+
+class TwoBranchArm:
+    """IK with two branches for a 'pose' p (a number): every arm joint at +p or at -p."""
+
+    SEEDS = [np.full(7, 1.0), np.full(7, -1.0)]
+    lower = np.full(15, -np.inf)
+    upper = np.full(15, np.inf)
+
+    def solve(self, pose, q_init, max_jump=None, seed=0, **_):
+        q_init = np.asarray(q_init, float)
+        options = []
+        for sign in (1.0, -1.0):
+            q = q_init.copy()
+            q[Q_ARM] = sign * pose
+            options.append(q)
+        options.sort(key=lambda q: np.abs(q[Q_ARM] - q_init[Q_ARM]).max())
+        best = options[0]
+        if max_jump is not None and np.abs(best[Q_ARM] - q_init[Q_ARM]).max() > max_jump:
+            return None
+        return best
+
+
+def robot(arm_now: float) -> SimpleNamespace:
+    q = np.zeros(15)
+    q[Q_ARM] = arm_now
+    return SimpleNamespace(kinematics=TwoBranchArm(), qpos=lambda: q.copy(),
+                           ctl=SimpleNamespace(arm=q[Q_ARM].copy(), torso=0.0))
+
+
+POSES = [0.2, 0.3, 0.4, 0.5, 0.6, 0.7]  # a line, in small steps
+LINE = [False] + [True] * 5  # the reach's own pose, then the line that must keep clear
+
+
+def test_without_a_scene_the_current_branch_comes_first():
+    starts = chain_starts(robot(0.25), POSES, tries=3)
+    assert starts[0][Q_ARM][0] > 0
+
+
+def test_a_line_that_must_keep_clear_takes_the_branch_that_does():
+    def free(q_arm):  # the + branch runs into something beyond 0.45
+        return not q_arm[0] > 0.45
+
+    starts = chain_starts(robot(0.25), POSES, tries=3, free=free, clear=LINE)
+    assert starts and all(s[Q_ARM][0] < 0 for s in starts)
+
+
+def test_when_every_branch_touches_the_least_touching_comes_first():
+    def free(q_arm):  # the + branch touches from 0.45 (3 poses), the - branch from 0.65 (1 pose)
+        return not (q_arm[0] > 0.45 or q_arm[0] < -0.65)
+
+    starts = chain_starts(robot(0.25), POSES, tries=3, free=free, clear=LINE)
+    assert [s[Q_ARM][0] < 0 for s in starts] == [True, False]
+
+
+def test_touching_where_the_line_may_touch_does_not_count():
+    def free(q_arm):
+        return not q_arm[0] > 0.45
+
+    starts = chain_starts(robot(0.25), POSES, tries=3, free=free, clear=[False] * 6)
+    assert starts[0][Q_ARM][0] > 0
