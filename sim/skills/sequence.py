@@ -25,7 +25,7 @@ import numpy as np
 from kejia_bt.navigation.skill import NavigateSkill
 from kejia_bt.skills.base import SkillStatus
 from sim.env.agent import Q_ARM, TUCK_ARM
-from sim.perception import TEMPLATES
+from sim.perception import Template
 from sim.scene import collision_scene
 from sim.skills.base import SimSkill
 from sim.skills.manipulate import Manipulate
@@ -169,9 +169,13 @@ class ArmSkill(SimSkill):
                                 robot.base_pose() if base is None else base, skip=self.unmodelled())
         radius = None
         if held:
-            t = TEMPLATES.get(held)
+            t = self.template(held)
             radius = float(np.hypot(t.length / 2, t.height / 2)) if t else 0.06
         return robot.collision_model(scene, margin=self.model_margin if margin is None else margin, held_radius=radius)
+
+    def template(self, obj: str):
+        """The model of ``obj`` the robot perceives it by (the kitchen's own: a spare cup's too)."""
+        return Template.of(obj, self.belief.templates)
 
     def unmodelled(self) -> list[str]:
         """The objects the arm's collision model leaves out: the one held (it moves with the
