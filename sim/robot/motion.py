@@ -1,10 +1,11 @@
 """Collision-free arm motion: RRT-Connect (OMPL) in the arm's joint space, against the live scene.
 
 The planner runs a little at a time, so a skill that calls it keeps to one control step's worth
-of work per tick: :meth:`ArmMotionPlanner.step` grows the two trees for ``budget`` seconds and
-returns; RRT-Connect keeps its trees between calls. Once a path is found it is shortened (OMPL's
-shortcutting, also in slices) and densified to joint steps of at most ``max_step`` rad, which the
-arm's controllers then follow.
+of work per tick: :meth:`ArmMotionPlanner.step` grows the two trees by a number of collision
+checks (not seconds: the same seed then gives the same trees and path however loaded the machine
+is) and returns; RRT-Connect keeps its trees between calls. Once a path is found it is shortened
+(OMPL's vertex reduction and shortcutting, a fixed number of tries) and densified to joint steps
+of at most ``max_step`` rad, which the arm's controllers then follow.
 
 States are checked by :class:`sim.robot.collision.ArmCollisionChecker` (PhysX contacts in the scene as it
 is now, with a margin) and motions at a resolution of ``resolution`` rad: OMPL's default (1 % of
@@ -48,9 +49,7 @@ class ArmMotionPlanner:
         seed_ompl()
         self.checker = checker
         self.batched = isinstance(checker, ArmCollisionModel)  # an edge in one call: a motion validator
-        # shortcutting time once a path is found (OMPL's simplifier runs to its limit): a fast
-        # checker shortens a path in milliseconds
-        self.simplify_budget = 0.03 if self.batched else 0.5
+        self.simplify_rounds = 3  # vertex reductions and shortcuts once a path is found
         self.planner_name = planner
         self.resolution, self.fine = resolution, fine
         self.start = np.asarray(start, float)
@@ -69,7 +68,8 @@ class ArmMotionPlanner:
         self.straight = False  # the path is the straight joint move (it was free)
         self.repairs = 0  # searches again with a finer resolution
         self.planning_s = 0.0
-        self.simplify_left = self.simplify_budget  # s of shortcutting once a path is found
+        self.simplified = False
+        self.work = 0  # collision checks made (states, and edges in one batched call each): the search's clock
         if not self.goals:
             hits = {f"{c.a}-{c.b}" for g in goals if self._inside(g) for c in checker.contacts(g)} \
                 if hasattr(checker, "contacts") else set()
@@ -94,7 +94,7 @@ class ArmMotionPlanner:
         from ompl import geometric as og
 
         lower, upper = self.lower, self.upper
-        self.simplify_left = self.simplify_budget
+        self.simplified = False
         space = ob.RealVectorStateSpace(7)
         bounds = ob.RealVectorBounds(7)
         for j in range(7):
@@ -132,11 +132,13 @@ class ArmMotionPlanner:
     escape = 0.15  # rad (largest joint change) the arm may move from a start in contact
 
     def _valid(self, q: np.ndarray) -> bool:
+        self.work += 1
         if self.escaping and np.abs(q - self.start).max() <= self.escape:
             return True
         return self.checker.is_free(q)
 
     def _segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        self.work += 1
         if self.batched and not (self.escaping and min(np.abs(a - self.start).max(), np.abs(b - self.start).max())
                                  <= self.escape + resolution):
             return self.checker.path_free(a, b, resolution)  # one batched call
@@ -149,20 +151,31 @@ class ArmMotionPlanner:
     def done(self) -> bool:
         return self.path is not None or bool(self.failure)
 
+    #: collision checks per :meth:`step` of search: about 50 ms of work with the batched model
+    #: (an edge per check), 25 ms with PhysX (a state per check)
+    checks_per_step = {True: 600, False: 60}
+
     def step(self, budget: float = 0.05) -> bool:
-        """Work for about ``budget`` seconds; True once a path is ready (see :attr:`path`)."""
+        """One slice of work (``budget`` seconds' worth, counted in collision checks: see
+        :attr:`checks_per_step`); True once a path is ready (see :attr:`path`)."""
         if self.done:
             return self.path is not None
         t0 = time.perf_counter()
         ss = self._ss
         if not ss.haveExactSolutionPath():
-            ss.solve(budget)
+            until = self.work + max(1, int(self.checks_per_step[self.batched] * budget / 0.05))
+            ss.solve(ob.PlannerTerminationCondition(lambda: self.work >= until))
             self.planning_s += time.perf_counter() - t0
             return False
-        if self.simplify_left > 0:
-            t_s = time.perf_counter()
-            ss.simplifySolution(min(budget, self.simplify_left))
-            self.simplify_left -= max(time.perf_counter() - t_s, 1e-3)
+        if not self.simplified:
+            # shortening by a fixed number of tries (OMPL's simplifySolution runs for a time)
+            self.simplified = True
+            path = ss.getSolutionPath()
+            simplifier = ss.getPathSimplifier()
+            for _ in range(self.simplify_rounds):
+                simplifier.reduceVertices(path)
+                simplifier.partialShortcutPath(path)
+            simplifier.reduceVertices(path)
             self.planning_s += time.perf_counter() - t0
             return False
         raw = ss.getSolutionPath()

@@ -25,6 +25,8 @@ def _height(obj: str, default: float = 0.09, templates=None) -> float:
 
 
 PRE_LIFT = 0.04  # m: a side grasp's pre-grasp stands this much above its line of approach
+SIDE_GRASP_REACH = (0.80, 1.00)  # m from the base's centre to the object: where side grasps are best made
+TOP_GRASP_REACH = (0.55, 0.80)
 
 
 class Grasp(ArmSkill):
@@ -41,6 +43,12 @@ class Grasp(ArmSkill):
 
     def look_target(self):
         return self.belief.positions.get(self.args[0])
+
+    def stance_reach(self):
+        t = self.template(self.args[0])
+        # a side grasp comes in level, the wrist 15 cm back from the object: from nearer than
+        # about 80 cm the elbow cannot fold that far; a top grasp reaches down to about 80 cm
+        return SIDE_GRASP_REACH if t is None or t.round else TOP_GRASP_REACH
 
     def end_to_end_steps(self, obj, at, fwd, up):
         """The end-to-end stage for ``obj`` (see :attr:`end_to_end_stage`), or none."""

@@ -116,6 +116,11 @@ class ArmSkill(SimSkill):
         target = self.look_target()
         return None if target is None else np.asarray(target, float)[:2]
 
+    def stance_reach(self) -> tuple[float, float] | None:
+        """How far (m) from the base's centre :meth:`stance_target` is best worked on, or None:
+        stances outside it are tried later (:func:`~sim.skills.stance.candidate_stances`)."""
+        return None
+
     def script_for(self, base: Base):
         """:meth:`script` planned as if the base stood at ``base``."""
         self.base = base
@@ -142,7 +147,8 @@ class ArmSkill(SimSkill):
         place = self.navigation_place()
         stance, tested = choose_stance(self.script_for, self.robot, self.kitchen.places[place],
                                        free_ground(self.navigation.navigator, self.kitchen.places[place]),
-                                       target_xy=self.stance_target(), avoid=[here, *self.attempts.tried(self.action)],
+                                       target_xy=self.stance_target(), reach=self.stance_reach(),
+                                       avoid=[here, *self.attempts.tried(self.action)],
                                        free_at=self._free_at)
         if stance is None:
             if why is None and not isinstance(plan, str):  # failed from here before, and no other stance works:

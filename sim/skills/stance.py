@@ -61,17 +61,19 @@ def same_stance(a: Base, b: Base) -> bool:
 
 
 # ---- where else to stand ---------------------------------------------------------------------------
-def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
+def candidate_stances(place: Pose2D, target_xy=None, reach: tuple[float, float] | None = None) -> Iterator[Base]:
     """Base poses round ``place`` (facing its furniture), the place itself first, then nearest
     first to where the work is: along the furniture round the point opposite ``target_xy``
     (an object far along a counter), nearer and farther, turned a little, and turned to face
-    the target."""
+    the target. ``reach`` (m, from the base's centre to the target): the distances the arm
+    works best at; stances outside them come later, the farther outside the later (a cup
+    straight ahead 63 cm away is too close for a side grasp; 75 cm back, or to one side, is not)."""
     c, s = math.cos(place.theta), math.sin(place.theta)
     centre = 0.0
     if target_xy is not None:  # the target's offset along the furniture, within reach of the place
         centre = (target_xy[0] - place.x) * -s + (target_xy[1] - place.y) * c
         centre = max(-MAX_ALONG, min(MAX_ALONG, centre))
-    out: list[tuple[float, Base]] = [(-1.0, (place.x, place.y, place.theta))]
+    out: list[tuple[float, Base]] = [(-1.0, (place.x, place.y, place.theta))]  # (first: where the plan stands)
     for t in sorted({round(centre + k, 3) for k in ALONG} | set(ALONG)):
         for d in TOWARDS:
             x, y = place.x + d * c - t * s, place.y + d * s + t * c
@@ -85,6 +87,9 @@ def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
                 if t == 0.0 and d == 0.0 and u == 0.0:
                     continue  # (the place itself, first)
                 cost = abs(t - centre) + abs(d) + 0.25 * abs(u)
+                if reach is not None and target_xy is not None:
+                    dist = math.hypot(target_xy[0] - x, target_xy[1] - y)
+                    cost += 2.0 * max(0.0, reach[0] - dist, dist - reach[1])
                 out.append((cost, (x, y, place.theta + u)))
     out.sort(key=lambda item: item[0])
     seen: set[tuple[float, float, float]] = set()
@@ -96,8 +101,8 @@ def candidate_stances(place: Pose2D, target_xy=None) -> Iterator[Base]:
 
 
 def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, place: Pose2D, free: Callable[[float, float], bool],
-                  *, target_xy=None, avoid: list[Base] = (), budget_s: float = 6.0, most: int = 100,
-                  check=None, free_at=None) -> tuple[Base | None, int]:
+                  *, target_xy=None, reach: tuple[float, float] | None = None, avoid: list[Base] = (), budget_s: float = 6.0,
+                  most: int = 100, check=None, free_at=None) -> tuple[Base | None, int]:
     """The nearest stance round ``place`` from which ``script_for(base)``'s moves pass
     ``check(robot, steps, base)`` (default: :func:`reach_check`, coarse then in full, with the
     scene model ``free_at(base)`` gives for the goals of reaches round the scene), not
@@ -109,7 +114,7 @@ def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, pl
             free = free_at(base) if free_at is not None else None
             return reach_check(robot, steps, base, coarse=True, free=free) or reach_check(robot, steps, base, free=free)
     started, tested = time.process_time(), 0
-    for base in candidate_stances(place, target_xy):
+    for base in candidate_stances(place, target_xy, reach):
         if any(same_stance(base, a) for a in avoid) or not free(base[0], base[1]):
             continue
         if tested >= most or time.process_time() - started > budget_s:

@@ -1,0 +1,51 @@
+"""The arm's RRT is deterministic given the seed, however loaded the machine is: it searches by a
+count of collision checks per step, not by seconds (a slow checker, standing for a busy CPU,
+once gave other paths, and a path left unshortened tripped the contact check)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+SCRIPT = r"""
+import json, sys, time
+import numpy as np
+from sim.robot.motion import ArmMotionPlanner
+
+slow = float(sys.argv[1])
+
+class BoxInJointSpace:
+    '''Free everywhere but a slab the straight move from start to goal crosses.'''
+    def is_free(self, q):
+        if slow:
+            time.sleep(slow)
+        q = np.asarray(q)
+        return not (abs(q[0]) < 0.25 and abs(q[1]) < 0.9)
+    def path_free(self, a, b, resolution=0.03, valid=None):
+        n = max(2, int(np.ceil(np.abs(b - a).max() / resolution)) + 1)
+        check = valid or self.is_free
+        return all(check(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n))
+
+start = np.array([-0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
+goal = np.array([0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
+planner = ArmMotionPlanner(BoxInJointSpace(), start, [goal])
+path = planner.solve(timeout=60.0)
+print(json.dumps(None if path is None else [list(map(float, q)) for q in path]))
+"""
+
+
+def _plan(slow: float) -> list:
+    env = dict(os.environ, KEJIA_SEED="7")
+    out = subprocess.run([sys.executable, "-c", SCRIPT, str(slow)], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    path = json.loads(out.stdout.strip().splitlines()[-1])
+    assert path is not None
+    return path
+
+
+def test_the_same_seed_gives_the_same_path_on_a_slow_machine():
+    fast, slow = _plan(0.0), _plan(0.0002)
+    assert len(fast) > 2  # (it searched: the straight move is blocked)
+    assert fast == slow
