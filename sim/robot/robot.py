@@ -90,22 +90,26 @@ class Robot:
         """One control step: the controllers' targets, through the faults, to the drives; physics."""
         self.ctl.advance(self.dt)
         action = self.ctl.action()
-        arm = self.faults.command(action[:7])  # joint offsets and backlash between target and drive
-        # PhysX reports a continuous joint's position wrapped, and a drive target a turn away
-        # from it spins the joint round (measured: a forearm-roll target of -2 pi did): send
-        # each continuous joint the target's equivalent nearest to where the joint is
+        action[:7] = self.faults.command(action[:7])  # joint offsets and backlash between target and drive
+        self.gym_env.step(self._to_drives(action))
+
+    def _to_drives(self, action: np.ndarray) -> np.ndarray:
+        """The action as the drives must get it. PhysX reports a continuous joint's position
+        wrapped, and a drive target a turn away from it spins the joint round (measured: a
+        forearm-roll target of -2 pi did; the roll then jammed against the body, and every later
+        move was "blocked"): each continuous joint gets the target's equivalent nearest to where
+        the joint is."""
         q = self.true_qpos()[Q_ARM]
         for j in Controllers.CONTINUOUS:
-            arm[j] = q[j] + wrap(float(arm[j]) - q[j])
-        action[:7] = arm
+            action[j] = q[j] + wrap(float(action[j]) - q[j])
         if self.faults.gripper_jammed:
             action[7] = 1.0  # fully open
-        self.gym_env.step(action)
+        return action
 
     def settle(self, steps: int = 3) -> None:
         """Physics steps holding the current targets, outside the robot's time (set-up only)."""
         for _ in range(steps):
-            self.gym_env.step(self.ctl.action())
+            self.gym_env.step(self._to_drives(self.ctl.action()))
 
     # ---- proprioception -------------------------------------------------------------------------
     def qpos(self) -> np.ndarray:
