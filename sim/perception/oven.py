@@ -86,6 +86,14 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
         centre = np.array([x0, y0]) + d * mid + (n if back_seen else -n) * (s.depth / 2)
         yaw = math.atan2(n[1], n[0])
         centre, yaw, front_seen = _refine_with_front(pts, centre, yaw, geom, support.height, normals=normals)
+        # the back edge's line can be off (a side edge in it, the oven seen from aside: 0.3 rad):
+        # the front face is looked for turned either way from it too
+        for turn in (0.25, -0.25, 0.5, -0.5):
+            if front_seen:
+                break
+            c2, y2, front_seen = _refine_with_front(pts, centre, yaw + turn, geom, support.height, normals=normals)
+            if front_seen:
+                centre, yaw = c2, y2
         if not front_seen:
             continue  # no front face where this pose puts it (a door's top edge taken for the back edge)
         if not _stands_on(pts, support, centre, s):
@@ -152,6 +160,7 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
 
 def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
+
 
 
 def camera_floor_xy(frame: Frame) -> np.ndarray:

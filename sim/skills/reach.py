@@ -23,7 +23,7 @@ class Unreachable(str):
 
 
 def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, most: int = 4,
-                 q_from: np.ndarray | None = None, free=None, clear=None):
+                 q_from: np.ndarray | None = None, free=None, clear=None, restarts: int = 0):
     """Up to ``most`` distinct arm configurations (full qpos) for ``poses[0]`` from which IK can
     follow every later pose in turn without a jump (within the joint limits), the current
     arm's seed first: the start of a path (approach, grasp, pull round the hinge) is chosen so
@@ -31,7 +31,9 @@ def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: flo
     :mod:`sim.skills.stance`), else the commanded arm where the base stands. With ``free(q_arm)``
     (the scene model) and ``clear`` (per pose: whether the arm must keep clear there, see
     :class:`~sim.skills.primitives.Line`), the starts whose paths keep clear come first; the
-    others only when none does."""
+    others only when none does. ``restarts``: when no seed's branch follows the path, that many
+    of IK's own random restarts are tried for the first pose too (costly: for the move about to be
+    made, not for screening stances)."""
     kin = robot.kinematics
     if q_from is not None:
         q_now = np.asarray(q_from, float).copy()
@@ -54,7 +56,7 @@ def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: flo
             q0 = q_now.copy()
             q0[Q_ARM] = arm
             yield kin.solve(poses[0], q0, max_jump=10.0)
-        for k in range(3):  # none of the seeds' branches will do: IK's own restarts (random seeds)
+        for k in range(restarts):  # none of the seeds' branches will do: IK's own restarts (random seeds)
             if found:
                 return
             yield kin.solve(poses[0], q_now, seed=k)

@@ -400,7 +400,7 @@ def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
         if len(poses) > 1:
             free = skill._free_at(robot.base_pose()) if any(clear) else None
             starts = chain_starts(robot, poses, tries=1 + len(robot.kinematics.SEEDS), most=4 if step.avoid else 1,
-                                  free=free, clear=[False] + clear)
+                                  free=free, clear=[False] + clear, restarts=3)
         else:
             q = robot.ik(step.pose, q_init=robot.commanded_qpos())
             starts = [q] if q is not None else []

@@ -14,8 +14,11 @@ class Wait(SimSkill):
     timeout = 120.0
     look_every = 10  # ticks between looks at the display
 
+    max_misses = 5  # looks in a row without the display (the arm passing in front, a bad frame) before it fails
+
     def on_start(self) -> None:
         self.ticks = 0
+        self.misses = 0
         self.phase = "watch"
         self.robot.look_at(self.kitchen.oven_look_point(self.belief.oven))
 
@@ -28,7 +31,12 @@ class Wait(SimSkill):
         state = self.belief.look()
         oven = self.belief.last_percept.oven if self.belief.last_percept else None
         if oven is None or oven.display is None:
-            return self.fail("wait: the oven's display is not in view")
+            self.misses += 1
+            if self.misses >= self.max_misses:
+                return self.fail(f"wait: the oven's display is not in view ({self.misses} looks in a row)")
+            self.robot.look_at(self.kitchen.oven_look_point(self.belief.oven))  # (point the head again)
+            return SkillStatus.RUNNING
+        self.misses = 0
         self.feedback = f"waiting: display {oven.display}, {self.robot.time - self.started:.1f} s"
         if not state.holds(f"heating({self.args[0]})"):
             return SkillStatus.SUCCESS
