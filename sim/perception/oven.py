@@ -199,6 +199,9 @@ def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float 
     # or swung out to the left of it, and not the body or panel themselves
     on_door = (dist > 0.10) & (dist < L + 0.01) & (rel[:, 0] > -0.003) & (rel[:, 1] < L + 0.005)
     on_door &= ~((rel[:, 0] < s.door_thickness + 0.003) & (rel[:, 1] > L))  # the panel's face
+    # and not the cavity's front rim, in the body's front plane (seen past a door opened wide from
+    # aside, it read as a door shut: 0 degrees for 89); a shut door's face stands 2.5 cm out of it
+    on_door &= rel[:, 0] > 0.012
     cand = rel[on_door]
     if len(cand) < 20:
         return None

@@ -24,7 +24,6 @@ def _height(obj: str, default: float = 0.09, templates=None) -> float:
     return t.height if t else default
 
 
-PRE_LIFT = 0.04  # m: a side grasp's pre-grasp stands this much above its line of approach
 SIDE_GRASP_REACH = (0.80, 1.00)  # m from the base's centre to the object: where side grasps are best made
 TOP_GRASP_REACH = (0.55, 0.80)
 
@@ -80,9 +79,9 @@ class Grasp(ArmSkill):
             fwd = pitched(a, SIDE_PITCH)
             grasp_p = np.array([pos[0], pos[1], bottom + min(0.6 * _height(obj, templates=self.belief.templates), 0.07)]) - fwd * GRASP_OFFSET
             at = look_pose(grasp_p, fwd)
-            # 15 cm back along the approach and 4 cm up: straight back, the hand's model met the
-            # surface under it (by 2-3 cm) from most stances
-            pre = look_pose(grasp_p - fwd * 0.15 + np.array([0.0, 0.0, PRE_LIFT]), fwd)
+            # 15 cm back along the approach (4 cm higher, tried: the fingers then closed on the cup
+            # lower down the diagonal, and the reach into the oven with it had no IK, kitchen 0)
+            pre = look_pose(grasp_p - fwd * 0.15, fwd)
             up = np.array([0.0, 0.0, 1.0])
         else:  # from above, the hand's top towards the robot's heading (fingers across it)
             centre_z = bottom + _height(obj, 0.03, self.belief.templates) / 2
