@@ -47,6 +47,7 @@ Q_FINGERS = [13, 14]
 
 #: the arm folded low beside the body (Fetch's own tuck pose), URDF order
 TUCK_ARM = np.array([1.32, 1.40, -0.20, 1.72, 0.0, 1.66, 0.0])
+TUCK_ARM.setflags(write=False)  # (a planner once moved its roll joints a turn in place: every later episode began there)
 TUCK_TORSO = 0.20
 TUCK_HEAD = (0.0, 0.70)  # pan, tilt: looking down at a table in front
 

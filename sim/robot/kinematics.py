@@ -141,3 +141,7 @@ def look_pose(position, forward, up=(0.0, 0.0, 1.0)) -> sapien.Pose:
     T = np.eye(4)
     T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, position
     return sapien.Pose(T)
+
+
+for _seed in ArmKinematics.SEEDS:
+    _seed.setflags(write=False)  # (shared by every solve: a caller must copy before changing one)

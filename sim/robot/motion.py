@@ -52,13 +52,13 @@ class ArmMotionPlanner:
         self.simplify_rounds = 3  # vertex reductions and shortcuts once a path is found
         self.planner_name = planner
         self.resolution, self.fine = resolution, fine
-        self.start = np.asarray(start, float)
+        self.start = np.array(start, dtype=float)
         self.max_step = max_step
         lower, upper = LOWER.copy(), UPPER.copy()
         for j in ROLLS:  # no limits: a turn either way from where the joint is
             lower[j], upper[j] = self.start[j] - np.pi, self.start[j] + np.pi
         self.lower, self.upper = lower, upper
-        goals = [np.asarray(g, float) for g in goals]
+        goals = [np.array(g, dtype=float) for g in goals]  # (copies: the roll goals are moved below, and a goal may be TUCK_ARM itself)
         for j in ROLLS:  # a roll goal a turn away from the start: the equivalent within reach
             for g in goals:
                 g[j] = self.start[j] + (g[j] - self.start[j] + np.pi) % (2 * np.pi) - np.pi
