@@ -49,3 +49,26 @@ def test_the_same_seed_gives_the_same_path_on_a_slow_machine():
     fast, slow = _plan(0.0), _plan(0.0002)
     assert len(fast) > 2  # (it searched: the straight move is blocked)
     assert fast == slow
+
+
+def test_the_planner_leaves_its_start_and_goals_as_they_were():
+    """It moves roll goals a turn to the start's side on its own copies: handed TUCK_ARM itself
+    (Joints(TUCK_ARM)), it once moved the tuck pose's rolls by turns for every later episode."""
+    import numpy as np
+
+    from sim.env.agent import TUCK_ARM
+    from sim.robot.motion import ArmMotionPlanner
+
+    class Free:
+        def is_free(self, q):
+            return True
+
+        def path_free(self, a, b, resolution=0.03, valid=None):
+            return True
+
+    start = np.array([0.0, 0.0, 3.0, 0.5, 3.0, 0.5, 3.0])  # rolls near +pi: the tuck's are a turn "away"
+    before = TUCK_ARM.copy()
+    planner = ArmMotionPlanner(Free(), start, [TUCK_ARM])
+    assert planner.path is not None
+    assert np.array_equal(TUCK_ARM, before)
+    assert np.array_equal(start, [0.0, 0.0, 3.0, 0.5, 3.0, 0.5, 3.0])
