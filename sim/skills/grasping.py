@@ -12,17 +12,10 @@ import math
 import numpy as np
 
 from kejia_bt.skills.base import SkillStatus
-from sim.perception import Template
 from sim.scene import oven_front, oven_to_world, positions_of
 from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, carry_pose, heading, look_pose, moved, pitched
 from sim.skills.primitives import Line, Reach
 from sim.skills.sequence import ArmSkill, home
-
-
-def _height(obj: str, default: float = 0.09, templates=None) -> float:
-    t = Template.of(obj, templates)
-    return t.height if t else default
-
 
 SIDE_GRASP_REACH = (0.80, 1.00)  # m from the base's centre to the object: where side grasps are best made
 TOP_GRASP_REACH = (0.55, 0.80)
@@ -77,14 +70,14 @@ class Grasp(ArmSkill):
         bottom = pos[2] - (t.height / 2 if t else 0.0)
         if t is not None and t.round:  # (by its model: the spare cup is the cup's shape)
             fwd = pitched(a, SIDE_PITCH)
-            grasp_p = np.array([pos[0], pos[1], bottom + min(0.6 * _height(obj, templates=self.belief.templates), 0.07)]) - fwd * GRASP_OFFSET
+            grasp_p = np.array([pos[0], pos[1], bottom + min(0.6 * self.height(obj), 0.07)]) - fwd * GRASP_OFFSET
             at = look_pose(grasp_p, fwd)
             # 15 cm back along the approach (4 cm higher, tried: the fingers then closed on the cup
             # lower down the diagonal, and the reach into the oven with it had no IK, kitchen 0)
             pre = look_pose(grasp_p - fwd * 0.15, fwd)
             up = np.array([0.0, 0.0, 1.0])
         else:  # from above, the hand's top towards the robot's heading (fingers across it)
-            centre_z = bottom + _height(obj, 0.03, self.belief.templates) / 2
+            centre_z = bottom + self.height(obj, 0.03) / 2
             down = np.array([0.0, 0.0, -1.0])
             at = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET]), down, up=a)
             pre = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET + 0.12]), down, up=a)
@@ -146,7 +139,7 @@ class Place(ArmSkill):
             target = np.array([x, y, 0.0]) + f * 0.70
             target[0] = float(np.clip(target[0], region.x[0] + 0.1, region.x[1] - 0.1))
             target[1] = float(np.clip(target[1], region.y[0] + 0.1, region.y[1] - 0.1))
-        height = _height(obj, templates=self.belief.templates)
+        height = self.height(obj)
         z = region.height + min(0.6 * height, 0.07) + 0.01
         self.put_at = np.array([target[0], target[1], region.height + height / 2])
         fwd = pitched(f, SIDE_PITCH)
@@ -200,7 +193,7 @@ class _IntoOven(ArmSkill):
         g = self.kitchen.oven
         centre = (g.cavity_lo + g.cavity_hi) / 2
         centre[0] = g.cavity_lo[0] + 0.55 * (g.cavity_hi[0] - g.cavity_lo[0])
-        centre[2] = g.cavity_lo[2] + min(0.6 * _height(obj, templates=self.belief.templates), 0.07) + lift
+        centre[2] = g.cavity_lo[2] + min(0.6 * self.height(obj), 0.07) + lift
         return centre
 
 

@@ -181,7 +181,12 @@ class ArmSkill(SimSkill):
 
     def template(self, obj: str):
         """The model of ``obj`` the robot perceives it by (the kitchen's own: a spare cup's too)."""
-        return Template.of(obj, self.belief.templates)
+        return Template.of(obj, getattr(self.belief, "templates", None))
+
+    def height(self, obj: str, default: float = 0.09) -> float:
+        """``obj``'s height by its model (:meth:`template`), or ``default`` without one."""
+        t = self.template(obj)
+        return t.height if t is not None else default
 
     def unmodelled(self) -> list[str]:
         """The objects the arm's collision model leaves out: the one held (it moves with the

@@ -181,6 +181,6 @@ def test_kejia_view_serves_the_page_and_the_record_until_interrupted(scenario3_e
         assert lines == load_episode(scenario3_episode).lines
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=20)
+        proc.wait(timeout=60)  # (a loaded machine: 20 s was once not enough)
         proc.stderr.close()
     assert proc.returncode == 0
