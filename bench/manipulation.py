@@ -188,7 +188,8 @@ def main(argv=None) -> int:
         times, fails, rrt_ms, clear_found = [], 0, [], 0
         for _ in range(args.trials):
             t = time.perf_counter()
-            starts = chain_starts(robot, [pre_pose, *line], tries=5, most=4, free=model.is_free, clear=[False] + [True] * steps)
+            starts = chain_starts(robot, [pre_pose, *line], tries=5, most=4, free=model.is_free, clear=[False] + [True] * steps,
+                                  restarts=3)
             clear = [st for st in starts if (c := _chain(kin, st, line)) is not None and all(model.is_free(q) for q in c)]
             ok = bool(clear)
             if ok:
