@@ -169,8 +169,12 @@ def test_kejia_view_serves_the_page_and_the_record_until_interrupted(scenario3_e
     import urllib.request
 
     kejia = str(Path(sys.executable).with_name("kejia"))
+    def as_from_a_terminal():  # Ctrl-C as a user's shell gives it (a library in this test run may ignore SIGINT,
+        signal.signal(signal.SIGINT, signal.SIG_DFL)  # and an ignored signal is inherited)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
     proc = subprocess.Popen([kejia, "view", str(scenario3_episode), "--port", "0"], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, preexec_fn=as_from_a_terminal)
     try:
         line = proc.stderr.readline()
         assert line.startswith("viewer: http://127.0.0.1:"), line
@@ -181,6 +185,6 @@ def test_kejia_view_serves_the_page_and_the_record_until_interrupted(scenario3_e
         assert lines == load_episode(scenario3_episode).lines
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=60)  # (a loaded machine: 20 s was once not enough)
+        proc.wait(timeout=30)
         proc.stderr.close()
     assert proc.returncode == 0
