@@ -204,13 +204,13 @@ class Navigator:
             self.goal_name = f"the line into {self._final_name}"
             if approach.back_out > 0:
                 self.obstacles.add(self.pose, self.base.laser_scan())  # (what stands around now)
-            if approach.back_out > 0 and self._furniture_ahead(approach.clear_ahead) and self._front_clear(approach.back_out, backwards=True):
-                self._backup_distance = approach.back_out
-                self._backup_from = self.pose
-                self._backup_until = odom.time + approach.back_out / self.config.backup_speed + 1.0
-                self.state = NavState.BACKING_UP
-                self.feedback = f"backing away from the furniture on the way to {self._final_name}"
-                return
+                if self._furniture_ahead(approach.clear_ahead) and self._front_clear(approach.back_out, backwards=True):
+                    self._backup_distance = approach.back_out
+                    self._backup_from = self.pose
+                    self._backup_until = odom.time + approach.back_out / self.config.backup_speed + 1.0
+                    self.state = NavState.BACKING_UP
+                    self.feedback = f"backing away from the furniture on the way to {self._final_name}"
+                    return
         self._plan(with_obstacles=False)
 
     def _on_line(self, goal: Pose2D, length: float) -> bool:

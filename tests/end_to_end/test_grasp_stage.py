@@ -12,78 +12,15 @@ import pytest
 pytest.importorskip("torch", reason="the learn extra (torch) is not installed")
 sapien = pytest.importorskip("sapien", reason="the sim extra (sapien) is not installed")
 
+from scripted_arm import Scripted, ScriptedArm  # noqa: E402  (tests/end_to_end/scripted_arm.py)
+
 import sim.end_to_end.network as network  # noqa: E402
 from sim.end_to_end.labels import GO, LEFT  # noqa: E402
 from sim.end_to_end.servo import Servo  # noqa: E402
-from sim.env.agent import Q_ARM  # noqa: E402
 from sim.skills.grasping import Grasp  # noqa: E402
 from sim.skills.manipulate import Manipulate  # noqa: E402
 from sim.skills.poses import CLOSED  # noqa: E402
 from sim.skills.sequence import ArmSkill  # noqa: E402
-
-
-class Ctl:
-    def __init__(self):
-        self.arm, self.arm_goal, self.finger = np.zeros(7), np.zeros(7), 0.0
-        self.moves = 0
-
-    def arm_to(self, q, speed=0.8):
-        self.moves += 1
-        self.arm, self.arm_goal = np.asarray(q, float).copy(), np.asarray(q, float).copy()
-
-    def arm_settled(self, tol=1e-3):
-        return True
-
-
-class Arm:
-    """The hand's position is the first three joints; a wall at x = ``wall`` holds it back."""
-
-    def __init__(self, wall, near=np.inf):
-        self.wall, self.near, self.ctl = wall, near, Ctl()
-        self.true = np.zeros(7)
-
-    def _q(self, arm):
-        q = np.zeros(15)
-        q[Q_ARM] = arm
-        return q
-
-    def step(self):
-        self.true = self.ctl.arm.copy()
-        self.true[0] = min(self.true[0], self.wall)
-
-    def qpos(self):
-        return self._q(self.true)
-
-    def commanded_qpos(self):
-        return self._q(self.ctl.arm_goal)
-
-    def fk(self, q):
-        return sapien.Pose(p=np.asarray(q, float)[Q_ARM][:3].tolist())
-
-    def ik(self, pose, q_init=None, max_jump=None):
-        arm = np.zeros(7)
-        arm[:3] = pose.p
-        return self._q(arm)
-
-    def arm_effort_error(self):
-        return float(np.abs(self.ctl.arm - self.true).max())
-
-    def hand_rgbd(self, size=64):
-        # the object's face fills the picture's centre nearer than the reach depth past x = near
-        depth = np.full((size, size), 150, np.uint16)
-        if self.true[0] >= self.near:
-            depth[16:48, 16:48] = 100
-        return np.zeros((size, size, 3), np.uint8), depth
-
-
-class Scripted:
-    def __init__(self, moves=()):
-        self.moves, self.meta = list(moves), {"image_size": 64}
-
-    def decide(self, image, depth, prev):
-        move = self.moves.pop(0) if self.moves else GO
-        return move, 0.9, np.eye(5)[move]
-
 
 CUP = np.array([0.8, 0.0, 0.8])
 
@@ -96,7 +33,7 @@ def grasp(monkeypatch, tmp_path, wall=0.9, stage=True, near=np.inf):
     g.args, g.action, g.feedback = ("cup",), "grasp(cup)", ""
     g.belief = SimpleNamespace(positions={"cup": CUP})
     g.stance_base = lambda: (0.0, 0.0, 0.0)
-    g.robot = Arm(wall, near)
+    g.robot = ScriptedArm(wall, near)
     g.end_to_end_log, g.guard_fired, g.hand_backs = [], [], 0
     g.end_to_end_stage = stage
     return g

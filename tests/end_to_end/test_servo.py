@@ -9,76 +9,10 @@ import pytest
 pytest.importorskip("torch", reason="the learn extra (torch) is not installed")
 sapien = pytest.importorskip("sapien", reason="the sim extra (sapien) is not installed")
 
+from scripted_arm import Scripted, ScriptedArm  # noqa: E402  (tests/end_to_end/scripted_arm.py)
+
 from sim.end_to_end.labels import GO, LEFT, MOVES  # noqa: E402
 from sim.end_to_end.servo import Servo  # noqa: E402
-from sim.env.agent import Q_ARM  # noqa: E402
-
-
-class Ctl:
-    def __init__(self, arm):
-        self.arm, self.arm_goal, self.finger = arm.copy(), arm.copy(), 0.0
-
-    def arm_to(self, q, speed=0.8):
-        self.arm, self.arm_goal = np.asarray(q, float).copy(), np.asarray(q, float).copy()
-
-    def arm_settled(self, tol=1e-3):
-        return True
-
-
-class ScriptedArm:
-    """An 'arm' whose first three joints are the hand's position: it follows its command, except
-    through a wall at x = ``wall`` (contact ahead) or while a person pushes it sideways."""
-
-    def __init__(self, wall=0.05):
-        self.wall = wall
-        self.push = np.zeros(3)
-        q = np.zeros(7)
-        self.ctl = Ctl(q)
-        self.true = q.copy()
-        self.images = 0
-
-    def _q(self, arm):
-        q = np.zeros(15)
-        q[Q_ARM] = arm
-        return q
-
-    def step(self):
-        self.true = self.ctl.arm.copy()
-        self.true[0] = min(self.true[0], self.wall)
-        self.true[:3] += self.push
-
-    def qpos(self):
-        return self._q(self.true)
-
-    def commanded_qpos(self):
-        return self._q(self.ctl.arm_goal)
-
-    def fk(self, q):
-        return sapien.Pose(p=np.asarray(q, float)[Q_ARM][:3].tolist())
-
-    def ik(self, pose, q_init=None, max_jump=None):
-        arm = np.zeros(7)
-        arm[:3] = pose.p
-        return self._q(arm)
-
-    def arm_effort_error(self):
-        return float(np.abs(self.ctl.arm - self.true).max())
-
-    def hand_rgbd(self, size=64):
-        self.images += 1
-        return np.zeros((size, size, 3), np.uint8), np.full((size, size), 150, np.uint16)
-
-
-class Scripted:
-    """A 'network' that says the moves it is given, then go."""
-
-    def __init__(self, moves=(), margin=0.9):
-        self.moves, self.margin, self.meta, self.seen = list(moves), margin, {"image_size": 64}, []
-
-    def decide(self, image, depth, prev):
-        self.seen.append(prev)
-        move = self.moves.pop(0) if self.moves else GO
-        return move, self.margin, np.eye(5)[move]
 
 
 class Skill:

@@ -20,12 +20,38 @@ class _Stage:
         return why
 
 
+def _hold_arm_at(world, q, finger):
+    """Put the arm at ``q`` (a teleport of the joints: the straight joint move from the tuck would
+    sweep through the furniture), hold it there with the fingers at ``finger``, let it settle."""
+    import torch
+
+    from sim.env.agent import Q_ARM
+
+    robot = world.robot
+    world.env.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
+    robot.ctl.arm, robot.ctl.arm_goal, robot.ctl.finger = q[Q_ARM].copy(), q[Q_ARM].copy(), finger
+    robot.faults.reset_arm(robot.true_qpos()[Q_ARM])
+    for _ in range(20):
+        world.step()
+
+
+def _run(world, servo, ticks=300):
+    """Algorithm 3's loop to its end: (its result, the stage it ran for)."""
+    stage = _Stage(world.robot)
+    result = False
+    for _ in range(ticks):
+        result = servo.advance(stage)
+        if result is not False:
+            break
+        world.step()
+    return result, stage
+
+
 def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     pytest.importorskip("torch")
     from sim.end_to_end.network import shipped
     from sim.end_to_end.servo import Servo
     from sim.end_to_end.targets import spec
-    from sim.env.agent import Q_ARM
     from sim.navigation import teleport
     from sim.skills.poses import CLOSED
     from sim.world import SapienWorld
@@ -40,23 +66,8 @@ def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     tool = s.point - s.frame.forward * 0.04 - s.frame.left * 0.02 - s.frame.up * 0.022
     q = robot.ik(s.gripper_pose(tool), q_init=robot.qpos())
     assert q is not None
-    # put the arm there (a teleport of the joints: the straight joint move from the tuck would
-    # sweep through the counter), hold it, let it settle
-    import torch
-
-    kitchen.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
-    robot.ctl.arm, robot.ctl.arm_goal, robot.ctl.finger = q[Q_ARM].copy(), q[Q_ARM].copy(), CLOSED
-    robot.faults.reset_arm(robot.true_qpos()[Q_ARM])
-    for _ in range(20):
-        world.step()
-    servo = Servo("button", s.frame.forward, finish="press")
-    stage = _Stage(robot)
-    result = False
-    for _ in range(300):
-        result = servo.advance(stage)
-        if result is not False:
-            break
-        world.step()
+    _hold_arm_at(world, q, CLOSED)
+    result, stage = _run(world, Servo("button", s.frame.forward, finish="press"))
     record = stage.end_to_end_log[-1]
     assert result is True, (result, record)
     assert record["contact"] and record["counts"]["right"] + record["counts"]["left"] >= 5, record
@@ -74,13 +85,11 @@ def test_the_shipped_cup_weights_close_on_the_cup_from_a_3_cm_offset(kitchen):
     the cup unmoved; the fingers then close on it."""
     pytest.importorskip("torch")
     import numpy as np
-    import torch
 
     from sim.end_to_end.labels import error_in_frame
     from sim.end_to_end.network import shipped
     from sim.end_to_end.servo import Servo
     from sim.end_to_end.targets import REACH_DEPTH, spec
-    from sim.env.agent import Q_ARM
     from sim.navigation import teleport
     from sim.skills.poses import CLOSED, OPEN
     from sim.world import SapienWorld
@@ -95,19 +104,8 @@ def test_the_shipped_cup_weights_close_on_the_cup_from_a_3_cm_offset(kitchen):
     q = robot.ik(s.gripper_pose(tool), q_init=robot.qpos())
     assert q is not None
     q[13:15] = 0.045
-    kitchen.agent.robot.set_qpos(torch.tensor(q[None], dtype=torch.float32))
-    robot.ctl.arm, robot.ctl.arm_goal, robot.ctl.finger = q[Q_ARM].copy(), q[Q_ARM].copy(), OPEN
-    robot.faults.reset_arm(robot.true_qpos()[Q_ARM])
-    for _ in range(20):
-        world.step()
-    servo = Servo("cup", s.frame.forward, gripper=CLOSED, reach_depth=REACH_DEPTH["cup"])
-    stage = _Stage(robot)
-    result = False
-    for _ in range(300):
-        result = servo.advance(stage)
-        if result is not False:
-            break
-        world.step()
+    _hold_arm_at(world, q, OPEN)
+    result, stage = _run(world, Servo("cup", s.frame.forward, gripper=CLOSED, reach_depth=REACH_DEPTH["cup"]))
     record = stage.end_to_end_log[-1]
     assert result is True, (result, record)
     assert record["reached"] and record["counts"]["right"] + record["counts"]["up"] >= 5, record
