@@ -50,6 +50,7 @@ def run_skill(world, action: str, limit_s: float = 240.0) -> tuple[str, str, flo
     skill.start(action)
     status = SkillStatus.RUNNING
     while world.time - t0 < limit_s:
+        world.perceive()  # (as the executive does every tick: the belief looks every half second)
         status = skill.step()
         if status is not SkillStatus.RUNNING:
             break

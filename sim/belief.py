@@ -301,21 +301,36 @@ class Belief:
         return float(np.linalg.norm(np.asarray(oven.position[:2]) - camera_xy)) <= self.door_read_range
 
     def _door_in_view(self, frame: Frame, oven: OvenPercept) -> bool:
-        """The oven's front well inside the picture (not at its edge, where the door's angle is
-        read from a sliver of it: a door wide open was read shut so, from beside the cup), and
-        the hand not in front of it."""
-        g = self.oven_model
+        """The oven's front and all the door can sweep well inside the picture, and the hand not
+        in front of it. At the picture's edge the door's angle is read from a sliver of the oven:
+        a door wide open was read shut so, from beside the cup; and from a base turned away with
+        the oven at the left edge, the open door out of the picture and the panel in it, the door
+        was read shut and the oven 2-11 cm beside where it stands."""
         h, w = frame.depth.shape
-        centre = np.array([oven.position[0], oven.position[1], oven.top - g.s.height / 2])
-        u, v, depth = frame.project(centre)
-        if not (depth > 0 and 0.15 * w <= u < 0.85 * w and 0.1 * h <= v < 0.9 * h):
-            return False
+        for point in self._door_extent(oven):
+            u, v, depth = frame.project(point)
+            if not (depth > 0 and 0.03 * w <= u < 0.97 * w and 0.03 * h <= v < 0.97 * h):
+                return False
         return not self._hand_in_front(frame, oven)
+
+    def _door_extent(self, oven: OvenPercept) -> list[np.ndarray]:
+        """World points a look must hold to read the door, at the oven's middle height: both
+        front corners (the hinge's among them) and the door's first quarter from the hinge when
+        it stands wide open (close in, its free edge then comes out of the picture's bottom
+        corner: the reading holds while the slab by the hinge is seen)."""
+        g = self.oven_model
+        c, s = math.cos(oven.yaw), math.sin(oven.yaw)
+        z = oven.top - g.s.height / 2
+        local = [(g.face_x, g.y0), (g.face_x, g.y1), (g.face_x + 0.25 * g.door_len, g.y0)]
+        x, y = oven.position[0], oven.position[1]
+        return [np.array([x + lx * c - ly * s, y + lx * s + ly * c, z]) for lx, ly in local]
 
     def _hand_in_front(self, frame: Frame, oven: OvenPercept) -> bool:
         """Whether the hand (holding a cup up, reaching) is between the camera and the oven's
         front: it hides part of the oven, whose pose and door are then fitted to what is left
         (a shut door read 52 degrees open and the oven 16 cm nearer, with the cup carried before it)."""
+        if not np.isfinite(self._hand).all():  # (no look yet)
+            return False
         g = self.oven_model
         h, w = frame.depth.shape
         centre = np.array([oven.position[0], oven.position[1], oven.top - g.s.height / 2])

@@ -31,6 +31,7 @@ class KitchenModel:
         oven_home: where the oven stands by the map (x, y), before the robot has seen it.
         counter_height: the height of the surface the oven stands on.
         furniture: the fixed furniture as boxes (world frame), for the arm's collision scene.
+        oven_home_yaw: which way the oven faces by the map (rad), before the robot has seen it.
     """
 
     places: dict[str, Pose2D]
@@ -39,6 +40,11 @@ class KitchenModel:
     oven_home: tuple[float, float]
     counter_height: float
     furniture: list[Box] = field(default_factory=list)
+    oven_home_yaw: float = math.pi / 2
+
+    #: m an object's centre keeps beyond the reach of the oven's door round its hinge: the
+    #: object's radius and the hand's way round the door's edge when it sweeps the door open
+    door_swing_margin = 0.12
 
     @classmethod
     def of(cls, layout, oven_geom: OvenGeometry, place_names: Iterable[str] | None = None) -> KitchenModel:
@@ -46,7 +52,7 @@ class KitchenModel:
         names = set(place_names) if place_names is not None else None
         places = {n: Pose2D(*map(float, p)) for n, p in layout.places.items() if names is None or n in names}
         return cls(places, surfaces(layout), oven_geom, tuple(layout.oven_xy), float(layout.counter_size[2]),
-                   furniture(layout))
+                   furniture(layout), float(layout.oven_yaw))
 
     def surface(self, place: str) -> PlaceRegion | None:
         return next((r for r in self.surfaces if r.name == place), None)
@@ -58,10 +64,12 @@ class KitchenModel:
             return np.array([oven.position[0], oven.position[1], oven.top - 0.1])
         return np.array([*self.oven_home, self.counter_height + 0.15])
 
-    def free_spot(self, place: str, robot_at: Pose2D, others: Iterable, oven_xy) -> tuple[float, float]:
+    def free_spot(self, place: str, robot_at: Pose2D, others: Iterable, oven_xy,
+                  oven_yaw: float | None = None) -> tuple[float, float]:
         """Where an object can be set down on ``place``: the spot of a fixed sweep over the surface
         nearest to where the robot stands (``robot_at``), at least 14 cm from the ``others``'
-        positions and clear of the oven's door swing (so the robot can reach it back).
+        positions, off the oven (at ``oven_xy``, facing ``oven_yaw``: by the map when None) and
+        out of its door's swing (so that the door can be opened, and the robot reach the object back).
 
         Raises:
             LookupError: the place has no surface, or no spot on it is free.
@@ -72,15 +80,25 @@ class KitchenModel:
         (x0, x1), (y0, y1) = region.x, region.y
         others = [np.asarray(o, float)[:2] for o in others]
         oven = np.asarray(oven_xy, float)[:2]
+        hinge = self.door_hinge(oven, self.oven_home_yaw if oven_yaw is None else oven_yaw)
+        reach = self.oven.door_len + self.door_swing_margin
         margin = 0.10
         xs = np.linspace(x0 + margin, x1 - margin, 15)
         ys = np.linspace(y0 + margin, y1 - margin, 5)
         candidates = sorted(((x, y) for x in xs for y in ys), key=lambda c: math.hypot(c[0] - robot_at.x, c[1] - robot_at.y))
         for x, y in candidates:
             c = np.array([x, y])
-            if all(np.linalg.norm(c - o) >= 0.14 for o in others) and np.linalg.norm(c - oven) >= 0.42:
+            if (all(np.linalg.norm(c - o) >= 0.14 for o in others) and np.linalg.norm(c - oven) >= 0.42
+                    and np.linalg.norm(c - hinge) >= reach):
                 return float(x), float(y)
         raise LookupError(f"no free spot on the {place}")
+
+    def door_hinge(self, oven_xy, oven_yaw: float) -> np.ndarray:
+        """The oven door's hinge (x, y) in the world, for the oven at ``oven_xy`` facing ``oven_yaw``."""
+        g = self.oven
+        c, s = math.cos(oven_yaw), math.sin(oven_yaw)
+        hx, hy = g.face_x, g.y0
+        return np.asarray(oven_xy, float)[:2] + np.array([hx * c - hy * s, hx * s + hy * c])
 
 
 def surfaces(layout) -> list[PlaceRegion]:

@@ -161,7 +161,7 @@ class People:
         if place:
             others = [a.pose.p[0, :2].cpu().numpy() for n, a in self.env.objects.items() if n != object]
             oven = self.env.oven.pose.p[0, :2].cpu().numpy()
-            x, y = self.kitchen.free_spot(place, self.kitchen.places[place], others, oven)
+            x, y = self.kitchen.free_spot(place, self.kitchen.places[place], others, oven, self._oven_yaw())
             z = self._surface_height_of(place) + self._rest_height[object]
             actor.set_pose(sapien.Pose(p=[x, y, z]))
         else:
@@ -266,6 +266,12 @@ class People:
 
     def _surface_height_of(self, place: str) -> float:
         return next(r.height for r in self.kitchen.surfaces if r.name == place)
+
+    def _oven_yaw(self) -> float:
+        """Which way the oven faces now (rad, the simulator's truth: a person sees it)."""
+        w, x, y, z = (float(v) for v in self.env.oven.pose.q[0])
+        return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
 
 def _yaw_quat(yaw: float) -> list[float]:
     return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]

@@ -132,8 +132,10 @@ class Place(ArmSkill):
         f = heading(yaw)
         oven = self.belief.oven
         oven_xy = oven.position[:2] if oven is not None else self.kitchen.oven_home
-        try:  # a free spot, clear of the oven's door (straight ahead at the counter is its front)
-            spot = self.kitchen.free_spot(place, self.kitchen.places[place], positions_of(self.belief.positions, obj), oven_xy)
+        oven_yaw = oven.yaw if oven is not None else None
+        try:  # a free spot, off the oven and out of its door's swing (straight ahead at the counter is its front)
+            spot = self.kitchen.free_spot(place, self.kitchen.places[place], positions_of(self.belief.positions, obj),
+                                          oven_xy, oven_yaw)
             target = np.array([*spot, 0.0])
         except LookupError:
             target = np.array([x, y, 0.0]) + f * 0.70

@@ -156,7 +156,7 @@ class ArmSkill(SimSkill):
             return f"{why}, from here or any of {tested} other stances round the {place}"
         self.stance_moves += 1
         dx, dy = stance[0] - here[0], stance[1] - here[1]
-        self.stance_note = (f"{'cannot ' + why if why else 'failed from here before'}: to a stance "
+        self.stance_note = (f"{why or 'failed from here before'}: to a stance "
                             f"{np.hypot(dx, dy) * 100:.0f} cm away ({tested} tested)")
         self.stance_drive = StanceDrive(self.navigation, stance, f"a stance at the {place}")
         self.stance_drive_started = self.robot.time
