@@ -140,7 +140,7 @@ def one(job: tuple[str, str, str, int]) -> dict:
             heard = r.text or "<I heard no command>"
             passes = {"first": r.first, "first_score": round(r.first_score, 1), "typed": r.typed,
                       "typed_score": None if r.typed_score is None else round(r.typed_score, 1),
-                      "second_pass": r.text != r.first}
+                      "votes": r.votes, "votes_agree": r.votes_agree, "second_pass": r.text != r.first}
         except SpeechError as exc:
             heard, passes = f"<{exc}>", {}
         seconds = time.perf_counter() - start
@@ -149,7 +149,8 @@ def one(job: tuple[str, str, str, int]) -> dict:
         got = [i.asp for i in parse_command(heard, DOMAINS[world]).items]
     except NLUError:
         got = None
-    return {"world": world, "text": text, "voice": voice, "speed": speed, "heard": heard,
+    return {"world": world, "text": text, "set": "heldout" if (world, text) in HELDOUT else "tune",
+            "voice": voice, "speed": speed, "heard": heard,
             "ok": got == want, "parsed": got is not None, "seconds": round(seconds, 2), **passes}
 
 
@@ -181,10 +182,17 @@ def main() -> int:
     ok = sum(r["ok"] for r in results)
     print(f"{'all':10} {'':4} {ok:6d} / {len(results):<3d} ({100 * ok / len(results):.1f} %); "
           f"median {np.median([r['seconds'] for r in results]):.1f} s per utterance")
+    for name in ("tune", "heldout"):
+        rs = [r for r in results if r["set"] == name]
+        if rs:
+            print(f"{name:10} {'':4} {sum(r['ok'] for r in rs):6d} / {len(rs):<3d} ({100 * sum(r['ok'] for r in rs) / len(rs):.1f} %); "
+                  f"understood wrongly {sum(r['parsed'] and not r['ok'] for r in rs)} "
+                  f"(of them asked back {sum(r['parsed'] and not r['ok'] and r.get('second_pass', False) for r in rs)})")
     wrong = sum(r["parsed"] and not r["ok"] for r in results)
     second = sum(r.get("second_pass", False) for r in results)
     print(f"understood wrongly {wrong}; refused {sum(not r['parsed'] for r in results)}; "
-          f"heard in the second (typed) pass {second}, of them right {sum(r['ok'] for r in results if r.get('second_pass'))}")
+          f"heard in the second (typed) pass {second}, of them right {sum(r['ok'] for r in results if r.get('second_pass'))}; "
+          f"second pass not taken for its votes {sum(not r.get('votes_agree', True) for r in results)}")
     for r in results:
         if not r["ok"]:
             print(f"  {r['voice']:9} {r['speed']} {r['text']!r} -> heard {r['heard']!r}")

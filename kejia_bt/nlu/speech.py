@@ -31,7 +31,7 @@ import itertools
 import os
 import re
 import wave
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -612,26 +612,131 @@ def _transitions(auto: Automaton, counts: dict[tuple[int, str, int], int] | None
 _TYPED: dict[int, tuple[Language, int, int, list[tuple]]] = {}
 
 
-def typed_jsgf(lang: Language) -> str:
+def typed_jsgf(lang: Language, plain: bool = False) -> str:
     """The grammar of the second pass: plain commands typed by their verbs' arguments.
 
     The first pass's grammar is the regular approximation of the command grammar, which has lost
     the types only the parser checks ("press the mug", "open the kitchen" are in it). This one is
-    made from the lexicon alone, as :func:`canonical_commands` (each verb with each noun of its
-    argument types, each state and relation as a fact; "never" beside "don't"), with an optional
-    politeness before, one more such command after "and" / "and then" / "then" / "but", and "for me"."""
+    made from the lexicon alone, a rule per argument type (``the`` and each noun of each thing of
+    the type): each verb word with its forms, "for me" after the tasks, "me" before the object of
+    a verb that can be for someone ("bring me the milk"), "don't" / "never" before the verbs that
+    can be forbidden; an object may be two things ("grab the box and the pen"); each state and
+    where things are as facts, "keep ... closed", "... should be cooked", "stay out of" a room the
+    robot can be in, "I would like" a thing of a type the lexicon desires; an optional politeness
+    before, and one more such command after "and" / "and then" / "then" / "but", in which any
+    argument may be "it" ("... and put it on the table"). ``plain``: the earlier grammar, from
+    :func:`canonical_commands` only (for the benchmark's comparison)."""
     dictionary = _dictionary()
     vocabulary = lang.vocabulary
-    sentences = [words for words in canonical_commands(lang, typed=True) if all(w in dictionary for w in words)]
-    if not sentences:
+
+    def sayable(text: str) -> bool:
+        return all(w in vocabulary and w in dictionary for w in text.split())
+
+    polite = [p for p in ("please", "could you", "can you", "would you") if sayable(p)]
+    joins = [j for j in ("and", "and then", "then", "but") if all(w in vocabulary for w in j.split())]
+    head = f"[ {' | '.join(polite)} ] " if polite else ""
+    if plain:
+        sentences = [words for words in canonical_commands(lang, typed=True) if all(w in dictionary for w in words)]
+        if not sentences:
+            raise SpeechError(f"{lang.world.domain}: no plain command of the lexicon can be said (no pronunciations)")
+        tail = f" [ ( {' | '.join(joins)} ) <c> ]" if joins else ""
+        return "\n".join(["#JSGF V1.0;", "grammar kejia_typed;", f"public <command> = {head}<c>{tail};",
+                          "<c> = " + " | ".join(_factor(sentences)) + ";"]) + "\n"
+    world, lex = lang.world, lang.world.lexicon
+    rules: dict[str, str] = {}
+
+    def np(t: str, group: bool = False, it: bool = False, a: bool = False) -> str | None:
+        """The rule of a noun phrase of type ``t`` (``group``: two things may be named, ``it``: or
+        "it", ``a``: "a" as well as "the"), None when nothing of the type can be said."""
+        name = f"{re.sub(r'[^A-Za-z0-9_]', '_', t)}_{'g' * group}{'i' * it}{'a' * a}n"
+        if name in rules:
+            return f"<{name}>" if rules[name] else None
+        nouns = list(dict.fromkeys(n for e in world.of_type(t) for n in e.thing.nouns if sayable(n))) if t != "robot" else []
+        if not nouns:
+            rules[name] = ""
+            return None
+        det = "( the | a )" if a and sayable("a") else "the"
+        alts = " | ".join(_factor([n.split() for n in nouns]))
+        body = f"{det} ( {alts} )"
+        if group and sayable("and"):
+            body += f" [ and the ( {alts} ) ]"
+        if it and sayable("it"):
+            body += " | it"
+        rules[name] = body
+        return f"<{name}>"
+
+    # two things may be named where a thing that can be somewhere is ("grab the box and the pen")
+    movable = {s.args[0] for key in ("on", "in") if key in lex.relations for s in lex.relations[key].senses
+               if s.fluent and s.args[0] != "robot"}
+    first: list[str] = []
+    second: list[str] = []
+
+    def add(words: list[str | None], also_second: bool = True) -> None:
+        if all(w is not None and (w.startswith("<") or sayable(w)) for w in words):
+            first.append(" ".join(words))  # type: ignore[arg-type]
+            if also_second:
+                second.append(" ".join(words))  # type: ignore[arg-type]
+
+    for verb in lex.verbs.values():
+        for form in verb.forms:
+            for word in verb.words:
+                for it in (False, True):
+                    out: list[str | None] = [word]
+                    for i, p in enumerate(form.split()):
+                        m = re.fullmatch(r"\{(\d)\}", p)
+                        out.append(np(verb.args[int(m.group(1))], group=i == 0 and verb.args[int(m.group(1))] in movable, it=it)
+                                   if m else PREPOSITIONS[p])
+                    target = second if it else None
+                    lines: list[list[str | None]] = []
+                    if verb.goal:
+                        lines += [out, [*out, "for", "me"]]
+                        if verb.for_me and form == "{0}":
+                            lines.append([word, "me", out[1]])
+                    if verb.constraint_bodies:
+                        lines += [["don't", *out], ["never", *out]]
+                    for line in lines:
+                        if it:
+                            if all(w is not None and (w.startswith("<") or sayable(w)) for w in line):
+                                target.append(" ".join(line))  # type: ignore[union-attr,arg-type]
+                        else:
+                            add(line)
+    for state in lex.states.values():
+        for sense in state.senses:
+            if not sense.fluent:
+                continue
+            subject = "you are" if sense.args[0] == "robot" else np(sense.args[0])
+            for w in state.words:
+                if sense.args[0] == "robot":
+                    add(["you", "are", w])
+                    continue
+                add([subject, "is", w])
+                add([subject, "should", "be", w])
+                for keep in ("keep", "leave"):
+                    add([keep, subject, w])
+    for key, table in lex.relations.items():
+        if key not in ("on", "in", "at"):
+            continue  # (where a thing is; "the drink is from the hall" is no fact the parser takes)
+        for sense in table.senses:
+            if not sense.fluent:
+                continue
+            where = np(sense.args[1])
+            if sense.args[0] == "robot":
+                add(["you", "are", PREPOSITIONS[key], where])
+                if key == "in":
+                    for stay in (["stay", "out", "of"], ["keep", "out", "of"]):
+                        add([*stay, where])
+            else:
+                add([np(sense.args[0]), "is", PREPOSITIONS[key], where])
+    for t in lex.desire:
+        for want in (["i", "would", "like"], ["i", "want"]):
+            add([*want, np(t, a=True)])
+    if not first:
         raise SpeechError(f"{lang.world.domain}: no plain command of the lexicon can be said (no pronunciations)")
-    polite = [p for p in (["please"], ["could", "you"], ["can", "you"], ["would", "you"])
-              if all(w in vocabulary and w in dictionary for w in p)]
-    joins = [j for j in (["and"], ["and", "then"], ["then"], ["but"]) if all(w in vocabulary for w in j)]
-    head = f"[ {' | '.join(' '.join(p) for p in polite)} ] " if polite else ""
-    tail = f" [ ( {' | '.join(' '.join(j) for j in joins)} ) <c> ]" if joins else ""
+    tail = f" [ ( {' | '.join(joins)} ) <c2> ]" if joins else ""
     lines = ["#JSGF V1.0;", "grammar kejia_typed;", f"public <command> = {head}<c>{tail};",
-             "<c> = " + " | ".join(_factor(sentences)) + ";"]
+             "<c> = " + " | ".join(dict.fromkeys(first)) + ";",
+             "<c2> = " + " | ".join(dict.fromkeys(first + second)) + ";"]
+    lines += [f"<{n}> = {body};" for n, body in rules.items() if body]
     return "\n".join(lines) + "\n"
 
 
@@ -639,9 +744,13 @@ def _typed_fsg_of(lang: Language) -> tuple[int, int, list[tuple]]:
     """The second pass's finite-state grammar (uniform weights), built once per language."""
     cached = _TYPED.get(id(lang))
     if cached is None or cached[0] is not lang:
-        cached = _TYPED[id(lang)] = (lang, *_transitions(compile_jsgf(typed_jsgf(lang)), None))
+        cached = _TYPED[id(lang)] = (lang, *_transitions(compile_jsgf(typed_jsgf(lang, plain=TYPED_PLAIN)), None))
     return cached[1:]
 
+
+#: The second pass's earlier grammar, the plain commands only (KEJIA_SPEECH_TYPED=plain: for the
+#: benchmark's comparison).
+TYPED_PLAIN = os.environ.get("KEJIA_SPEECH_TYPED", "") == "plain"
 
 #: The weight of an arc no canonical command uses, against 1 for each use.
 SMOOTHING = float(os.environ.get("KEJIA_FSG_SMOOTHING", "0.25"))
@@ -724,9 +833,23 @@ def arc_counts(auto: Automaton, sentences: list[list[str]]) -> dict[tuple[int, s
     return counts
 
 
+#: The typed grammar's search beams: pocketsphinx's defaults prune every path to the final state
+#: on a third of the utterances it is searched for ("Final result does not match the grammar",
+#: no hypothesis: "grab the bottle" by en-gb at 140 wpm); these keep them (bench/results/speech.md).
+TYPED_BEAMS = {"beam": 1e-80, "wbeam": 1e-60, "pbeam": 1e-80}
+
+_DECODERS: dict[tuple[int, bool], tuple[Language, object, str]] = {}
+
+
 def _decoder(lang: Language, typed: bool = False):
-    """A fresh decoder (no state carried over from an earlier utterance: same file, same words),
-    searching the command grammar (``typed``: the second pass's grammar of plain typed commands)."""
+    """The decoder of a language's command grammar (``typed``: the second pass's grammar of plain
+    typed commands), made once per process and language. Its cepstral mean is set back to the
+    same value and its feature extraction made anew before each utterance (:func:`_search`), so
+    that it carries nothing over from an earlier utterance: same file, same words, the same as a
+    fresh decoder's (0.1 s instead of 1 s to make one)."""
+    cached = _DECODERS.get((id(lang), typed))
+    if cached is not None and cached[0] is lang:
+        return cached[1], cached[2]
     from pocketsphinx import Decoder
 
     model = _model_dir()
@@ -740,10 +863,13 @@ def _decoder(lang: Language, typed: bool = False):
         wip=1e-10,  # few inserted words (synthetic speech ends in silence the search fills otherwise)
         bestpath=False,  # the lattice search after the grammar search takes minutes on this grammar
         loglevel="FATAL",
+        **(TYPED_BEAMS if typed else {}),
     )
     decoder.add_fsg("kejia", decoder.create_fsg("kejia", start, final, transitions))
     decoder.activate_search("kejia")
-    return decoder
+    cmn = decoder.get_cmn()
+    _DECODERS[(id(lang), typed)] = (lang, decoder, cmn)
+    return decoder, cmn
 
 
 def recognise(wav_path: str | Path, domain: str | Path, instance: str | Path | None = None) -> str:
@@ -766,7 +892,9 @@ def heard(found: Recognition, wav_path: str | Path, domain: str | Path) -> str:
 class Recognition:
     """The passes of one recognition: the first (the command grammar), and the second (the typed
     plain commands, searched only when the first's words mean nothing), with their decoder scores
-    (log, per 10 ms frame) and whether their words mean something; ``text`` is what is heard."""
+    (log, per 10 ms frame) and whether their words mean something; ``votes``: what the typed
+    grammar heard in the same samples played a little faster and slower (:data:`VOTES`), and
+    ``votes_agree`` whether each of them means what ``typed`` means. ``text`` is what is heard."""
 
     first: str
     first_score: float
@@ -775,6 +903,8 @@ class Recognition:
     typed_score: float | None = None
     typed_means: bool = False
     frames: int = 0
+    votes: list[str] = field(default_factory=list)
+    votes_agree: bool = True
 
     @property
     def unsure(self) -> bool:
@@ -789,14 +919,32 @@ class Recognition:
             return self.first
         if _negations(self.first) > _negations(self.typed):
             return self.first  # a "don't" or "never" heard is not given up for a plain command
+        if not self.votes_agree:
+            return self.first  # the same sound a little faster or slower is another command: not sure of any
         return self.typed
 
 
 _NEGATIONS = frozenset({"don't", "never", "not", "no", "nothing"})
+_KEEP_OUT = re.compile(r"\b(?:stay|keep|remain) (?:out of|away from)\b")
 
 
 def _negations(text: str) -> int:
-    return sum(w in _NEGATIONS for w in text.split())
+    """The negations in words heard: "don't", "never", ..., and "stay out of" (a constraint too)."""
+    return sum(w in _NEGATIONS for w in text.split()) + len(_KEEP_OUT.findall(text))
+
+
+#: The second pass's votes: the samples resampled by these factors (1.04: played at 16 kHz, 4 %
+#: slower and lower) are searched in the typed grammar as well, and what it heard first is taken
+#: only if each of them means the same (KEJIA_SPEECH_VOTES="" turns them off, "0.96,1.04" adds a
+#: faster one: on the tuning set that only refused more; bench/results/speech.md).
+VOTES = tuple(float(f) for f in os.environ.get("KEJIA_SPEECH_VOTES", "1.04").replace(",", " ").split())
+
+
+def perturbed(samples: np.ndarray, factor: float) -> np.ndarray:
+    """The samples resampled to ``factor`` times as many (at the same rate: slower and lower
+    above 1, faster and higher below), 16-bit."""
+    out = resample(samples.astype(np.float64), SAMPLE_RATE, int(round(SAMPLE_RATE * factor)))
+    return np.clip(np.round(out), -32768, 32767).astype("<i2")
 
 
 def recognition(wav_path: str | Path, domain: str | Path, instance: str | Path | None = None) -> Recognition:
@@ -804,7 +952,8 @@ def recognition(wav_path: str | Path, domain: str | Path, instance: str | Path |
     from kejia_bt.nlu import language
 
     lang = language(domain, instance)
-    samples = _dithered(read_wav(wav_path))
+    raw = read_wav(wav_path)
+    samples = _dithered(raw)
     frames = max(1, len(samples) // 160)
     text, score = _search(lang, samples)
     out = Recognition(text, score / frames, bool(text) and _means_something(text, domain, instance), frames=frames)
@@ -814,6 +963,13 @@ def recognition(wav_path: str | Path, domain: str | Path, instance: str | Path |
         typed, score = _search(lang, samples, typed=True)
         out.typed, out.typed_score = typed, score / frames
         out.typed_means = bool(typed) and _means_something(typed, domain, instance)
+        if out.typed_means and VOTES:
+            meaning = _meaning(typed, domain, instance)
+            for factor in VOTES:
+                vote, _ = _search(lang, _dithered(perturbed(raw, factor)), typed=True)
+                out.votes.append(vote)
+                if out.votes_agree and (not vote or _meaning(vote, domain, instance) != meaning):
+                    out.votes_agree = False
     return out
 
 
@@ -823,15 +979,32 @@ SECOND_PASS = os.environ.get("KEJIA_SPEECH_SECOND_PASS", "1") != "0"
 
 
 def _search(lang: Language, samples: np.ndarray, typed: bool = False) -> tuple[str, float]:
-    """The words the decoder hears in the samples, and its score (0 when it hears none)."""
-    decoder = _decoder(lang, typed)
+    """The words the decoder hears in the samples, and its score (log, 0 when it hears none)."""
+    decoder, cmn = _decoder(lang, typed)
+    decoder.reinit_feat()  # (the noise and mean estimates of the front end: as a fresh decoder's)
+    decoder.set_cmn(cmn)
     decoder.start_utt()
     decoder.process_raw(samples.tobytes(), no_search=False, full_utt=True)
     decoder.end_utt()
     best = decoder.hyp()
     if best is None:
         return "", 0.0
-    return " ".join(best.hypstr.split()), float(best.score)
+    # pocketsphinx's Python hypothesis score is the probability (logmath.exp of the log score)
+    score = np.log(best.score) / np.log(1.0001) if best.score > 0 else 0.0
+    return " ".join(best.hypstr.split()), float(score)
+
+
+def _meaning(text: str, domain, instance) -> tuple:
+    """What words heard mean, to compare: their ASP, or (ambiguous) the words themselves."""
+    from kejia_bt.nlu import parse_command
+    from kejia_bt.nlu.errors import AmbiguousReferenceError, NLUError
+
+    try:
+        return tuple(i.asp for i in parse_command(text, domain, instance).items)
+    except AmbiguousReferenceError:
+        return ("ambiguous", text)
+    except NLUError:
+        return ("nothing",)
 
 
 def _means_something(text: str, domain, instance) -> bool:

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from kejia_bt.nlu import AmbiguousReferenceError, language, parse_command
+from kejia_bt.nlu.errors import NoReferentError
 from kejia_bt.nlu.speech import SpeechError, compile_jsgf, jsgf, jsgf_report, read_wav, recognise, resample, understand
 
 from .conftest import WORLDS
@@ -207,6 +208,8 @@ def test_the_second_pass_grammar_is_typed_by_the_verbs_arguments():
                 parse_command(" ".join(words), *WORLDS[world])
             except AmbiguousReferenceError:
                 pass  # "the drink" with two drinks: the robot asks which one
+            except NoReferentError:
+                assert "it" in words  # "press the button and open it": "it" is no thing open takes
 
 
 def _walks(automaton, rng, n):
@@ -221,6 +224,71 @@ def _walks(automaton, rng, n):
             w, q = rng.choice(arcs)
             words.append(w)
     return out
+
+
+def test_the_second_pass_grammar_has_the_lexicons_other_plain_forms():
+    """Made from the lexicon's types, not from sentences: "keep" a thing in a state, "stay out of"
+    a room the robot can be in, two things named, "it" after "and", a dative, "I would like"."""
+    from kejia_bt.nlu.speech import typed_jsgf
+
+    for world, said, not_said in [
+        ("kitchen", ["keep the oven door closed", "grab the box and the pen", "the popcorn should be cooked",
+                     "pick up the box and put it on the counter", "open the oven and then put the cup in it"],
+         ["put it on the counter", "keep the cup closed", "press the button and the pen"]),
+        ("household", ["stay out of the bedroom", "bring me the milk and the coffee", "i would like a coffee",
+                       "open the fridge and take the milk out of it", "never enter the kitchen"],
+         ["stay out of the sofa", "bring me the sofa"]),
+    ]:
+        typed = compile_jsgf(typed_jsgf(language(*WORLDS[world])))
+        assert typed.size < 1000  # the decoder searches it in a tenth of a second
+        for s in said:
+            assert typed.accepts(s.split()), s
+            parse_command(s, *WORLDS[world])
+        for s in not_said:
+            assert not typed.accepts(s.split()), s
+
+
+def test_what_the_second_pass_heard_is_taken_only_if_the_votes_agree():
+    """The same samples a little faster and slower ("votes"): if any of them is heard as another
+    command, what the typed grammar heard is not taken (f3 voice: "never open the oven" heard
+    "can you open the oven", and at 4 % faster "never open the oven")."""
+    from kejia_bt.nlu.speech import Recognition, _negations
+
+    heard = Recognition("enter open oven", -1.0, False, "can you open the oven", -2.0, True,
+                        votes=["can you open the oven", "never open the oven"], votes_agree=False)
+    assert heard.text == "enter open oven" and not heard.unsure
+    agreed = Recognition("press the mug", -1.0, False, "press the button", -2.0, True,
+                         votes=["press the button", "please press the button"], votes_agree=True)
+    assert agreed.text == "press the button" and agreed.unsure
+    # "stay out of" is a negation: not given up for a plain command
+    assert _negations("stay out of the bedroom") == 1 and _negations("go to the bedroom") == 0
+    assert Recognition("do not open bedroom", -1.0, False, "go in the bedroom", -2.0, True).text == "do not open bedroom"
+    assert Recognition("do not open bedroom", -1.0, False, "stay out of the bedroom", -2.0, True).text == "stay out of the bedroom"
+
+
+def test_perturbed_samples_are_longer_or_shorter_by_the_factor():
+    from kejia_bt.nlu.speech import perturbed
+
+    tone = (8000 * np.sin(2 * np.pi * 440 * np.arange(16000) / 16000)).astype("<i2")
+    slower = perturbed(tone, 1.04)
+    assert len(slower) == 16640 and slower.dtype == np.dtype("<i2")
+    spectrum = np.abs(np.fft.rfft(slower.astype(float)))
+    assert abs(int(np.argmax(spectrum)) * 16000 / len(slower) - 440 / 1.04) < 2  # lower by the factor
+
+
+@needs_espeak
+@pytest.mark.slow
+def test_the_same_file_gives_the_same_words_after_other_files(tmp_path):
+    """The decoders are made once and reused: nothing of an earlier utterance is carried over."""
+    from kejia_bt.nlu.speech import recognition
+
+    a, b = tmp_path / "a.wav", tmp_path / "b.wav"
+    synthesise("press the button", a)
+    synthesise("put the pen on the counter", b)
+    first = recognition(a, *WORLDS["kitchen"])
+    recognition(b, *WORLDS["kitchen"])
+    again = recognition(a, *WORLDS["kitchen"])
+    assert (first.first, first.typed, first.votes, first.first_score) == (again.first, again.typed, again.votes, again.first_score)
 
 
 def test_the_second_pass_is_taken_only_when_the_first_means_nothing():
