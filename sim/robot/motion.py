@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 import time
+import weakref
 
 import numpy as np
 from ompl import base as ob
@@ -70,6 +71,7 @@ class ArmMotionPlanner:
         self.planning_s = 0.0
         self.simplified = False
         self.work = 0  # collision checks made (states, and edges in one batched call each): the search's clock
+        self._ss = self._keep = self._validator = self._space = None  # OMPL's problem while searching (see release)
         if not self.goals:
             hits = {f"{c.a}-{c.b}" for g in goals if self._inside(g) for c in checker.contacts(g)} \
                 if hasattr(checker, "contacts") else set()
@@ -93,6 +95,7 @@ class ArmMotionPlanner:
     def _setup(self) -> None:
         from ompl import geometric as og
 
+        self.release()  # (a search again, finer: the last one's problem goes first)
         lower, upper = self.lower, self.upper
         self.simplified = False
         space = ob.RealVectorStateSpace(7)
@@ -103,12 +106,16 @@ class ArmMotionPlanner:
         space.setBounds(bounds)
         self._space = space
         ss = og.SimpleSetup(space)
-        ss.setStateValidityChecker(lambda s: self._valid(np.array([s[i] for i in range(7)])))
+        # (the callbacks reach the planner by weak references: OMPL's objects holding it strongly
+        # made cycles through C++ that Python's collector cannot break: every planner a skill
+        # dropped stayed alive, with its trees, to the end of the process)
+        me = weakref.proxy(self)
+        ss.setStateValidityChecker(lambda s: me._valid(np.array([s[i] for i in range(7)])))
         si = ss.getSpaceInformation()
         extent = float(np.linalg.norm(upper - lower))
         si.setStateValidityCheckingResolution(self.resolution / extent)
         if self.batched:
-            self._validator = _BatchedMotionValidator(si, self)
+            self._validator = _BatchedMotionValidator(si, me)
             si.setMotionValidator(self._validator)
         s0 = space.allocState()
         for i in range(7):
@@ -185,6 +192,7 @@ class ArmMotionPlanner:
             self.planning_s += time.perf_counter() - t0
             if self.resolution / 3 < self.fine / 3 - 1e-12:
                 self.failure = "the paths found clip the scene between their checked states"
+                self.release()
                 return False
             self.resolution /= 3
             self.repairs += 1
@@ -192,7 +200,16 @@ class ArmMotionPlanner:
             return False
         self.path = path
         self.planning_s += time.perf_counter() - t0
+        self.release()
         return True
+
+    def release(self) -> None:
+        """Let OMPL's problem, trees and planner go (the path, once found, stays): a planner that
+        is done, or given up, keeps no search in memory."""
+        self._ss = None  # (the setup first: it holds the space information, which holds the validator)
+        self._keep = None
+        self._validator = None
+        self._space = None
 
     def solve(self, timeout: float = 10.0) -> list[np.ndarray] | None:
         """Plan to the end (blocking), within ``timeout`` seconds of planning."""
@@ -200,6 +217,7 @@ class ArmMotionPlanner:
             self.step(0.1)
         if self.path is None and not self.failure:
             self.failure = f"no collision-free path found in {timeout:.0f} s"
+            self.release()
         return self.path
 
 
@@ -224,7 +242,7 @@ class _BatchedMotionValidator(ob.MotionValidator):
 
     def __init__(self, si, planner: ArmMotionPlanner) -> None:
         super().__init__(si)
-        self.planner = planner
+        self.planner = planner  # (a weak proxy: see ArmMotionPlanner._setup)
 
     def checkMotion(self, s1, s2) -> bool:  # noqa: N802  (OMPL's name)
         a = np.array([s1[i] for i in range(7)])
