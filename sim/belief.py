@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from kejia_bt.planning.state import WorldState
-from sim.perception import Frame, OvenPercept, Percept, PlaceRegion, perceive
+from sim.perception import Frame, OvenPercept, Percept, PlaceRegion, Template, perceive
 
 if TYPE_CHECKING:
     from kejia_bt.planning.planner import Planner
@@ -121,6 +121,10 @@ class Belief:
     contradict_ratio = 1.2
     #: m from the gripper within which a detection is what the hand holds (or is about to)
     hand_reach = 0.12
+    #: pixels an object must be expected to fill where it is believed for a look that misses it
+    #: to mean it is gone (perception finds objects from 15 pixels: the pen, 2 m away, fills
+    #: about 20-30 and is missed now and then; it was believed gone and sought on the counter)
+    gone_pixels = 45.0
     #: how well the robot knows where it put something down itself (a sighting's quality is
     #: pixels, less with distance: a cup 1 m away fills ~2,000)
     put_quality = 4000.0
@@ -174,7 +178,7 @@ class Belief:
         unknown = [d.position for d in percept.detections if not d.category]  # seen, not recognised
         for place in percept.seen_places:  # in view and not seen there: gone (unless hidden)
             for obj in self.objects:
-                if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj, unknown):
+                if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj, unknown, place):
                     mem.discard(f"on({obj},{place})")
         oven = percept.oven
         inside = [d for d in oven.contents if d.category] if oven is not None else []
@@ -378,20 +382,46 @@ class Belief:
             if candidates:
                 mem.add(f"on({obj},{min(candidates, key=lambda p: self._place_seen_at.get(p, -math.inf))})")
 
-    def _should_see(self, frame: Frame, obj: str, unknown=()) -> bool:
+    def _should_see(self, frame: Frame, obj: str, unknown=(), place: str = "") -> bool:
         """Whether this look would have recognised ``obj`` where it is believed to be (not seeing
-        it there then means it is gone)."""
+        it there then means it is gone): the spot in the picture, not hidden, near enough to fill
+        :attr:`gone_pixels`. Never seen, it is believed somewhere on ``place``: the whole of the
+        place's top must then be in the picture (a far counter half in view hid the bottle at
+        its end: it was believed gone and sought on the table)."""
+        h, w = frame.depth.shape
+        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
+        camera = -R.T @ t
         pos = self.positions.get(obj)
-        if pos is None:  # never seen where it is believed to be: the place is in view and empty of it
-            return True
+        if pos is None:
+            region = next((r for r in self.surfaces if r.name == place), None)
+            if region is None:
+                return True  # (a place without a surface: nothing to go by)
+            corners = [np.array([x, y, region.height]) for x in region.x for y in region.y]
+            for c in corners:
+                u, v, depth = frame.project(c)
+                if depth <= 0 or not (0.02 * w <= u < 0.98 * w and 0.02 * h <= v < 0.98 * h):
+                    return False
+            far = max(float(np.linalg.norm(c - camera)) for c in corners)
+            return self._expected_pixels(frame, obj, far) >= self.gone_pixels
         hand = self._hand
         if np.linalg.norm(np.asarray(pos, float) - hand) < 1.5 * self.hand_reach:
             return False  # the hand is at it (it just let go): the picture shows hand and object as one
         if any(np.linalg.norm(np.asarray(p, float)[:2] - np.asarray(pos, float)[:2]) < 0.08 for p in unknown):
             return False  # something is there, not recognised (cut by the picture's edge, half hidden)
         u, v, depth = frame.project(pos)
-        h, w = frame.depth.shape
         if depth <= 0 or not (0.05 * w <= u < 0.95 * w and 0.05 * h <= v < 0.95 * h):
             return False  # (at the edge of the picture it is cut: seen, it may not be recognised)
+        if self._expected_pixels(frame, obj, float(np.linalg.norm(np.asarray(pos, float) - camera))) < self.gone_pixels:
+            return False  # too small from here to be found every time
         measured = float(frame.depth[int(v), int(u)])
         return measured <= 0 or measured > depth - 0.05  # nothing nearer hides the spot
+
+    def _expected_pixels(self, frame: Frame, obj: str, distance: float) -> float:
+        """About how many pixels ``obj`` fills ``distance`` m from the camera, by its model (its
+        largest face); without a model, enough to be seen."""
+        t = Template.of(obj, self.templates)
+        if t is None:
+            return float("inf")
+        face = t.length * max(t.width, t.height)
+        f = float(frame.intrinsic[0, 0])
+        return face * f * f / max(distance, 0.1) ** 2

@@ -13,10 +13,11 @@ import pytest
 
 pytest.importorskip("cv2", reason="the perception extra (opencv) is not installed")
 
-from sim.belief import Belief  # noqa: E402
-from sim.perception import Frame, OvenPercept  # noqa: E402
+from pinhole import W, aim, camera  # noqa: E402  (tests/perception/pinhole.py)
 
-W, H = 320, 240
+from sim.belief import Belief  # noqa: E402
+from sim.perception import OvenPercept  # noqa: E402
+
 OVEN = OvenPercept(position=np.array([0.35, -2.09]), yaw=math.radians(93.7), top=1.14,
                    door_angle=0.0, display="idle")
 
@@ -32,19 +33,6 @@ class _OvenModel:
     door_len = 0.368
 
 
-def _camera(x, y, z, yaw_deg, pitch_deg=25.0) -> Frame:
-    """A head camera at (x, y, z) looking along ``yaw_deg``, tilted down by ``pitch_deg``."""
-    yaw, pitch = math.radians(yaw_deg), math.radians(pitch_deg)
-    forward = np.array([math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw), -math.sin(pitch)])
-    right = np.array([math.sin(yaw), -math.cos(yaw), 0.0])
-    down = np.cross(forward, right)
-    R = np.stack([right, down, forward])
-    f = W / 2 / math.tan(math.radians(60) / 2)  # a 60 degree horizontal field of view
-    K = np.array([[f, 0.0, W / 2], [0.0, f, H / 2], [0.0, 0.0, 1.0]])
-    return Frame(rgb=np.zeros((H, W, 3), np.uint8), depth=np.ones((H, W), np.float32), intrinsic=K,
-                 extrinsic=np.hstack([R, (-R @ np.array([x, y, z]))[:, None]]))
-
-
 def _belief() -> Belief:
     b = Belief.__new__(Belief)  # (what the check reads: the oven's model and where the hand is)
     b.oven_model = _OvenModel()
@@ -54,21 +42,20 @@ def _belief() -> Belief:
 
 def _aim(x, y, z=1.1):
     """The yaw and pitch (degrees) that look from (x, y, z) at the oven's front middle."""
-    dx, dy = OVEN.position[0] - x, OVEN.position[1] + 0.2 - y
-    return math.degrees(math.atan2(dy, dx)), math.degrees(math.atan2(z - 0.98, math.hypot(dx, dy)))
+    return aim((x, y, z), (OVEN.position[0], OVEN.position[1] + 0.2, 0.98))
 
 
 @pytest.mark.parametrize("x, y", [(0.32, -1.10), (0.32, -0.80), (0.35, -0.65), (0.10, -0.90), (0.50, -0.80)])
 def test_the_oven_in_the_middle_of_the_picture_is_read(x, y):
     yaw, pitch = _aim(x, y)
-    assert _belief()._door_in_view(_camera(x, y, 1.1, yaw, pitch), OVEN)
+    assert _belief()._door_in_view(camera(x, y, 1.1, yaw, pitch), OVEN)
 
 
 @pytest.mark.parametrize("turn", [-22.0, 22.0])
 def test_the_oven_at_the_picture_s_edge_is_not_read(turn):
     # the base turned 22 degrees from the oven: one front corner out of the picture
     yaw, pitch = _aim(0.32, -0.72)
-    assert not _belief()._door_in_view(_camera(0.32, -0.72, 1.1, yaw + turn, pitch), OVEN)
+    assert not _belief()._door_in_view(camera(0.32, -0.72, 1.1, yaw + turn, pitch), OVEN)
 
 
 def test_the_hinge_side_cut_off_is_not_read_although_the_oven_s_middle_is_in_view():
@@ -77,7 +64,7 @@ def test_the_hinge_side_cut_off_is_not_read_although_the_oven_s_middle_is_in_vie
     yaw, pitch = _aim(x, y)
     b = _belief()
     for turn in [*np.linspace(0.0, 30.0, 61), *np.linspace(0.0, -30.0, 61)]:
-        frame = _camera(x, y, 1.1, yaw + turn, pitch)
+        frame = camera(x, y, 1.1, yaw + turn, pitch)
         hinge_u = frame.project(b._door_extent(OVEN)[0])[0]
         if not 0 <= hinge_u < W:
             centre_u = frame.project([*OVEN.position, OVEN.top - 0.16])[0]
@@ -92,4 +79,4 @@ def test_a_hand_in_front_of_the_oven_stops_the_reading():
     yaw, pitch = _aim(x, y)
     b = _belief()
     b._hand = np.array([0.35, -1.6, 1.0])  # between the camera and the oven's front
-    assert not b._door_in_view(_camera(x, y, 1.1, yaw, pitch), OVEN)
+    assert not b._door_in_view(camera(x, y, 1.1, yaw, pitch), OVEN)

@@ -1,0 +1,65 @@
+"""When a look that misses an object means it is gone from where the robot believes it (no
+simulator: a pinhole camera placed by hand). A miss counts only where the object would have been
+found: in the picture, unhidden, near enough to fill enough pixels; and for an object never
+seen, believed somewhere on a place, only with the whole place in the picture. Otherwise the
+belief flickered while the robot drove: the pen 2 m away, missed in one look, was sought on the
+counter, and the bottle at the end of a counter half in view was sought on the table."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cv2", reason="the perception extra (opencv) is not installed")
+
+from sim.belief import Belief  # noqa: E402
+from sim.perception import PlaceRegion  # noqa: E402
+
+from pinhole import aim, camera  # noqa: E402  (tests/perception/pinhole.py)
+
+COUNTER = PlaceRegion("counter", (-1.1, 1.1), (-2.45, -1.85), 0.80)
+TABLE = PlaceRegion("table", (-0.6, 0.6), (0.95, 1.65), 0.73)
+PEN = np.array([0.12, 1.15, 0.74])
+HEAD = 1.1
+
+
+def _belief(**positions) -> Belief:
+    b = Belief.__new__(Belief)  # (what the check reads: the surfaces, the positions, the hand)
+    b.surfaces = [COUNTER, TABLE]
+    b.positions = {k: np.asarray(v, float) for k, v in positions.items()}
+    b.templates = None
+    b._hand = np.array([0.0, 0.0, -5.0])
+    return b
+
+
+def _looking_at(target, back):
+    """The head ``back`` m in front of ``target`` (towards -y of the table, +y of the counter), aimed at it."""
+    x, y = target[0], target[1] - back if target[1] > 0 else target[1] + back
+    yaw, pitch = aim((x, y, HEAD), target)
+    return camera(x, y, HEAD, yaw, pitch)
+
+
+@pytest.mark.parametrize("obj, back, gone", [("pen", 2.0, False), ("pen", 1.0, True), ("cup", 2.0, True)])
+def test_a_miss_means_gone_only_where_the_object_would_fill_enough_pixels(obj, back, gone):
+    b = _belief(**{obj: PEN})
+    assert b._should_see(_looking_at(PEN, back), obj, place="table") is gone
+
+
+def test_a_miss_behind_something_nearer_or_at_the_picture_s_edge_is_no_evidence():
+    b = _belief(cup=PEN)
+    frame = _looking_at(PEN, 1.0)
+    frame.depth[:] = 0.5  # something half a metre from the camera fills the picture
+    assert not b._should_see(frame, "cup", place="table")
+    yaw, pitch = aim((PEN[0], PEN[1] - 1.0, HEAD), PEN)
+    assert not b._should_see(camera(PEN[0], PEN[1] - 1.0, HEAD, yaw + 30.0, pitch), "cup", place="table")  # 3 % from the edge
+
+
+def test_never_seen_an_object_is_missed_from_its_place_only_with_the_whole_place_in_view():
+    b = _belief()  # the bottle believed on the counter (the prior), never seen
+    centre = np.array([0.0, -2.15, COUNTER.height])
+    # from 1.8 m, the counter's ends are out of the picture: the bottle may stand at one
+    assert not b._should_see(_looking_at(centre, 1.8), "bottle", place="counter")
+    # from 3.2 m the whole counter is in the picture, and the bottle would fill enough of it
+    assert b._should_see(_looking_at(centre, 3.2), "bottle", place="counter")
+    # but the pen, as small, would not be found at the counter's far end from there
+    assert not b._should_see(_looking_at(centre, 3.2), "pen", place="counter")
