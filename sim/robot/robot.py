@@ -276,12 +276,25 @@ class Robot:
             self._kinematics = ArmKinematics(self._env.agent.robot)
         return self._kinematics
 
-    def ik(self, target, q_init=None, use_torso: bool = False, max_jump: float | None = None):
+    #: (tries, seed) of the wider searches of a thorough :meth:`ik` after the first one failed
+    thorough_searches = ((96, 1), (96, 2))
+
+    def ik(self, target, q_init=None, use_torso: bool = False, max_jump: float | None = None,
+           thorough: bool = False):
         """Full qpos putting the gripper at ``target`` (from ``q_init``, default the readings;
-        the torso at its commanded height), or None (:meth:`ArmKinematics.solve`)."""
+        the torso at its commanded height), or None (:meth:`ArmKinematics.solve`). ``thorough``:
+        before None, wider searches from other random starts (a move about to be made: at the
+        workspace's edge the first search missed a pose that the stance's check had solved 5 mm
+        away, and the action failed; the checks of many stances keep the quick search)."""
         q = (self.qpos() if q_init is None else q_init).copy()
         q[Q_TORSO] = self.ctl.torso
-        return self.kinematics.solve(target, q, use_torso=use_torso, max_jump=max_jump)
+        solution = self.kinematics.solve(target, q, use_torso=use_torso, max_jump=max_jump)
+        if solution is None and thorough and max_jump is None:
+            for tries, seed in self.thorough_searches:
+                solution = self.kinematics.solve(target, q, use_torso=use_torso, tries=tries, seed=seed)
+                if solution is not None:
+                    break
+        return solution
 
     def fk(self, q):
         """The gripper link's world pose for a full qpos."""

@@ -155,13 +155,13 @@ class Reach(Primitive):
         robot = skill.robot
         if self.avoid:
             if self._joints is None:
-                q = robot.ik(self.pose, q_init=robot.commanded_qpos())
+                q = robot.ik(self.pose, q_init=robot.commanded_qpos(), thorough=True)
                 if q is None:
                     return f"no IK solution for {self.label or 'a waypoint'}"
                 self._joints = Joints(q[Q_ARM], self.label, avoid=True)
             return self._joints.advance(skill)
         if not self._sent:
-            q = robot.ik(self.pose, q_init=None if self.from_readings else robot.commanded_qpos())
+            q = robot.ik(self.pose, q_init=None if self.from_readings else robot.commanded_qpos(), thorough=True)
             if q is None:
                 return f"no IK solution for {self.label or 'a waypoint'}"
             robot.ctl.arm_to(q[Q_ARM], speed=_joint_speed(self.speed))

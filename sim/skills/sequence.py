@@ -407,7 +407,7 @@ def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
             starts = chain_starts(robot, poses, tries=1 + len(robot.kinematics.SEEDS), most=4 if step.avoid else 1,
                                   free=free, clear=[False] + clear, restarts=3)
         else:
-            q = robot.ik(step.pose, q_init=robot.commanded_qpos())
+            q = robot.ik(step.pose, q_init=robot.commanded_qpos(), thorough=True)
             starts = [q] if q is not None else []
         if not starts:
             continue  # (the reach itself then says it has no IK solution)

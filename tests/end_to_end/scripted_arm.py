@@ -58,7 +58,7 @@ class ScriptedArm:
     def fk(self, q):
         return sapien.Pose(p=np.asarray(q, float)[Q_ARM][:3].tolist())
 
-    def ik(self, pose, q_init=None, max_jump=None):
+    def ik(self, pose, q_init=None, max_jump=None, thorough=False):
         arm = np.zeros(7)
         arm[:3] = pose.p
         return self._q(arm)
