@@ -5,15 +5,17 @@ sees only part of the kitchen. :class:`Belief` keeps a memory of the observable 
 merges each look into it by what perception can tell:
 
 * a place in view is re-read: objects seen there are ``on`` it; an object remembered there but
-  not seen is gone, if the spot where it was is in the picture and nothing nearer hides it;
+  not seen is gone, if the spot where it was is in the picture, nothing nearer hides it and it
+  would fill enough pixels from here to be found (never seen, believed somewhere on the place:
+  if the whole place is in the picture);
 * a sighting is weighed by how well the object was seen (its pixels, its distance from the
   camera, cut off at the picture's edge): one that puts an object somewhere else than a better
   sighting did is doubted and left out, until the old spot is seen empty or a better sighting
   confirms the move (far objects at the edge of the picture, assigned to the
   wrong place, made the belief flicker while the robot drove); of several detections of one
   kind, the best counts;
-* the oven's door is re-read when the oven is in view from near enough and well inside the
-  picture, a change believed when two looks in a row read it (one oblique look from the
+* the oven's door is re-read when the oven is in view from near enough, its front from corner
+  to corner and the door by its hinge well inside the picture, a change believed when two looks in a row read it (one oblique look from the
   driving robot read a shut door open), its display whenever it is in view (``heating`` while it glows; the heating over, shown "done" or gone dark with the
   door shut, is the domain's ``wait`` having happened: its effects come from the domain's rules);
 * the cavity in view: what is not seen in it is not in it;
@@ -305,8 +307,8 @@ class Belief:
         return float(np.linalg.norm(np.asarray(oven.position[:2]) - camera_xy)) <= self.door_read_range
 
     def _door_in_view(self, frame: Frame, oven: OvenPercept) -> bool:
-        """The oven's front and all the door can sweep well inside the picture, and the hand not
-        in front of it. At the picture's edge the door's angle is read from a sliver of the oven:
+        """The oven's front from corner to corner and its door by the hinge well inside the
+        picture (:meth:`_door_extent`), and the hand not in front of it. At the picture's edge the door's angle is read from a sliver of the oven:
         a door wide open was read shut so, from beside the cup; and from a base turned away with
         the oven at the left edge, the open door out of the picture and the panel in it, the door
         was read shut and the oven 2-11 cm beside where it stands."""
