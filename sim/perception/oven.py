@@ -133,6 +133,11 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
     for i in range(rounds):
         oven = OvenPercept(position=centre, yaw=yaw, top=0.0, door_angle=None, display=None)
         local = _to_local(p, oven)
+        if i == 0:
+            shift = _face_offset(local, geom)
+            if shift:  # the face stands off where the top's edge put it: the centre goes with it
+                centre = centre + np.array([math.cos(yaw), math.sin(yaw)]) * shift
+                local[:, 0] -= shift
         near = np.abs(local[:, 0] - geom.face_x) < (0.04 if i == 0 else 0.015)  # first round: a wide band
         # the control panel's face: fixed to the body (the door beside it may stand ajar, and a
         # door a few degrees open would otherwise tilt the fit by its angle)
@@ -156,6 +161,28 @@ def _refine_with_front(pts: np.ndarray, centre: np.ndarray, yaw: float, geom, ba
         yaw = new_yaw
         found = True
     return centre, yaw, found
+
+
+def _face_offset(local: np.ndarray, geom, reach: float = 0.15) -> float:
+    """How far (m, along the oven's front) the control panel's face stands from where the pose
+    puts it, when it is not within the first round's band: the densest 1 cm slice of the
+    vertical points beside the panel, within ``reach`` of the face's place; 0 when the face is
+    where it should be or no slice is dense enough. (With the oven pushed back against the wall,
+    the wall's points joined the top's back edge: the centre fell 9 cm behind the oven, the front
+    was not found, and no oven was seen from then on: wait saw no display.)"""
+    s = geom.s
+    beside = (local[:, 1] > geom.y1 - s.panel + 0.01) & (local[:, 1] < geom.y1 - 0.005)
+    x = local[beside, 0] - geom.face_x
+    if np.count_nonzero(np.abs(x) < 0.04) >= 30:
+        return 0.0
+    x = x[np.abs(x) < reach]
+    if len(x) < 30:
+        return 0.0
+    counts, edges = np.histogram(x, bins=np.arange(-reach, reach + 1e-9, 0.01))
+    k = int(np.argmax(counts))
+    if counts[k] < 30:
+        return 0.0
+    return float(np.median(x[(x >= edges[k]) & (x <= edges[k + 1])]))
 
 
 def wrap_angle(a: float) -> float:
