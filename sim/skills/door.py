@@ -126,6 +126,12 @@ class Close(DoorSkill):
 
     name = "close"
     duration = 3.5
+    #: rad the sweep goes past shut (the door springs back a little when the hand lifts off it);
+    #: at 0.06 the hand went on pushing the shut door and slid the oven 3.5 cm back on the counter
+    sweep_past = 0.02
+    #: m short of the door's face the hand stops before the sweep (touching it there, the door
+    #: and the oven were shoved 3.5 cm back)
+    approach_gap = 0.015
 
     def script(self):
         oven, g = self.belief.oven, self.kitchen.oven
@@ -139,18 +145,18 @@ class Close(DoorSkill):
         # and backing off then pulls the door ajar again (smaller radii were out of reach here)
         r = g.door_len - 0.07
 
-        def at(theta: float) -> np.ndarray:
+        def at(theta: float, gap: float = 0.0) -> np.ndarray:
             # the hand's side touches the door while it stands open (half the hand's width off
             # the face); near shut the finger tips do (they lie ~4 cm ahead of gripper_link)
             c, sn = math.cos(theta), math.sin(theta)
-            off = g.s.door_thickness + 0.045 * sn * sn + 0.025 * c * c
+            off = g.s.door_thickness + 0.045 * sn * sn + 0.025 * c * c + gap
             rel = np.array([sn * r + c * off, c * r - sn * off, 0.0])
             return oven_to_world(oven, g, hinge_local + rel)
 
         def sweep(s: float) -> sapien.Pose:
-            return look_pose(at(start + s * (-0.06 - start)), into)
+            return look_pose(at(start + s * (-self.sweep_past - start)), into)
 
-        first = sweep(0.0)
+        first = look_pose(at(start, gap=self.approach_gap), into)
         end = sweep(1.0)
         # lift the hand straight up along the shut door, over its top edge: off the handle bar if
         # the sweep slid the hand behind it (backing off straight away then pulled the door ajar)
