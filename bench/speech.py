@@ -140,7 +140,8 @@ def one(job: tuple[str, str, str, int]) -> dict:
             heard = r.text or "<I heard no command>"
             passes = {"first": r.first, "first_score": round(r.first_score, 1), "typed": r.typed,
                       "typed_score": None if r.typed_score is None else round(r.typed_score, 1),
-                      "votes": r.votes, "votes_agree": r.votes_agree, "second_pass": r.text != r.first}
+                      "checks": r.checks, "first_doubted": r.first_doubted,
+                      "votes": r.votes, "votes_agree": r.votes_agree, "second_pass": bool(r.text) and r.text != r.first}
         except SpeechError as exc:
             heard, passes = f"<{exc}>", {}
         seconds = time.perf_counter() - start
@@ -192,7 +193,9 @@ def main() -> int:
     second = sum(r.get("second_pass", False) for r in results)
     print(f"understood wrongly {wrong}; refused {sum(not r['parsed'] for r in results)}; "
           f"heard in the second (typed) pass {second}, of them right {sum(r['ok'] for r in results if r.get('second_pass'))}; "
-          f"second pass not taken for its votes {sum(not r.get('votes_agree', True) for r in results)}")
+          f"second pass not taken for its votes {sum(not r.get('votes_agree', True) for r in results)}; "
+          f"first pass doubted by its checks {sum(r.get('first_doubted', False) for r in results)}, of them right "
+          f"{sum(r['ok'] for r in results if r.get('first_doubted'))}, refused {sum(not r['parsed'] for r in results if r.get('first_doubted'))}")
     for r in results:
         if not r["ok"]:
             print(f"  {r['voice']:9} {r['speed']} {r['text']!r} -> heard {r['heard']!r}")

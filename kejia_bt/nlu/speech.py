@@ -620,7 +620,8 @@ def typed_jsgf(lang: Language, plain: bool = False) -> str:
     made from the lexicon alone, a rule per argument type (``the`` and each noun of each thing of
     the type): each verb word with its forms, "for me" after the tasks, "me" before the object of
     a verb that can be for someone ("bring me the milk"), "don't" / "never" before the verbs that
-    can be forbidden; an object may be two things ("grab the box and the pen"); each state and
+    can be forbidden; an object may be two things ("grab the box and the pen") and be said where it
+    is from ("grasp the coffee from the dining table"); each state and
     where things are as facts, "keep ... closed", "... should be cooked", "stay out of" a room the
     robot can be in, "I would like" a thing of a type the lexicon desires; an optional politeness
     before, and one more such command after "and" / "and then" / "then" / "but", in which any
@@ -658,6 +659,12 @@ def typed_jsgf(lang: Language, plain: bool = False) -> str:
         det = "( the | a )" if a and sayable("a") else "the"
         alts = " | ".join(_factor([n.split() for n in nouns]))
         body = f"{det} ( {alts} )"
+        if group and TYPED_WHERE:  # "grasp the coffee from the dining table"
+            places = [f"{PREPOSITIONS[key]} {where}" for key in ("from",) if key in lex.relations
+                      for s in lex.relations[key].senses if s.fluent and s.args[0] == t and s.args[1] != "robot"
+                      and sayable(PREPOSITIONS[key]) and (where := np(s.args[1]))]
+            if places:
+                body += f" [ {' | '.join(dict.fromkeys(places))} ]"
         if group and sayable("and"):
             body += f" [ and the ( {alts} ) ]"
         if it and sayable("it"):
@@ -744,13 +751,19 @@ def _typed_fsg_of(lang: Language) -> tuple[int, int, list[tuple]]:
     """The second pass's finite-state grammar (uniform weights), built once per language."""
     cached = _TYPED.get(id(lang))
     if cached is None or cached[0] is not lang:
-        cached = _TYPED[id(lang)] = (lang, *_transitions(compile_jsgf(typed_jsgf(lang, plain=TYPED_PLAIN)), None))
+        auto = compile_jsgf(typed_jsgf(lang, plain=TYPED_PLAIN))
+        smaller = auto.minimise()  # (its rules' automata may have been above compile_jsgf's budget)
+        auto = smaller if smaller.size < auto.size else auto
+        cached = _TYPED[id(lang)] = (lang, *_transitions(auto, None))
     return cached[1:]
 
 
 #: The second pass's earlier grammar, the plain commands only (KEJIA_SPEECH_TYPED=plain: for the
 #: benchmark's comparison).
 TYPED_PLAIN = os.environ.get("KEJIA_SPEECH_TYPED", "") == "plain"
+#: Where a thing is, after it ("grasp the coffee from the dining table"), in the typed grammar
+#: (KEJIA_SPEECH_TYPED=nowhere leaves it out).
+TYPED_WHERE = os.environ.get("KEJIA_SPEECH_TYPED", "") != "nowhere"
 
 #: The weight of an arc no canonical command uses, against 1 for each use.
 SMOOTHING = float(os.environ.get("KEJIA_FSG_SMOOTHING", "0.25"))
@@ -883,6 +896,8 @@ def recognise(wav_path: str | Path, domain: str | Path, instance: str | Path | N
 
 def heard(found: Recognition, wav_path: str | Path, domain: str | Path) -> str:
     """The words of a :class:`Recognition`, or the :class:`SpeechError` of hearing none."""
+    if not found.text and found.first_doubted:
+        raise SpeechError(f'{wav_path}: not sure what I heard ("{found.first}", or "{found.checks[0]}")')
     if not found.text:
         raise SpeechError(f"{wav_path}: I heard no command (nothing matched the grammar of {domain})")
     return found.text
@@ -892,9 +907,12 @@ def heard(found: Recognition, wav_path: str | Path, domain: str | Path) -> str:
 class Recognition:
     """The passes of one recognition: the first (the command grammar), and the second (the typed
     plain commands, searched only when the first's words mean nothing), with their decoder scores
-    (log, per 10 ms frame) and whether their words mean something; ``votes``: what the typed
-    grammar heard in the same samples played a little faster and slower (:data:`VOTES`), and
-    ``votes_agree`` whether each of them means what ``typed`` means. ``text`` is what is heard."""
+    (log, per 10 ms frame) and whether their words mean something; ``checks``: what the first
+    pass heard in the same samples a little faster (:data:`CHECKS`), and ``first_doubted``
+    whether one of them means something else (then the second pass is searched too, and decides);
+    ``votes``: what the typed grammar heard in the samples a little slower (:data:`VOTES`), and
+    ``votes_agree`` whether each of them means what ``typed`` means. ``text`` is what is heard
+    ("": nothing sure enough to act on)."""
 
     first: str
     first_score: float
@@ -905,6 +923,8 @@ class Recognition:
     frames: int = 0
     votes: list[str] = field(default_factory=list)
     votes_agree: bool = True
+    checks: list[str] = field(default_factory=list)
+    first_doubted: bool = False
 
     @property
     def unsure(self) -> bool:
@@ -915,13 +935,14 @@ class Recognition:
 
     @property
     def text(self) -> str:
-        if self.first_means or not SECOND_PASS or not (self.typed and self.typed_means):
+        if self.first_means and not self.first_doubted:
             return self.first
-        if _negations(self.first) > _negations(self.typed):
-            return self.first  # a "don't" or "never" heard is not given up for a plain command
-        if not self.votes_agree:
-            return self.first  # the same sound a little faster or slower is another command: not sure of any
-        return self.typed
+        if (SECOND_PASS and self.typed and self.typed_means and self.votes_agree
+                # a "don't" or "never" heard is not given up for a plain command
+                and _negations(self.first) <= _negations(self.typed)):
+            return self.typed
+        # the same sound a little slower or faster is another command: not sure of any
+        return "" if self.first_means else self.first
 
 
 _NEGATIONS = frozenset({"don't", "never", "not", "no", "nothing"})
@@ -938,6 +959,14 @@ def _negations(text: str) -> int:
 #: only if each of them means the same (KEJIA_SPEECH_VOTES="" turns them off, "0.96,1.04" adds a
 #: faster one: on the tuning set that only refused more; bench/results/speech.md).
 VOTES = tuple(float(f) for f in os.environ.get("KEJIA_SPEECH_VOTES", "1.04").replace(",", " ").split())
+
+
+#: The first pass's checks: the samples resampled by these factors (0.96: 4 % faster and higher)
+#: are searched in the command grammar too when the first pass's words mean something; if what is
+#: heard there means something else, the second pass decides, and nothing is taken without it
+#: (en-us: "could you make popcorn for me" heard "could you lift popcorn for me", 4 % faster
+#: "could you make popcorn for me"). KEJIA_SPEECH_CHECKS="" turns them off.
+CHECKS = tuple(float(f) for f in os.environ.get("KEJIA_SPEECH_CHECKS", "0.96").replace(",", " ").split())
 
 
 def perturbed(samples: np.ndarray, factor: float) -> np.ndarray:
@@ -957,9 +986,16 @@ def recognition(wav_path: str | Path, domain: str | Path, instance: str | Path |
     frames = max(1, len(samples) // 160)
     text, score = _search(lang, samples)
     out = Recognition(text, score / frames, bool(text) and _means_something(text, domain, instance), frames=frames)
-    if SECOND_PASS and not out.first_means:
-        # the words heard mean nothing (untyped: "press the mug"): search again among the plain
-        # commands typed by their verbs' arguments, and take what it hears if that means something
+    if SECOND_PASS and out.first_means and CHECKS:
+        meaning = _meaning(text, domain, instance)
+        for factor in CHECKS:
+            check, _ = _search(lang, _dithered(perturbed(raw, factor)))
+            out.checks.append(check)
+            other = _meaning(check, domain, instance) if check else ("nothing",)
+            out.first_doubted = out.first_doubted or other not in (meaning, ("nothing",))
+    if SECOND_PASS and (not out.first_means or out.first_doubted):
+        # the words heard mean nothing (untyped: "press the mug"), or not surely: search again among
+        # the plain commands typed by their verbs' arguments, and take what it hears if that means something
         typed, score = _search(lang, samples, typed=True)
         out.typed, out.typed_score = typed, score / frames
         out.typed_means = bool(typed) and _means_something(typed, domain, instance)

@@ -209,7 +209,9 @@ def test_the_second_pass_grammar_is_typed_by_the_verbs_arguments():
             except AmbiguousReferenceError:
                 pass  # "the drink" with two drinks: the robot asks which one
             except NoReferentError:
-                assert "it" in words  # "press the button and open it": "it" is no thing open takes
+                # "press the button and open it": "it" is no thing open takes; "the drink from the
+                # sitting room": there is none (the typed grammar knows types, not where things are)
+                assert "it" in words or "from" in words
 
 
 def _walks(automaton, rng, n):
@@ -236,11 +238,12 @@ def test_the_second_pass_grammar_has_the_lexicons_other_plain_forms():
                      "pick up the box and put it on the counter", "open the oven and then put the cup in it"],
          ["put it on the counter", "keep the cup closed", "press the button and the pen"]),
         ("household", ["stay out of the bedroom", "bring me the milk and the coffee", "i would like a coffee",
+                       "grasp the coffee from the dining table for me",
                        "open the fridge and take the milk out of it", "never enter the kitchen"],
          ["stay out of the sofa", "bring me the sofa"]),
     ]:
         typed = compile_jsgf(typed_jsgf(language(*WORLDS[world])))
-        assert typed.size < 1000  # the decoder searches it in a tenth of a second
+        assert typed.minimise().size < 1000  # the decoder searches it in a tenth of a second
         for s in said:
             assert typed.accepts(s.split()), s
             parse_command(s, *WORLDS[world])
@@ -266,6 +269,24 @@ def test_what_the_second_pass_heard_is_taken_only_if_the_votes_agree():
     assert Recognition("do not open bedroom", -1.0, False, "stay out of the bedroom", -2.0, True).text == "stay out of the bedroom"
 
 
+def test_a_first_pass_the_checks_doubt_is_decided_by_the_second():
+    """4 % faster the first pass heard another command: the typed pass (with its votes) decides,
+    and without it nothing is taken (a refusal naming both, not the first pass's guess)."""
+    from kejia_bt.nlu.speech import Recognition, SpeechError, heard
+
+    doubted = dict(first="could you lift popcorn for me", first_score=-1.0, first_means=True,
+                   checks=["could you make popcorn for me"], first_doubted=True)
+    sure = Recognition(**doubted, typed="could you make the popcorn for me", typed_score=-2.0, typed_means=True,
+                       votes=["could you make the popcorn for me"])
+    assert sure.text == "could you make the popcorn for me" and sure.unsure
+    for typed in [dict(), dict(typed="can you lift the popcorn", typed_means=True, votes_agree=False)]:
+        unsure = Recognition(**doubted, **typed)
+        assert unsure.text == ""
+        with pytest.raises(SpeechError, match='not sure what I heard \\("could you lift popcorn for me", or "could you make'):
+            heard(unsure, "said.wav", "kitchen.lp")
+    assert Recognition("could you lift popcorn for me", -1.0, True, checks=["could you lift popcorn"]).text.startswith("could you lift")
+
+
 def test_perturbed_samples_are_longer_or_shorter_by_the_factor():
     from kejia_bt.nlu.speech import perturbed
 
@@ -288,7 +309,8 @@ def test_the_same_file_gives_the_same_words_after_other_files(tmp_path):
     first = recognition(a, *WORLDS["kitchen"])
     recognition(b, *WORLDS["kitchen"])
     again = recognition(a, *WORLDS["kitchen"])
-    assert (first.first, first.typed, first.votes, first.first_score) == (again.first, again.typed, again.votes, again.first_score)
+    assert (first.first, first.checks, first.typed, first.votes, first.first_score) == (
+        again.first, again.checks, again.typed, again.votes, again.first_score)
 
 
 def test_the_second_pass_is_taken_only_when_the_first_means_nothing():
