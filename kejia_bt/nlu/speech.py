@@ -21,7 +21,10 @@ Two passes: that regular approximation has lost the types only the parser checks
 first pass may hear words that mean nothing ("press the mug" for "press the button"). Then the
 same samples are searched again in a grammar of plain commands typed by their verbs' arguments,
 made from the lexicon alone (:func:`typed_jsgf`), and what that hears is taken if it means
-something (:class:`Recognition`; bench/results/speech.md).
+something and the same samples 4 % slower are heard to mean the same (:data:`VOTES`). What the
+first pass heard is checked on the samples 4 % faster (:data:`CHECKS`): if they mean something
+else, the second pass decides, and nothing is taken without it (:class:`Recognition`;
+bench/results/speech.md). The decoders are made once per process and language.
 """
 
 from __future__ import annotations
