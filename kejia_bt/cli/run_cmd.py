@@ -15,7 +15,7 @@ from kejia_bt.cli.episode_opts import add_options as add_episode_options
 from kejia_bt.cli.live_view import LiveScreen, PlainLog, is_terminal
 from kejia_bt.errors import KejiaError
 from kejia_bt.events import Dialogue
-from kejia_bt.executive import Executive
+from kejia_bt.executive import Executive, merge
 from kejia_bt.inputs import number, output_file, whole_number
 from kejia_bt.planning.plan import Constraint
 from kejia_bt.planning.planner import Planner
@@ -123,9 +123,10 @@ def _understand(args, root, said: tuple[str, list[tuple[str, str]]] | None = Non
     """The command of ``--say`` or ``--listen`` (``said``: :func:`_hear`'s, heard already),
     understood against the tree's first plan node, and the questions asked back about it with
     their answers (on a terminal only: "Which cup: the red one on the table or the blue one on
-    the counter?"; elsewhere it is refused as is). ``seen``: what the world perceives the things
-    look like (``attributes``: :func:`kejia_bt.nlu.parse_command`'s), for a world kind that
-    reports it (:func:`_perceived`)."""
+    the counter?"; elsewhere it is refused as is). ``seen``: what the world perceives, for a
+    world kind that reports what things look like (:func:`_perceived`: ``attributes`` and
+    ``state``, :func:`kejia_bt.nlu.parse_command`'s); without it the descriptions and the
+    questions are read in the instance's initial state, the symbolic world's own."""
     from kejia_bt.nlu.dialogue import understand
 
     sentence, asked = said if said is not None else _hear(args, root)
@@ -156,21 +157,33 @@ def _check_words(sentence: str, root) -> None:
         pass
 
 
-def _perceived(kind: WorldKind, world: World) -> dict:
-    """What ``world`` perceives the things look like now (``colour(cup,red)``), as the dialogue
-    layer reads descriptions with (in place of the instance's facts of the same name)."""
-    return {"attributes": list(kind.attributes(world))}
+def _perceived(kind: WorldKind, world: World, planner: Planner) -> dict:
+    """What ``world`` perceives after its first look, as the dialogue layer reads descriptions
+    with and words its questions back in: what the things look like (``attributes``:
+    ``colour(cup,red)``, in place of the instance's facts of the same name) and where they are
+    (``state``: the percept's ``on(cup,counter)``, ``in(cup,oven)``, merged into the instance's
+    initial state as the executive's first belief is: observable fluents from the percept, the
+    rest from the instance). "Which cup: the blue one on the counter or ...?" then names the
+    places seen, and "the one on the counter" picks the cup seen there."""
+    assert kind.attributes is not None  # (a kind that perceives)
+    attributes = list(kind.attributes(world))  # (the sapien kind looks here)
+    return {"attributes": attributes, "state": merge(planner.initial, world.perceive(), planner.observable)}
 
 
-def _noted(args, root, command: Command) -> dict:
-    """The planners the executive starts from when the command tells facts: what a fact excludes
-    is removed by the domain's own state constraints, a contradiction is bad input."""
+def _planner(args, root) -> tuple[tuple[str, str | None], Planner]:
+    """The planner of the tree's first plan node, under the executive's key for it (built once:
+    the perceived state, the told facts and the executive share it)."""
     node = _plan_nodes(root)[0]
-    planner = Planner(node.domain, node.instance, strict=args.strict)
+    key = (str(Path(node.domain)), str(Path(node.instance)) if node.instance else None)
+    return key, Planner(node.domain, node.instance, strict=args.strict)
+
+
+def _noted(args, planner: Planner, command: Command) -> None:
+    """Echo what the command's facts change in the state the executive starts from: what a fact
+    excludes is removed by the domain's own state constraints, a contradiction is bad input."""
     removed, added = command.changes(planner.initial, planner)
     if not args.yes:
         print(f"noted: {' '.join([*(f'-{f}' for f in removed), *(f'+{f}' for f in added)])}", file=sys.stderr)
-    return {(str(Path(node.domain)), str(Path(node.instance)) if node.instance else None): planner}
 
 
 def _interactive() -> bool:
@@ -215,13 +228,17 @@ def _run(args) -> int:
         raise KejiaError(f"--record {args.record}: give a .mp4 file")
     planners = {}
     if command is not None and command.facts:
-        planners = _noted(args, root, command)
+        key, planner = _planner(args, root)
+        _noted(args, planner, command)
+        planners = {key: planner}
     world = make_world(kind, root, args.scenario, args.ticks_per_action, args.seed)
     try:
         if said is not None:
-            command, turns = _understand(args, root, said, **_perceived(kind, world))
+            key, planner = _planner(args, root)
+            planners = {key: planner}
+            command, turns = _understand(args, root, said, **_perceived(kind, world, planner))
             if command.facts:
-                planners = _noted(args, root, command)
+                _noted(args, planner, command)
         goals: tuple[str, ...] = tuple(command.goals) if command is not None else ()
         constraints: tuple[Constraint, ...] = tuple(command.constraints) if command is not None else ()
         facts: tuple[str, ...] = tuple(command.facts) if command is not None else ()
@@ -232,6 +249,8 @@ def _run(args) -> int:
         outputs = Outputs(args, kind, world, goals=goals, constraints=constraints, facts=facts)
     except BaseException:
         world.close()  # a command refused against what the world sees leaves no simulator running
+        for planner in planners.values():
+            planner.close()
         raise
     if outputs.recorder is not None:  # every percept read and skill step goes into the episode record
         world = outputs.recorder.wrap(world)

@@ -74,8 +74,11 @@ class WorldKind:
     static atoms such as ``colour(cup,red)``, which a spoken command's descriptions are read with
     ("the red cup" is the cup seen red; :func:`kejia_bt.nlu.parse_command`'s ``attributes``).
     ``kejia run --say`` with such a kind makes the world first, then understands the command
-    against what it perceives. None: the instance's facts say what things look like (the
-    command is understood before the world is made)."""
+    against what it perceives: these attributes, and where things are (``world.perceive()``
+    after the look, merged into the instance's initial state), which descriptions ("the cup on
+    the counter") and questions back ("Which cup: the blue one on the counter or ...?") are read
+    in. None: the instance's facts say what things look like and where they are (the command is
+    understood before the world is made)."""
 
     name: str
     make: MakeWorld

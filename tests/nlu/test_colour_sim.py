@@ -5,7 +5,9 @@
 detected object's colour from its pixels, the belief reports them as the symbolic world's static
 facts (``colour(O,C)``), and the dialogue layer reads the descriptions with them. ``kejia run
 --world sapien --say`` does the same: the world first (the instance names the spare cup, so it is
-the kitchen with two cups), then the command read with what the robot sees.
+the kitchen with two cups), then the command read with what the robot sees: the colours, and
+where the things are (the belief's ``on(...)``/``in(...)`` after the look), which a question back
+names ("Which cup on the table: ...?") and an answer by place is read by.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import json
 
 import pytest
 
-from kejia_bt.nlu import NoReferentError, parse_command
+from kejia_bt.nlu import AmbiguousReferenceError, NoReferentError, parse_command
 
 from .conftest import DOMAINS, FIXTURES
 
@@ -64,8 +66,9 @@ def test_the_red_cup_is_the_one_seen_red(world):
         parse_command("pick up the red cup", KITCHEN, TWO_CUPS)
 
 
-def _kejia_run(world, monkeypatch, *argv: str) -> tuple[int, list[bool]]:
-    """``kejia run TREE --world sapien ARGV`` on the module's world (one simulator for the file)."""
+def _kejia_run(world, monkeypatch, *argv: str, tree: str = TREE) -> tuple[int, list[bool]]:
+    """``kejia run TREE --world sapien ARGV`` on the module's world (one simulator for the file;
+    ``tree``'s instance says what the robot believes before it looks)."""
     from kejia_bt.cli import main, run_cmd
 
     closed: list[bool] = []
@@ -76,7 +79,7 @@ def _kejia_run(world, monkeypatch, *argv: str) -> tuple[int, list[bool]]:
 
     monkeypatch.setattr(run_cmd, "make_world", make_world)
     monkeypatch.setattr(world, "close", lambda: closed.append(True))  # the fixture closes it at the end
-    return main(["run", TREE, "--world", "sapien", *argv]), closed
+    return main(["run", tree, "--world", "sapien", *argv]), closed
 
 
 @pytest.mark.parametrize(("sentence", "message"), [
@@ -89,6 +92,33 @@ def test_kejia_run_refuses_what_the_percepts_refuse_and_closes_the_world(world, 
     err = capsys.readouterr().err
     assert code == 2 and closed == [True]
     assert err.count("\n") == 1 and err.startswith(f"kejia run: error: {message}") and "Traceback" not in err
+
+
+def test_a_question_back_names_the_places_seen_not_the_instances(world, monkeypatch, capsys):
+    # two_cups_moved.lp has the spare cup on the counter; the robot sees both cups on the table
+    from kejia_bt.cli import run_cmd
+    from kejia_bt.nlu.dialogue import understand
+    from kejia_bt.planning.planner import Planner
+    from sim.plugin import SAPIEN
+
+    moved = FIXTURES / "two_cups_moved.lp"
+    with pytest.raises(AmbiguousReferenceError) as instance:  # the instance's places
+        parse_command("pick up the cup", KITCHEN, moved, attributes=world.belief.attributes())
+    assert instance.value.options == ("the blue one on the table", "the red one on the counter")
+    asked: list[str] = []
+    monkeypatch.setattr(run_cmd, "_interactive", lambda: True)
+    monkeypatch.setattr(run_cmd, "_ask", lambda question: asked.append(question) or "the one on the counter")
+    code, closed = _kejia_run(world, monkeypatch, "--say", "pick up the cup", tree=str(FIXTURES / "two_cups_moved.xml"))
+    err = capsys.readouterr().err
+    assert asked == ["Which cup on the table: the blue one or the red one?"]  # where they are seen
+    # no cup is seen on the counter: the answer picks none (by the instance's it was the spare cup)
+    assert code == 2 and closed == [True]
+    assert err.count("\n") == 1 and err.startswith('kejia run: error: "the cup" is ambiguous')
+    with Planner(KITCHEN, moved) as planner:
+        seen = run_cmd._perceived(SAPIEN, world, planner)
+    assert {"on(cup,table)", "on(spare_cup,table)"} <= seen["state"].fluents
+    command, turns = understand("pick up the cup", KITCHEN, moved, ask=lambda question: "the red one", **seen)
+    assert command.goals == ["inagent(spare_cup)"] and turns == [(asked[0], "the red one")]
 
 
 def test_kejia_run_says_the_red_cup_and_plans_for_the_cup_seen_red(world, monkeypatch, capsys, tmp_path):

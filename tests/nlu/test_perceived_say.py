@@ -6,7 +6,9 @@ perceives ("the red cup" is the cup seen red). What no percept can change (an un
 sentence outside the grammar) is still refused before the world is made; what is refused after
 (no such thing, which one?) closes the world. Here a fake kind, the symbolic world of
 ``two_cups_seen.lp`` (which states no colours) with colours "seen", stands for the simulator;
-``test_colour_sim.py`` runs the same path in the simulated kitchen.
+``test_colour_sim.py`` runs the same path in the simulated kitchen. A second fake kind perceives
+the blue cup on the counter, where the instance has it on the table: a question back names the
+places perceived, and an answer by place picks the cup perceived there.
 """
 
 from __future__ import annotations
@@ -43,18 +45,27 @@ def seen_attributes(world) -> list[str]:
     return list(SEEN)
 
 
+def make_moved(domain, instance, *, scenario, ticks_per_action, seed=0):
+    """The kitchen as perceived: the blue cup on the counter (the instance has it on the table)."""
+    world = make_seeing(domain, instance, scenario=scenario, ticks_per_action=ticks_per_action, seed=seed)
+    world.state = world.state.with_changes(add=["on(cup,counter)"], remove=["on(cup,table)"])
+    return world
+
+
 SEEING = WorldKind("seeing", make=make_seeing, attributes=seen_attributes)
+MOVED = WorldKind("seeing-moved", make=make_moved, attributes=seen_attributes)
 
 
 @pytest.fixture(autouse=True)
 def seeing_kind(monkeypatch):
     real = run_cmd.world_kind
-    monkeypatch.setattr(run_cmd, "world_kind", lambda name: SEEING if name == "seeing" else real(name))
+    kinds = {kind.name: kind for kind in (SEEING, MOVED)}
+    monkeypatch.setattr(run_cmd, "world_kind", lambda name: kinds.get(name) or real(name))
     EVENTS.clear()
 
 
-def _run(*argv: str) -> int:
-    return main(["run", TREE, "--world", "seeing", *argv])
+def _run(*argv: str, world: str = "seeing") -> int:
+    return main(["run", TREE, "--world", world, *argv])
 
 
 @pytest.mark.parametrize(("sentence", "goal"), [
@@ -109,3 +120,53 @@ def test_on_a_terminal_it_asks_which_one_with_what_it_sees(monkeypatch, tmp_path
     events = [json.loads(line) for line in log.read_text().splitlines()]
     assert events[0]["options"]["goals"] == ["inagent(spare_cup)"]
     assert [(e["question"], e["answer"]) for e in events if e["event"] == "Dialogue"] == [(asked[0], "the red one")]
+
+
+def _asking(monkeypatch, answer: str) -> list[str]:
+    asked: list[str] = []
+    monkeypatch.setattr(run_cmd, "_interactive", lambda: True)
+    monkeypatch.setattr(run_cmd, "_ask", lambda question: asked.append(question) or answer)
+    return asked
+
+
+@pytest.mark.parametrize(("answer", "meant"), [
+    ("the one on the counter", "cup"), ("on the table", "spare_cup"), ("the counter", "cup"),
+    ("the red one", "spare_cup"), ("the first", "cup"),
+])
+def test_the_question_names_the_places_perceived_and_the_answer_picks_by_them(monkeypatch, tmp_path, capsys,
+                                                                             answer, meant):
+    # the instance has both cups on the table; the world perceives the blue one on the counter
+    asked = _asking(monkeypatch, answer)
+    log = tmp_path / "run.jsonl"
+    assert _run("--say", "pick up the cup", "--log", str(log), "--rate", "1000", world="seeing-moved") == 0
+    assert asked == ["Which cup: the blue one on the counter or the red one on the table?"]
+    assert EVENTS[:2] == ["made", "looked"] and EVENTS[-1] == "closed"
+    events = [json.loads(line) for line in log.read_text().splitlines()]
+    assert events[0]["options"]["goals"] == [f"inagent({meant})"]
+    # the first plan is made from the instance's state (the executive's prior); the blue cup
+    # perceived elsewhere is a conflict, and the plan that ends the run goes to where it is seen
+    plan = [e for e in events if e["event"] == "PlanMade"][-1]["actions"]
+    assert f"grasp({meant})" in plan and ("navigate(counter)" in plan) == (meant == "cup")
+    assert events[-1]["outcome"] == "success"
+    assert [(e["question"], e["answer"]) for e in events if e["event"] == "Dialogue"] == [(asked[0], answer)]
+
+
+def test_a_description_by_place_is_read_in_the_state_perceived(capsys, tmp_path):
+    # not ambiguous where it is perceived: the one cup on the counter (the instance has none there)
+    log = tmp_path / "run.jsonl"
+    assert _run("--say", "pick up the cup on the counter", "--log", str(log), world="seeing-moved") == 0
+    assert json.loads(log.read_text().splitlines()[0])["options"]["goals"] == ["inagent(cup)"]
+    EVENTS.clear()
+    assert _run("--say", "pick up the cup on the counter", world="seeing") == 2
+    assert capsys.readouterr().err.splitlines()[-1].startswith("kejia run: error: there is no cup on the counter")
+
+
+@pytest.mark.parametrize("answer", ["the one in the oven", "the one on the table and the counter", "no", ""])
+def test_an_answer_that_picks_no_perceived_place_is_refused_in_one_line(monkeypatch, tmp_path, capsys, answer):
+    asked = _asking(monkeypatch, answer)
+    log = tmp_path / "run.jsonl"
+    assert _run("--say", "pick up the cup", "--log", str(log), world="seeing-moved") == 2
+    err = capsys.readouterr().err
+    assert len(asked) == 1 and err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith('kejia run: error: "the cup" is ambiguous')
+    assert EVENTS == ["made", "looked", "closed"] and not log.exists()
