@@ -115,8 +115,19 @@ class Open(DoorSkill):
             Pause(10, "look at the door", look_at=self.look_target()),
         ]
 
+    #: rad the door must be seen open for open(V) to have succeeded: the domain's door_open is
+    #: only "not shut", but the hand needs this much to go in (put_in and take_out refuse less;
+    #: a door the sweep left at 35 degrees was reported opened)
+    open_enough = math.radians(50)
+
     def finish(self):
-        return self.door_looks("door_open", "open")
+        status = self.door_looks("door_open", "open")
+        oven = self.belief.oven
+        if status is SkillStatus.SUCCESS and oven is not None and oven.door_angle is not None \
+                and oven.door_angle < self.open_enough:
+            return self.fail(f"open({self.args[0]}): the door is seen only {math.degrees(oven.door_angle):.0f} "
+                             f"degrees open")
+        return status
 
 
 class Close(DoorSkill):

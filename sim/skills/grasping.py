@@ -13,6 +13,7 @@ import numpy as np
 
 from kejia_bt.skills.base import SkillStatus
 from sim.scene import oven_front, oven_to_world, positions_of
+from sim.skills.door import Open
 from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, carry_pose, heading, look_pose, moved, pitched
 from sim.skills.primitives import Line, Reach
 from sim.skills.sequence import ArmSkill, home
@@ -166,8 +167,9 @@ class Place(ArmSkill):
 class _IntoOven(ArmSkill):
     """Shared by put_in and take_out: the oven is where the head looks, the cavity's centre."""
 
-    #: rad: a door seen open less than this is in the way (it swings out to 80 degrees)
-    door_open_enough = math.radians(50)
+    #: rad: a door seen open less than this is in the way (it swings out to 80 degrees; open(V)
+    #: succeeds only from here)
+    door_open_enough = Open.open_enough
 
     def door_in_the_way(self) -> str | None:
         """Why the hand cannot go in, by what the look saw of the door (a person, or the robot's
