@@ -7,7 +7,7 @@ merges each look into it by what perception can tell:
 * a place in view is re-read: objects seen there are ``on`` it; an object remembered there but
   not seen is gone, if the spot where it was is in the picture, nothing nearer hides it and it
   would fill enough pixels from here to be found (never seen, believed somewhere on the place:
-  if the whole place is in the picture);
+  if most of the place is in the picture);
 * a sighting is weighed by how well the object was seen (its pixels, its distance from the
   camera, cut off at the picture's edge): one that puts an object somewhere else than a better
   sighting did is doubted and left out, until the old spot is seen empty or a better sighting
@@ -127,6 +127,10 @@ class Belief:
     #: to mean it is gone (perception finds objects from 15 pixels: the pen, 2 m away, fills
     #: about 20-30 and is missed now and then; it was believed gone and sought on the counter)
     gone_pixels = 45.0
+    #: the share of a place's top a look must show, unhidden, for an object never seen and
+    #: believed somewhere on it to be missed there (the far counter half in view hid the bottle
+    #: at its end; from the table's place most of the table is in view: the cup moved away is missed)
+    place_seen = 0.7
     #: how well the robot knows where it put something down itself (a sighting's quality is
     #: pixels, less with distance: a cup 1 m away fills ~2,000)
     put_quality = 4000.0
@@ -387,9 +391,9 @@ class Belief:
     def _should_see(self, frame: Frame, obj: str, unknown=(), place: str = "") -> bool:
         """Whether this look would have recognised ``obj`` where it is believed to be (not seeing
         it there then means it is gone): the spot in the picture, not hidden, near enough to fill
-        :attr:`gone_pixels`. Never seen, it is believed somewhere on ``place``: the whole of the
-        place's top must then be in the picture (a far counter half in view hid the bottle at
-        its end: it was believed gone and sought on the table)."""
+        :attr:`gone_pixels`. Never seen, it is believed somewhere on ``place``: most of the
+        place's top (:attr:`place_seen`) must then be in the picture, unhidden (a far counter
+        half in view hid the bottle at its end: it was believed gone and sought on the table)."""
         h, w = frame.depth.shape
         R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
         camera = -R.T @ t
@@ -398,12 +402,18 @@ class Belief:
             region = next((r for r in self.surfaces if r.name == place), None)
             if region is None:
                 return True  # (a place without a surface: nothing to go by)
-            corners = [np.array([x, y, region.height]) for x in region.x for y in region.y]
-            for c in corners:
+            grid = [np.array([x, y, region.height]) for x in np.linspace(region.x[0], region.x[1], 9)
+                    for y in np.linspace(region.y[0], region.y[1], 5)]
+            seen = []
+            for c in grid:
                 u, v, depth = frame.project(c)
-                if depth <= 0 or not (0.02 * w <= u < 0.98 * w and 0.02 * h <= v < 0.98 * h):
-                    return False
-            far = max(float(np.linalg.norm(c - camera)) for c in corners)
+                if depth > 0 and 0.02 * w <= u < 0.98 * w and 0.02 * h <= v < 0.98 * h:
+                    measured = float(frame.depth[int(v), int(u)])
+                    if measured <= 0 or measured > depth - 0.05:  # (not hidden by something nearer)
+                        seen.append(c)
+            if len(seen) < self.place_seen * len(grid):
+                return False
+            far = max(float(np.linalg.norm(c - camera)) for c in seen)
             return self._expected_pixels(frame, obj, far) >= self.gone_pixels
         hand = self._hand
         if np.linalg.norm(np.asarray(pos, float) - hand) < 1.5 * self.hand_reach:

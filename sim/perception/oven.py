@@ -98,11 +98,47 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
             continue  # no front face where this pose puts it (a door's top edge taken for the back edge)
         if not _stands_on(pts, support, centre, s):
             continue  # (a top at the oven's height over nothing: the held cup's rim, the gripper)
+        if not _top_explained(frame, top.mask, centre, yaw, top.height, geom):
+            continue  # (the model's top lies where the picture shows something else)
         oven = OvenPercept(position=centre, yaw=yaw, top=top.height, door_angle=None, display=None)
         oven.door_angle = _door_angle(pts, oven, geom, support.height)
         oven.display = _display_state(frame, pts, oven, geom, support.height)
         return oven
     return None
+
+
+#: the least share of the model's top, where the picture shows it unhidden, that the top's plane
+#: must cover: looking down at a door opened wide, its top edge taken for the top's front edge
+#: put an oven 35 cm in front of the real one, its door read 5 degrees open (the real one 89),
+#: and put_in refused the door as in the way (popcorn seed 45)
+MIN_TOP_COVER = 0.5
+
+
+def _top_explained(frame: Frame, top_mask: np.ndarray, centre: np.ndarray, yaw: float, height: float, geom,
+                   n: int = 9) -> bool:
+    """Whether the picture shows the top of the oven at this pose where the pose puts it: of an
+    ``n`` x ``n`` grid over the model's top, the points that fall in the picture and are not
+    hidden (nothing seen nearer), at least :data:`MIN_TOP_COVER` on the top's plane (within a
+    pixel). With fewer than 8 such points (the top mostly out of the picture or hidden) the
+    picture cannot tell: True."""
+    h, w = top_mask.shape
+    c, s_ = math.cos(yaw), math.sin(yaw)
+    xs = np.linspace(geom.x0 + 0.02, geom.x1 - 0.02, n)
+    ys = np.linspace(geom.y0 + 0.02, geom.y1 - 0.02, n)
+    near = cv2.dilate(top_mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    seen = covered = 0
+    for lx in xs:
+        for ly in ys:
+            point = np.array([centre[0] + lx * c - ly * s_, centre[1] + lx * s_ + ly * c, height])
+            u, v, depth = frame.project(point)
+            if depth <= 0 or not (0 <= u < w and 0 <= v < h):
+                continue
+            measured = float(frame.depth[int(v), int(u)])
+            if 0 < measured < depth - 0.03:
+                continue  # hidden by something nearer (the hand, a held cup)
+            seen += 1
+            covered += bool(near[int(v), int(u)])
+    return seen < 8 or covered >= MIN_TOP_COVER * seen
 
 
 def _stands_on(pts: np.ndarray, support: Plane, centre: np.ndarray, spec) -> bool:

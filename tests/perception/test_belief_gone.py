@@ -1,7 +1,7 @@
 """When a look that misses an object means it is gone from where the robot believes it (no
 simulator: a pinhole camera placed by hand). A miss counts only where the object would have been
 found: in the picture, unhidden, near enough to fill enough pixels; and for an object never
-seen, believed somewhere on a place, only with the whole place in the picture. Otherwise the
+seen, believed somewhere on a place, only with most of the place in the picture. Otherwise the
 belief flickered while the robot drove: the pen 2 m away, missed in one look, was sought on the
 counter, and the bottle at the end of a counter half in view was sought on the table."""
 
@@ -54,11 +54,14 @@ def test_a_miss_behind_something_nearer_or_at_the_picture_s_edge_is_no_evidence(
     assert not b._should_see(camera(PEN[0], PEN[1] - 1.0, HEAD, yaw + 30.0, pitch), "cup", place="table")  # 3 % from the edge
 
 
-def test_never_seen_an_object_is_missed_from_its_place_only_with_the_whole_place_in_view():
+def test_never_seen_an_object_is_missed_from_its_place_only_with_most_of_the_place_in_view():
     b = _belief()  # the bottle believed on the counter (the prior), never seen
     centre = np.array([0.0, -2.15, COUNTER.height])
-    # from 1.8 m, the counter's ends are out of the picture: the bottle may stand at one
-    assert not b._should_see(_looking_at(centre, 1.8), "bottle", place="counter")
+    # from 1.8 m looking at the counter's right end, its left half is out of the picture: the
+    # bottle may stand there
+    assert not b._should_see(_looking_at(centre + [0.8, 0.0, 0.0], 1.8), "bottle", place="counter")
+    # from the same place looking at its middle, most of it is in view (its ends just out)
+    assert b._should_see(_looking_at(centre, 1.8), "bottle", place="counter")
     # from 3.2 m the whole counter is in the picture, and the bottle would fill enough of it
     assert b._should_see(_looking_at(centre, 3.2), "bottle", place="counter")
     # but the pen, as small, would not be found at the counter's far end from there
