@@ -42,6 +42,7 @@ import numpy as np
 
 from kejia_bt.planning.state import WorldState
 from sim.perception import Frame, OvenPercept, Percept, PlaceRegion, Template, perceive
+from sim.perception.oven import local_to_world
 
 if TYPE_CHECKING:
     from kejia_bt.planning.planner import Planner
@@ -329,11 +330,8 @@ class Belief:
         it stands wide open (close in, its free edge then comes out of the picture's bottom
         corner: the reading holds while the slab by the hinge is seen)."""
         g = self.oven_model
-        c, s = math.cos(oven.yaw), math.sin(oven.yaw)
-        z = oven.top - g.s.height / 2
         local = [(g.face_x, g.y0), (g.face_x, g.y1), (g.face_x + 0.25 * g.door_len, g.y0)]
-        x, y = oven.position[0], oven.position[1]
-        return [np.array([x + lx * c - ly * s, y + lx * s + ly * c, z]) for lx, ly in local]
+        return [np.array([x, y, oven.top - g.s.height / 2]) for x, y in local_to_world(local, oven)]
 
     def _hand_in_front(self, frame: Frame, oven: OvenPercept) -> bool:
         """Whether the hand (holding a cup up, reaching) is between the camera and the oven's

@@ -17,6 +17,7 @@ import numpy as np
 from kejia_bt.navigation.geometry import Pose2D
 from sim.env.oven import OvenGeometry
 from sim.perception import OvenPercept, PlaceRegion
+from sim.perception.oven import local_to_world
 from sim.robot.collision_model import Box, SceneModel
 
 
@@ -95,10 +96,8 @@ class KitchenModel:
 
     def door_hinge(self, oven_xy, oven_yaw: float) -> np.ndarray:
         """The oven door's hinge (x, y) in the world, for the oven at ``oven_xy`` facing ``oven_yaw``."""
-        g = self.oven
-        c, s = math.cos(oven_yaw), math.sin(oven_yaw)
-        hx, hy = g.face_x, g.y0
-        return np.asarray(oven_xy, float)[:2] + np.array([hx * c - hy * s, hx * s + hy * c])
+        pose = OvenPercept(position=np.asarray(oven_xy, float)[:2], yaw=oven_yaw, top=0.0, door_angle=None, display=None)
+        return local_to_world([(self.oven.face_x, self.oven.y0)], pose)[0]
 
 
 def surfaces(layout) -> list[PlaceRegion]:
@@ -115,10 +114,8 @@ def oven_to_world(oven: OvenPercept, geom, local) -> np.ndarray:
     """A point of the oven's model (its local frame, door closed) in the world, by a percept of
     the oven (its pose and top). The simulator's own version (``env.oven_world_point``) uses the
     true pose and serves the scripted people only."""
-    c, s = math.cos(oven.yaw), math.sin(oven.yaw)
-    base = oven.top - (geom.s.feet + geom.s.height)
-    return np.array([oven.position[0] + local[0] * c - local[1] * s, oven.position[1] + local[0] * s + local[1] * c,
-                     base + local[2]])
+    x, y = local_to_world([local[:2]], oven)[0]
+    return np.array([x, y, oven.top - (geom.s.feet + geom.s.height) + local[2]])
 
 
 def oven_front(oven: OvenPercept) -> np.ndarray:

@@ -122,22 +122,21 @@ def _top_explained(frame: Frame, top_mask: np.ndarray, centre: np.ndarray, yaw: 
     pixel). With fewer than 8 such points (the top mostly out of the picture or hidden) the
     picture cannot tell: True."""
     h, w = top_mask.shape
-    c, s_ = math.cos(yaw), math.sin(yaw)
-    xs = np.linspace(geom.x0 + 0.02, geom.x1 - 0.02, n)
-    ys = np.linspace(geom.y0 + 0.02, geom.y1 - 0.02, n)
+    gx, gy = np.meshgrid(np.linspace(geom.x0 + 0.02, geom.x1 - 0.02, n), np.linspace(geom.y0 + 0.02, geom.y1 - 0.02, n))
+    pose = OvenPercept(position=np.asarray(centre, float), yaw=yaw, top=height, door_angle=None, display=None)
+    xy = local_to_world(np.stack((gx.ravel(), gy.ravel()), axis=-1), pose)
+    cam = np.column_stack((xy, np.full(len(xy), height))) @ frame.extrinsic[:, :3].T + frame.extrinsic[:, 3]
+    depth = cam[:, 2]
+    uvw = cam @ frame.intrinsic.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u, v = uvw[:, 0] / uvw[:, 2], uvw[:, 1] / uvw[:, 2]
+    inside = (depth > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    ui, vi = u[inside].astype(int), v[inside].astype(int)
+    measured = frame.depth[vi, ui].astype(float)
+    unhidden = ~((measured > 0) & (measured < depth[inside] - 0.03))  # (the hand, a held cup nearer)
     near = cv2.dilate(top_mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-    seen = covered = 0
-    for lx in xs:
-        for ly in ys:
-            point = np.array([centre[0] + lx * c - ly * s_, centre[1] + lx * s_ + ly * c, height])
-            u, v, depth = frame.project(point)
-            if depth <= 0 or not (0 <= u < w and 0 <= v < h):
-                continue
-            measured = float(frame.depth[int(v), int(u)])
-            if 0 < measured < depth - 0.03:
-                continue  # hidden by something nearer (the hand, a held cup)
-            seen += 1
-            covered += bool(near[int(v), int(u)])
+    seen = int(unhidden.sum())
+    covered = int(near[vi[unhidden], ui[unhidden]].sum())
     return seen < 8 or covered >= MIN_TOP_COVER * seen
 
 
@@ -233,6 +232,14 @@ def camera_floor_xy(frame: Frame) -> np.ndarray:
 def _camera_position(frame: Frame) -> np.ndarray:
     R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
     return -R.T @ t
+
+
+def local_to_world(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:
+    """Points (N, 2) of the oven's local frame (x its front, y towards the panel) in the world's
+    floor plan, by the oven's perceived pose (the inverse of :func:`_to_local`)."""
+    c, s = math.cos(oven.yaw), math.sin(oven.yaw)
+    p = np.asarray(points_xy, float)
+    return np.stack((p[:, 0] * c - p[:, 1] * s, p[:, 0] * s + p[:, 1] * c), axis=-1) + oven.position[:2]
 
 
 def _to_local(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:

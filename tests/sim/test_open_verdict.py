@@ -46,5 +46,10 @@ def test_a_door_seen_shut_fails_as_before():
     assert failures == ["open(oven): the door does not look open"]
 
 
-def test_what_open_calls_opened_is_what_put_in_lets_the_hand_through():
-    assert PutIn.door_open_enough == Open.open_enough
+@pytest.mark.parametrize("degrees", [45.0, 55.0])
+def test_what_open_calls_opened_is_what_put_in_lets_the_hand_through(degrees):
+    opened = _open_seeing(degrees)[0].finish() is SkillStatus.SUCCESS
+    put_in = PutIn.__new__(PutIn)
+    put_in.args = ("cup", "oven")
+    put_in.belief = SimpleNamespace(oven=SimpleNamespace(door_angle=math.radians(degrees)))
+    assert opened is (put_in.door_in_the_way() is None)
