@@ -55,12 +55,16 @@ class Sightings:
     :meth:`weigh` takes a look's sightings ``(object, fluent, quality, detection)``: of several of
     one object, the best; one that puts the object elsewhere than the remembered sighting (whose
     fluent the memory still holds) counts only when at least ``ratio`` as good; else it is
-    doubted (counted in :attr:`doubted`) and left out.
+    doubted (counted in :attr:`doubted`) and left out. Elsewhere is another fluent, or the same
+    place more than ``moved`` metres from the remembered spot (a detection's ``position``): the
+    open door's slab taken for the bottle on the counter moved the bottle 70 cm along it.
     """
 
-    def __init__(self, ratio: float = 1.2) -> None:
+    def __init__(self, ratio: float = 1.2, moved: float = 0.15) -> None:
         self.ratio = ratio
+        self.moved = moved
         self.held: dict[str, tuple[str, float]] = {}  # object -> (fluent, quality)
+        self.where: dict[str, np.ndarray] = {}  # object -> the held sighting's position, where known
         self.doubted = 0
 
     def weigh(self, seen, mem: set[str]) -> list[tuple[str, object]]:
@@ -71,19 +75,37 @@ class Sightings:
         out = []
         for obj, (q, fluent, det) in best.items():
             old = self.held.get(obj)
-            if old is not None and old[0] != fluent and old[0] in mem and q < self.ratio * old[1]:
+            position = getattr(det, "position", None)
+            elsewhere = old is not None and (old[0] != fluent or not self.near(obj, position))
+            if elsewhere and old[0] in mem and q < self.ratio * old[1]:
                 self.doubted += 1
                 continue
-            self.held[obj] = (fluent, max(q, old[1]) if old is not None and old[0] == fluent else q)
+            self.held[obj] = (fluent, q if old is None or elsewhere else max(q, old[1]))
+            self._remember(obj, position)
             out.append((fluent, det))
         return out
 
-    def put(self, obj: str, fluent: str, quality: float) -> None:
-        """The robot itself put ``obj`` where ``fluent`` says."""
+    def near(self, obj: str, position) -> bool:
+        """Whether ``position`` is (about) where the held sighting of ``obj`` is, or either is unknown."""
+        there = self.where.get(obj)
+        if there is None or position is None:
+            return True
+        return float(np.linalg.norm(np.asarray(position, float) - there)) <= self.moved
+
+    def _remember(self, obj: str, position) -> None:
+        if position is None:
+            self.where.pop(obj, None)
+        else:
+            self.where[obj] = np.asarray(position, float).copy()
+
+    def put(self, obj: str, fluent: str, quality: float, position=None) -> None:
+        """The robot itself put ``obj`` where ``fluent`` says (at ``position``, where known)."""
         self.held[obj] = (fluent, quality)
+        self._remember(obj, position)
 
     def forget(self, obj: str) -> None:
         self.held.pop(obj, None)
+        self.where.pop(obj, None)
 
     def get(self, obj: str) -> tuple[str, float] | None:
         return self.held.get(obj)
@@ -163,6 +185,7 @@ class Belief:
         self.sightings = Sightings(self.contradict_ratio)
         self._door_pending: set[str] = set()  # a door state read once against the memory
         self._hand = np.full(3, np.inf)  # the gripper's position at the last look
+        self._apparent: dict[str, float] = {}  # object -> pixels x range^2 when last seen whole
 
     # ---- what the executive and the skills read -----------------------------------------------
     def perceive(self) -> WorldState:
@@ -187,6 +210,10 @@ class Belief:
             for obj in self.objects:
                 if f"on({obj},{place})" in mem and obj not in seen_objects and self._should_see(frame, obj, unknown, place):
                     mem.discard(f"on({obj},{place})")
+        for obj in seen_objects:  # seen elsewhere, and its remembered spot in view without it: it moved
+            spots = [d.position for d in percept.detections if d.category == obj]
+            if not any(self.sightings.near(obj, p) for p in spots) and self._should_see(frame, obj, unknown):
+                self.sightings.forget(obj)
         oven = percept.oven
         inside = [d for d in oven.contents if d.category] if oven is not None else []
         accepted = self._weigh(frame, [*percept.detections, *inside], mem)
@@ -194,6 +221,7 @@ class Belief:
         for fluent, det in accepted:
             seen.add(fluent)
             self.positions[det.category] = det.position.copy()
+            self._learn_size(frame, det)
             if det.colour:
                 self.colours[det.category] = det.colour
         mem |= seen
@@ -242,7 +270,7 @@ class Belief:
         ``on(cup,counter)``, ``in(cup,oven)``) and the object is at ``position`` (where to look
         for it next); what that excludes gives way by the domain's constraints."""
         self.memory.add(fluent)
-        self.sightings.put(obj, fluent, self.put_quality)
+        self.sightings.put(obj, fluent, self.put_quality, position)
         self.memory -= {f"inagent({obj})"}
         self.memory.add(f"outagent({obj})")
         self._settle(self.memory, {fluent, f"outagent({obj})"})
@@ -427,11 +455,24 @@ class Belief:
         return measured <= 0 or measured > depth - 0.05  # nothing nearer hides the spot
 
     def _expected_pixels(self, frame: Frame, obj: str, distance: float) -> float:
-        """About how many pixels ``obj`` fills ``distance`` m from the camera, by its model (its
-        largest face); without a model, enough to be seen."""
+        """About how many pixels ``obj`` fills ``distance`` m from the camera: by its model (its
+        largest face), or fewer as it was last seen whole (pixels x range^2: the pen lying end on
+        filled half its model's face, was expected at 1.6 m with 51 pixels, missed with fewer,
+        and believed gone); without a model, enough to be seen."""
         t = Template.of(obj, self.templates)
         if t is None:
             return float("inf")
         face = t.length * max(t.width, t.height)
         f = float(frame.intrinsic[0, 0])
-        return face * f * f / max(distance, 0.1) ** 2
+        model = face * f * f
+        return min(model, self._apparent.get(obj, model)) / max(distance, 0.1) ** 2
+
+    def _learn_size(self, frame: Frame, det) -> None:
+        """Remember how large ``det``'s object looks (pixels x range^2: the head camera's) when it
+        is seen whole: inside the picture, not at its edge."""
+        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
+        rng = float(np.linalg.norm(np.asarray(det.position, float) - (-R.T @ t)))
+        u, v, depth = frame.project(det.position)
+        h, w = frame.depth.shape
+        if depth > 0 and 0.1 * w <= u < 0.9 * w and 0.1 * h <= v < 0.9 * h:
+            self._apparent[det.category] = det.pixels * rng * rng

@@ -332,6 +332,29 @@ def in_footprint(xy, oven: OvenPercept, geom, margin: float = 0.02) -> bool:
     return bool(-margin <= along <= geom.door_len + margin and -margin <= out <= thick + 0.04 + margin)
 
 
+#: a blob inside the cavity's box that lies in a sheet thinner than this (m) along a wall's
+#: normal, and within :data:`WALL_NEAR` of the wall, is the wall itself
+WALL_SHEET = 0.008
+WALL_NEAR = 0.03
+WALL_RISE = 0.03
+
+
+def _cavity_wall(lx: np.ndarray, ly: np.ndarray, z: np.ndarray, geom) -> bool:
+    """Whether a blob's points (in the oven's frame) are one of the cavity's own walls: the back,
+    the left side or the control panel block's inner face, seen a centimetre inside the box
+    because the oven's pose is a centimetre off (the panel's green wall was taken for the bottle
+    in the oven, popcorn seed 37). Whatever stands inside has depth across every wall's normal,
+    but the pen lying down: a wall also rises :data:`WALL_RISE` and more."""
+    def sheet(c: np.ndarray, walls) -> bool:
+        lo, hi = np.percentile(c, [2, 98])
+        middle = float(np.median(c))
+        return hi - lo < WALL_SHEET and any(abs(middle - w) < WALL_NEAR for w in walls)
+    lo, hi = np.percentile(z, [2, 98])
+    if hi - lo < WALL_RISE:
+        return False
+    return sheet(ly, (geom.cavity_lo[1], geom.cavity_hi[1])) or sheet(lx, (geom.cavity_lo[0],))
+
+
 def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_pixels: int = 15,
             normals: np.ndarray | None = None, templates: dict[str, Template] | None = None):
     """What stands in the oven's cavity, seen through the open door: (detections, whether the
@@ -371,6 +394,8 @@ def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_
         if stats[k, cv2.CC_STAT_AREA] < min_pixels:
             continue
         sel = labels == k
+        if _cavity_wall(lx[sel], ly[sel], z[sel], geom):
+            continue
         p = pts[sel]
         colour = hsv[sel]
         if normals is not None:  # colour from the sides (the cup's top is its corn)

@@ -122,13 +122,26 @@ def hue_distance(a: float, b: float) -> float:
     return min(d, 180 - d)
 
 
+def too_flat(length: float, width: float, diameter: float) -> bool:
+    """Whether a cluster is too flat to be (part of) the near half of an upright cylinder of
+    ``diameter``: an arc of a circle bulges from its chord c by the sagitta r - sqrt(r^2 - c^2/4)
+    wherever along the circle it lies, and the cluster's lesser extent is that bulge. The open
+    door's green slab, 2 mm deep over a 4.4 cm chord (a bottle's arc: 8.8 mm), was taken for the
+    bottle on the counter, and the belief moved the bottle 70 cm (popcorn seed 37). Short arcs
+    (a sliver at the picture's edge) bulge too little to tell."""
+    r = diameter / 2
+    c = min(length, diameter)
+    sagitta = r - math.sqrt(max(0.0, r * r - c * c / 4))
+    return sagitta > 0.005 and width < 0.4 * sagitta
+
+
 def classify(hue: float, saturation: float, height: float, length: float, width: float,
              templates: dict[str, Template] = TEMPLATES, cut: bool = False) -> tuple[str | None, float]:
     """Nearest template by colour and size; None when nothing is close enough. ``cut``: the
     cluster touches the picture's border, so its horizontal sizes are only lower bounds."""
     best, best_d = None, math.inf
     for name, t in templates.items():
-        if saturation < t.min_saturation * 0.6:
+        if saturation < t.min_saturation * 0.6 or (t.round and too_flat(length, width, t.length)):
             continue
         d = (hue_distance(hue, t.hue) / 12.0) ** 2
         d += ((height - t.height) / max(0.02, 0.3 * t.height)) ** 2

@@ -29,6 +29,7 @@ def _belief(**positions) -> Belief:
     b.positions = {k: np.asarray(v, float) for k, v in positions.items()}
     b.templates = None
     b._hand = np.array([0.0, 0.0, -5.0])
+    b._apparent = {}
     return b
 
 
@@ -66,3 +67,17 @@ def test_never_seen_an_object_is_missed_from_its_place_only_with_most_of_the_pla
     assert b._should_see(_looking_at(centre, 3.2), "bottle", place="counter")
     # but the pen, as small, would not be found at the counter's far end from there
     assert not b._should_see(_looking_at(centre, 3.2), "pen", place="counter")
+
+
+def test_an_object_seen_smaller_than_its_model_is_expected_as_small_as_it_was_seen():
+    from sim.perception import Detection
+    b = _belief(pen=PEN)
+    far = _looking_at(PEN, 1.6)
+    assert b._should_see(far, "pen", place="table")  # by the model's largest face: 51 pixels
+    # seen whole from 1.3 m with 40 pixels (lying end on to the camera, half its face shows)
+    near = _looking_at(PEN, 1.3)
+    seen = Detection(category="pen", position=PEN.copy(), height=0.012, length=0.07, width=0.012, hue=162.0,
+                     saturation=200.0, pixels=40, distance=0.5)
+    b._learn_size(near, seen)
+    assert not b._should_see(far, "pen", place="table")  # about 27 pixels from 1.6 m: a miss is no evidence
+    assert b._should_see(_looking_at(PEN, 0.8), "pen", place="table")  # 100 from 0.8 m: it is

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 import pytest
 
 pytest.importorskip("sapien", reason="the sim extra is not installed")
@@ -103,6 +105,21 @@ def test_by_default_a_sighting_elsewhere_must_be_better_than_the_remembered_one(
     mem = {"on(bottle,counter)"}
     assert s.weigh([("bottle", "on(bottle,table)", 600.0, None)], mem) == []  # as good: not enough
     assert s.weigh([("bottle", "on(bottle,table)", 800.0, None)], mem) != []
+
+
+def test_a_poor_sighting_far_from_the_remembered_spot_on_the_same_place_is_doubted():
+    from types import SimpleNamespace as At
+    s = Sightings()
+    mem = {"on(bottle,counter)"}
+    s.weigh([("bottle", "on(bottle,counter)", 450.0, At(position=np.array([-0.51, -2.13, 0.9])))], mem)
+    # the open door's green slab, 70 cm along the counter, taken for the bottle
+    door = At(position=np.array([0.2, -1.94, 0.87]))
+    assert s.weigh([("bottle", "on(bottle,counter)", 465.0, door)], mem) == [] and s.doubted == 1
+    # near the remembered spot: the same sighting, held as the best so far
+    assert s.weigh([("bottle", "on(bottle,counter)", 300.0, At(position=np.array([-0.48, -2.12, 0.9])))], mem) != []
+    assert s.get("bottle") == ("on(bottle,counter)", 450.0)
+    s.forget("bottle")  # its spot seen empty: it moved
+    assert s.weigh([("bottle", "on(bottle,counter)", 465.0, door)], mem) != []
 
 
 def test_where_the_robot_put_something_is_held_against_poor_sightings():
