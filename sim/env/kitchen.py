@@ -17,6 +17,7 @@ the cup is in the oven, whether the corn is cooked (``success``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -100,6 +101,8 @@ class KejiaKitchenEnv(BaseEnv):
         kwargs.setdefault("render_backend", "cpu")
         self._mats: dict[str, list] = {}
         self._lights: list = []
+        #: called after every physics step, by name (the robot's contact sense: sim.robot.contact)
+        self.substep_hooks: dict[str, Callable[[], None]] = {}
         super().__init__(*args, robot_uids=robot_uids, **kwargs)
 
     # ---- configuration --------------------------------------------------------------------
@@ -315,6 +318,8 @@ class KejiaKitchenEnv(BaseEnv):
     # ---- per-step logic ---------------------------------------------------------------------
     def _after_simulation_step(self):
         self.mechanics.substep()
+        for hook in self.substep_hooks.values():
+            hook()
 
     def _after_control_step(self):
         self.mechanics.control_step(self.control_timestep)

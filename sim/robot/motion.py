@@ -58,12 +58,17 @@ class ArmMotionPlanner:
         lower, upper = LOWER.copy(), UPPER.copy()
         for j in ROLLS:  # no limits: a turn either way from where the joint is
             lower[j], upper[j] = self.start[j] - np.pi, self.start[j] + np.pi
-        self.lower, self.upper = lower, upper
+        self._limits = (lower, upper)
         goals = [np.array(g, dtype=float) for g in goals]  # (copies: the roll goals are moved below, and a goal may be TUCK_ARM itself)
         for j in ROLLS:  # a roll goal a turn away from the start: the equivalent within reach
             for g in goals:
                 g[j] = self.start[j] + (g[j] - self.start[j] + np.pi) % (2 * np.pi) - np.pi
         self.goals = [g for g in goals if self._inside(g) and checker.is_free(g)]
+        # a start a little past a joint's limit (a contact or a push bent the joint beyond it,
+        # the encoder reads it so): the search space reaches it, else OMPL skips the start as
+        # out of bounds on every slice of the search and the skill waits out its time (put_in,
+        # popcorn seed 38: 60 s); the goals stay within the limits
+        self.lower, self.upper = np.minimum(lower, self.start), np.maximum(upper, self.start)
         self.failure = ""
         self.path: list[np.ndarray] | None = None
         self.straight = False  # the path is the straight joint move (it was free)
@@ -152,7 +157,9 @@ class ArmMotionPlanner:
         return self.checker.path_free(a, b, resolution, valid=self._valid)
 
     def _inside(self, q) -> bool:
-        return bool(np.all(q >= self.lower - 1e-9) and np.all(q <= self.upper + 1e-9))
+        """Within the joints' limits (the rolls: a turn either way from the start)."""
+        lower, upper = self._limits
+        return bool(np.all(q >= lower - 1e-9) and np.all(q <= upper + 1e-9))
 
     @property
     def done(self) -> bool:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import torch
 
 from kejia_bt.navigation.geometry import Pose2D
 from kejia_bt.navigation.interfaces import LaserScan, Odometry
@@ -37,6 +38,7 @@ from sim.robot.arm_model import ArmModel
 from sim.robot.cameras import capture
 from sim.robot.collision import ArmCollisionChecker
 from sim.robot.collision_model import ArmCollisionModel, SceneModel
+from sim.robot.contact import ContactSense
 from sim.robot.controllers import Controllers, wrap
 from sim.robot.faults import Faults
 from sim.robot.kinematics import ArmKinematics
@@ -80,6 +82,7 @@ class Robot:
         self._kinematics: ArmKinematics | None = None
         self._arm_model: ArmModel | None = None
         self._self_pairs: dict[float, np.ndarray] = {}  # torso height -> the link pairs checked
+        self.contact = self._contact_sense()
 
     # ---- time and actuation ---------------------------------------------------------------------
     @property
@@ -87,11 +90,42 @@ class Robot:
         return self.tick * self.dt
 
     def actuate(self) -> None:
-        """One control step: the controllers' targets, through the faults, to the drives; physics."""
+        """One control step: the controllers' targets, through the faults, to the drives; physics.
+        A contact felt on one of its physics steps (:attr:`contact`, while a skill armed it)
+        stops the arm there: the controllers' target and goal become where the joints are."""
         self.ctl.advance(self.dt)
         action = self.ctl.action()
         action[:7] = self.faults.command(action[:7])  # joint offsets and backlash between target and drive
+        self.contact.begin(self.tick)
         self.gym_env.step(self._to_drives(action))
+        self.contact.end()
+        if self.contact.felt_in(self.tick):
+            self.ctl.arm_to(self.qpos()[Q_ARM])
+            self.ctl.arm = self.ctl.arm_goal.copy()
+
+    def contact_felt(self) -> bool:
+        """Whether the last control step (the world counts :attr:`tick` up before it) felt a
+        contact (:attr:`contact`, armed for it)."""
+        return self.contact.felt_in(self.tick)
+
+    def _contact_sense(self) -> ContactSense:
+        """The arm's contact sense, on the env's physics steps (the drives' truth: the motor
+        currents are physical, whatever the encoders say)."""
+        articulation = self._env.agent.robot
+        controller = self._env.agent.controller.controllers["arm"]
+
+        def read():
+            q = articulation.get_qpos()[0].cpu().numpy()[Q_ARM]
+            return q, articulation.get_drive_targets()[0].cpu().numpy()[Q_ARM]
+
+        def hold(q):
+            controller.set_drive_targets(torch.as_tensor(np.asarray(q, np.float32)[None], device=articulation.device))
+
+        sense = ContactSense(read, hold)
+        hooks = getattr(self._env, "substep_hooks", None)
+        if hooks is not None:
+            hooks["contact"] = sense.substep
+        return sense
 
     def _to_drives(self, action: np.ndarray) -> np.ndarray:
         """The action as the drives must get it. PhysX reports a continuous joint's position

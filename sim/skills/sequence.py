@@ -326,7 +326,9 @@ class ArmSkill(SimSkill):
             self.hold = None  # (where it drives to is held after it)
         elif self.brake:
             self._hold_base()
-        if step.checks_contact and robot.arm_effort_error() > self.blocked_error:
+        # (felt on the last control step's physics steps, the arm held there: robot.contact; or,
+        # without the env's physics-step hook, read now)
+        if step.checks_contact and (robot.contact_felt() or robot.arm_effort_error() > self.blocked_error):
             if not step.optional:
                 self.abort()
                 return self.fail(f"{self.action}: the arm is blocked ({step.label or step.kind})")
@@ -336,6 +338,7 @@ class ArmSkill(SimSkill):
             return SkillStatus.RUNNING
         self.feedback = f"{self.action}: {step.label or step.kind} ({self.i + 1}/{len(self.steps)})"
         self.progress = self.i / max(1, len(self.steps))
+        robot.contact.arm(self.blocked_error if step.checks_contact else None)  # (for the next control step)
         done = step.advance(self)
         if isinstance(done, str) and step.optional:
             step.stop_here(self)
