@@ -9,8 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from kejia_bt.cli import main
-from kejia_bt.cli import run_cmd
+from kejia_bt.cli import main, run_cmd
 from kejia_bt.nlu import speech
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -12,10 +12,10 @@ import pytest
 
 pytest.importorskip("cv2", reason="the perception extra (opencv) is not installed")
 
+from pinhole import aim, camera  # noqa: E402  (tests/perception/pinhole.py)
+
 from sim.belief import Belief  # noqa: E402
 from sim.perception import PlaceRegion  # noqa: E402
-
-from pinhole import aim, camera  # noqa: E402  (tests/perception/pinhole.py)
 
 COUNTER = PlaceRegion("counter", (-1.1, 1.1), (-2.45, -1.85), 0.80)
 TABLE = PlaceRegion("table", (-0.6, 0.6), (0.95, 1.65), 0.73)

@@ -8,13 +8,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pinhole import camera  # (tests/perception/pinhole.py)
 
 from sim.env.oven import OvenGeometry
 from sim.env.params import OvenSpec
 from sim.perception import OvenPercept
 from sim.perception.oven import cavity_contents, local_to_world
-
-from pinhole import camera  # (tests/perception/pinhole.py)
 
 GEOM = OvenGeometry(OvenSpec())
 OVEN = OvenPercept(position=np.array([0.0, 0.0]), yaw=0.0, top=0.80 + GEOM.s.feet + GEOM.s.height,

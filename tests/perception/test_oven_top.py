@@ -10,12 +10,11 @@ import math
 
 import cv2
 import numpy as np
+from pinhole import aim, camera  # (tests/perception/pinhole.py)
 
 from sim.env.oven import OvenGeometry
 from sim.env.params import OvenSpec
 from sim.perception.oven import _top_explained
-
-from pinhole import aim, camera  # (tests/perception/pinhole.py)
 
 GEOM = OvenGeometry(OvenSpec())
 TOP = 0.80 + GEOM.s.feet + GEOM.s.height

@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 import pytest
 
 pytest.importorskip("sapien", reason="the sim extra is not installed")
