@@ -167,12 +167,27 @@ def _cause(reason: str) -> str:
     return re.sub(r"\d+(\.\d+)?", "#", reason.split(": ", 1)[-1])[:120]
 
 
+def one(skill: str, seed: int) -> dict:
+    """One skill on a fresh kitchen (~5 s to make): one skill's end state (an arm left out, a
+    door ajar) must not be the next one's start."""
+    import gymnasium as gym
+
+    from sim.env import ENV_ID
+
+    env = gym.make(ENV_ID, obs_mode="none")
+    try:
+        return episode(env.unwrapped, seed, skill)
+    finally:
+        env.close()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kitchens", type=int, default=100, help="kitchen seeds per skill")
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--skills", default=",".join(SKILLS), help=f"comma-separated, of {', '.join(SKILLS)}")
     ap.add_argument("--quick", action="store_true", help="3 kitchens")
+    ap.add_argument("--workers", type=int, default=1, help="processes running kitchens side by side (one per core)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "skills"))
     args = ap.parse_args(argv)
     if args.quick:
@@ -182,28 +197,30 @@ def main(argv=None) -> int:
     if unknown:
         ap.error(f"--skills: unknown {', '.join(unknown)} (known: {', '.join(SKILLS)})")
 
-    import gymnasium as gym
-
-    from sim.env import ENV_ID
-
     seeds = range(args.first_seed, args.first_seed + args.kitchens)
     rows: list[dict] = []
     started = time.perf_counter()
-    total = len(seeds) * len(skills)
-    for skill in skills:
-        for seed in seeds:
-            # a fresh kitchen each time (~5 s): one skill's end state (an arm left out, a door
-            # ajar) must not be the next one's start
-            env = gym.make(ENV_ID, obs_mode="none")
-            try:
-                row = episode(env.unwrapped, seed, skill)
-            finally:
-                env.close()
-            rows.append(row)
-            done = len(rows)
-            eta = (time.perf_counter() - started) / done * (total - done)
-            print(f"[{done}/{total} ETA {eta / 60:.0f} min] {skill} seed {seed}: {row['outcome']}"
-                  f"{' (' + row['reason'] + ')' if row.get('reason') else ''}", flush=True)
+    tasks = [(skill, seed) for skill in skills for seed in seeds]
+    total = len(tasks)
+
+    def report(row: dict) -> None:
+        rows.append(row)
+        done = len(rows)
+        eta = (time.perf_counter() - started) / done * (total - done)
+        print(f"[{done}/{total} ETA {eta / 60:.0f} min] {row['skill']} seed {row['seed']}: {row['outcome']}"
+              f"{' (' + row['reason'] + ')' if row.get('reason') else ''}", flush=True)
+
+    if args.workers <= 1:
+        for skill, seed in tasks:
+            report(one(skill, seed))
+    else:  # (each worker process makes its own kitchens; spawned: SAPIEN does not survive a fork)
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            for future in as_completed([pool.submit(one, skill, seed) for skill, seed in tasks]):
+                report(future.result())
+    rows.sort(key=lambda r: (SKILLS.index(r["skill"]), r["seed"]))
     summary = summarise(rows)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
