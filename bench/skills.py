@@ -198,14 +198,28 @@ def main(argv=None) -> int:
         ap.error(f"--skills: unknown {', '.join(unknown)} (known: {', '.join(SKILLS)})")
 
     seeds = range(args.first_seed, args.first_seed + args.kitchens)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    # every row as it comes, to a JSONL file beside the report: a rerun with the same --out skips
+    # what is there (resume after a stop), and a run stopped early still leaves its rows
+    partial = out.with_suffix(".rows.jsonl")
     rows: list[dict] = []
+    if partial.exists():
+        wanted = {(skill, seed) for skill in skills for seed in seeds}
+        rows = [r for r in map(json.loads, partial.read_text().splitlines()) if (r["skill"], r["seed"]) in wanted]
+        print(f"resuming: {len(rows)} rows already in {partial}", flush=True)
+    have = {(r["skill"], r["seed"]) for r in rows}
     started = time.perf_counter()
-    tasks = [(skill, seed) for skill in skills for seed in seeds]
-    total = len(tasks)
+    # kitchen by kitchen (every skill on one before the next): a run stopped early has measured
+    # each skill on as many kitchens
+    tasks = [(skill, seed) for seed in seeds for skill in skills if (skill, seed) not in have]
+    total, before = len(tasks), len(rows)
 
     def report(row: dict) -> None:
         rows.append(row)
-        done = len(rows)
+        with partial.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        done = len(rows) - before
         eta = (time.perf_counter() - started) / done * (total - done)
         print(f"[{done}/{total} ETA {eta / 60:.0f} min] {row['skill']} seed {row['seed']}: {row['outcome']}"
               f"{' (' + row['reason'] + ')' if row.get('reason') else ''}", flush=True)
@@ -222,8 +236,6 @@ def main(argv=None) -> int:
                 report(future.result())
     rows.sort(key=lambda r: (SKILLS.index(r["skill"]), r["seed"]))
     summary = summarise(rows)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "bench/skills.py " + " ".join(argv if argv is not None else sys.argv[1:]),
             "date": time.strftime("%Y-%m-%d %H:%M"), "machine": f"{platform.machine()}, {os.cpu_count()} CPUs",
             "seeds": [seeds.start, seeds.stop - 1], "wall_s": round(time.perf_counter() - started, 1)}
