@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import re
 from pathlib import Path
 
@@ -78,6 +79,8 @@ def test_suite_on_two_workers_times_out_one_and_resumes(ray_session, tmp_path, m
         assert by_id[key]["started"] == record["started"]
     resumed = [r for r in records if r["id"] not in before and "pid" in r]
     assert len({r["pid"] for r in resumed}) == 2  # two workers
+    if os.geteuid() == 0:  # at the driver's priority, not Ray's niceness 15 (raising it needs the right to)
+        assert {r["niceness"] for r in resumed} == {os.getpriority(os.PRIO_PROCESS, 0)}
     scenario3 = by_id["pop/popcorn/symbolic/scenario3_door_closed_before_put_in/s0"]
     assert scenario3["status"] == "ok" and scenario3["outcome"] == "success" and scenario3["correct"]
     assert scenario3["replans"] >= 1 and scenario3["events"]["disturbances"] == ["a person closes the oven door"]

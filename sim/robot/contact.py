@@ -4,7 +4,11 @@ The paper's robot feels a collision as "excessive joint current". Here a drive's
 PD law, stiffness x (target - position) - damping x velocity (clipped at the force limit), so the
 drive error ``target - position`` is the effort over the stiffness. A motion commanded at the
 controllers' speed limit lags its target by the damping's share and the step of target since the
-last control step; a blocked arm's error grows on every physics step while its target goes on.
+last control step, and more where the drive saturates: a long fast move, a reversal of a joint
+along a path (the shoulder lagged 0.25 rad while it swung at 0.87 rad/s, tucking after put_in).
+What the motion does not explain is an error beyond the limit on a joint that has (nearly)
+stopped: a blocked arm's error grows on every physics step while its target goes on and the
+joint stands still.
 
 :class:`ContactSense` reads the drive error after every physics step (the env's
 ``_after_simulation_step``, :meth:`sim.env.kitchen.KejiaKitchenEnv.substep_hooks`) while a skill
@@ -39,22 +43,29 @@ class ContactSense:
     """Feels the arm's drive errors after every physics step while armed.
 
     Args:
-        read: () -> (joint positions, drive targets) of the 7 arm joints (rad), the drives' truth.
+        read: () -> (joint positions, drive targets, joint velocities) of the 7 arm joints (rad,
+            rad/s), the drives' truth.
         hold: (positions) -> None: set the arm's drive targets (to hold the joints where they are).
     """
+
+    #: a joint moving faster than this share of the commanded speed is not blocked, whatever its lag
+    moving_share = 0.5
 
     def __init__(self, read: Callable[[], tuple[np.ndarray, np.ndarray]], hold: Callable[[np.ndarray], None]) -> None:
         self._read = read
         self._hold = hold
         self.limit: float | None = None
+        self.speed: float | None = None
         self.felt: Felt | None = None
         self.tick = 0  # the control step now being simulated
         self._substep = 0
         self.peak = 0.0  # the largest drive error of the last armed control step
 
-    def arm(self, limit: float | None) -> None:
-        """Feel the next control step for a drive error beyond ``limit`` rad (None: do not)."""
-        self.limit = limit
+    def arm(self, limit: float | None, speed: float | None = None) -> None:
+        """Feel the next control step for a drive error beyond ``limit`` rad (None: do not) on
+        a joint moving slower than :attr:`moving_share` of ``speed`` rad/s (the controllers'
+        speed limit; None: on any joint)."""
+        self.limit, self.speed = limit, speed
 
     def begin(self, tick: int) -> None:
         """A control step begins (the robot's): its physics steps count from 1."""
@@ -69,13 +80,16 @@ class ContactSense:
         self._substep += 1
         if self.limit is None or self.felt_in(self.tick):
             return
-        q, target = self._read()
+        q, target, qd = self._read()
         err = np.asarray(target, float) - np.asarray(q, float)
         for j in Controllers.CONTINUOUS:
             err[j] = wrap(float(err[j]))
-        j = int(np.argmax(np.abs(err)))
-        self.peak = max(self.peak, float(abs(err[j])))
-        if abs(err[j]) > self.limit:
+        self.peak = max(self.peak, float(np.abs(err).max()))
+        beyond = np.abs(err) > self.limit
+        if self.speed is not None:
+            beyond &= np.abs(np.asarray(qd, float)) < self.moving_share * self.speed
+        if beyond.any():
+            j = int(np.argmax(np.where(beyond, np.abs(err), -1.0)))
             self.felt = Felt(self.tick, self._substep, j, float(err[j]))
             self._hold(np.asarray(q, float))
 

@@ -116,7 +116,8 @@ class Robot:
 
         def read():
             q = articulation.get_qpos()[0].cpu().numpy()[Q_ARM]
-            return q, articulation.get_drive_targets()[0].cpu().numpy()[Q_ARM]
+            return (q, articulation.get_drive_targets()[0].cpu().numpy()[Q_ARM],
+                    articulation.get_qvel()[0].cpu().numpy()[Q_ARM])
 
         def hold(q):
             controller.set_drive_targets(torch.as_tensor(np.asarray(q, np.float32)[None], device=articulation.device))

@@ -40,7 +40,7 @@ class ArmSkill(SimSkill):
     :meth:`finish`, :meth:`released`)."""
 
     timeout = 60.0
-    blocked_error = 0.25  # rad of tracking error: the arm is blocked
+    blocked_error = 0.25  # rad of tracking error on a joint that stands (nearly) still: the arm is blocked
     torso = 0.3
     rrt_margin = 0.005  # m kept from the scene on RRT moves (the PhysX checker)
     model_margin = 0.01  # m kept from the scene on RRT moves over the robot's own collision model
@@ -326,9 +326,8 @@ class ArmSkill(SimSkill):
             self.hold = None  # (where it drives to is held after it)
         elif self.brake:
             self._hold_base()
-        # (felt on the last control step's physics steps, the arm held there: robot.contact; or,
-        # without the env's physics-step hook, read now)
-        if step.checks_contact and (robot.contact_felt() or robot.arm_effort_error() > self.blocked_error):
+        # (felt on the last control step's physics steps, the arm held there: robot.contact)
+        if step.checks_contact and robot.contact_felt():
             if not step.optional:
                 self.abort()
                 return self.fail(f"{self.action}: the arm is blocked ({step.label or step.kind})")
@@ -338,8 +337,9 @@ class ArmSkill(SimSkill):
             return SkillStatus.RUNNING
         self.feedback = f"{self.action}: {step.label or step.kind} ({self.i + 1}/{len(self.steps)})"
         self.progress = self.i / max(1, len(self.steps))
-        robot.contact.arm(self.blocked_error if step.checks_contact else None)  # (for the next control step)
         done = step.advance(self)
+        if step.checks_contact:  # (for the next control step, at the speed the step commands)
+            robot.contact.arm(self.blocked_error, robot.ctl.arm_speed)
         if isinstance(done, str) and step.optional:
             step.stop_here(self)
             done = True

@@ -15,26 +15,29 @@ class _Drives:
 
     def __init__(self, stop: float = 0.3) -> None:
         self.q = np.zeros(7)
+        self.qd = np.zeros(7)
         self.target = np.zeros(7)
         self.stop = stop
         self.held: list[np.ndarray] = []
 
     def read(self):
-        return self.q.copy(), self.target.copy()
+        return self.q.copy(), self.target.copy(), self.qd.copy()
 
     def hold(self, q):
         self.held.append(q.copy())
         self.target = q.copy()
 
-    def physics_step(self, sense: ContactSense) -> None:
+    def physics_step(self, sense: ContactSense, dt: float = 0.01) -> None:
+        before = self.q.copy()
         self.q += 0.5 * (self.target - self.q)
         self.q[1] = min(self.q[1], self.stop)
+        self.qd = (self.q - before) / dt
         sense.substep()
 
 
-def _control_step(drives: _Drives, sense: ContactSense, tick: int, target, limit=0.25, substeps=5):
+def _control_step(drives: _Drives, sense: ContactSense, tick: int, target, limit=0.25, substeps=5, speed=0.8):
     drives.target = np.asarray(target, float).copy()
-    sense.arm(limit)
+    sense.arm(limit, speed)
     sense.begin(tick)
     for _ in range(substeps):
         drives.physics_step(sense)
@@ -74,6 +77,23 @@ def test_a_free_motion_is_not_felt_and_a_disarmed_sense_feels_nothing():
     assert sense.felt is None and blocked.held == []
 
 
+def test_a_joint_lagging_its_target_while_it_swings_fast_is_not_blocked():
+    """A drive saturated on a long move or a reversal lags far behind its target, moving at
+    speed: that is the motion's own effort (the shoulder lagged 0.25 rad at 0.87 rad/s tucking
+    after put_in, and put_in failed as blocked)."""
+    reading = {"q": np.zeros(7), "target": np.zeros(7), "qd": np.zeros(7)}
+    sense = ContactSense(lambda: (reading["q"], reading["target"], reading["qd"]), lambda q: None)
+    reading["target"][1], reading["qd"][1] = 0.3, -0.87  # a reversal: lagging and swinging
+    sense.arm(0.25, 0.8)
+    sense.begin(1)
+    sense.substep()
+    assert sense.felt is None and sense.peak == pytest.approx(0.3)
+    reading["qd"][1] = 0.05  # the same error on a joint that stands: blocked
+    sense.arm(0.25, 0.8)
+    sense.substep()
+    assert sense.felt is not None and sense.felt.joint == 1
+
+
 def test_a_contact_belongs_to_the_control_step_it_was_felt_in():
     drives = _Drives(stop=0.0)
     sense = ContactSense(drives.read, drives.hold)
@@ -97,7 +117,7 @@ def test_in_the_kitchen_an_arm_driven_past_its_joint_stop_is_stopped_on_that_phy
     goal[j] = limits[j, 1] + 1.0  # a turn the joint cannot make: its stop blocks it
     robot.ctl.arm_to(goal, speed=0.8)
     for _ in range(200):
-        robot.contact.arm(0.25)
+        robot.contact.arm(0.25, 0.8)
         world.step()
         if robot.contact_felt():
             break
