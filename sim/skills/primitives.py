@@ -56,6 +56,11 @@ class Primitive:
         ctl = skill.robot.ctl
         ctl.arm_goal = ctl.arm.copy()
 
+    def plan_again(self, skill: ArmSkill) -> bool:
+        """The arm met resistance on the way: plan the motion again from where it stands, if this
+        primitive can (True) and has not done so already; otherwise the step fails (False)."""
+        return False
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.label!r})"
 
@@ -83,6 +88,7 @@ class Joints(Primitive):
         self._path: list[np.ndarray] | None = None
         self._k = 0
         self._straight = False
+        self._replanned = False
 
     def advance(self, skill: ArmSkill) -> Progress:
         if self.avoid:
@@ -92,6 +98,20 @@ class Joints(Primitive):
             ctl.arm_to(self.q, speed=_joint_speed(self.speed))
             self._sent = True
         return ctl.arm_settled() and skill.robot.arm_effort_error() < self.done_effort
+
+    def plan_again(self, skill: ArmSkill) -> bool:
+        """Felt blocked along its RRT path: once, a new path from where the arm stands (its drives
+        lag a fast path's corners and can cut into what the path went round: the wrist into the
+        robot's own torso, tucking after put_in, 2.7 cm deep by the arm's model); the search may
+        start in contact and move off it (:attr:`ArmMotionPlanner.escape`)."""
+        if not self.avoid or self._replanned:
+            return False
+        self._replanned = True
+        ctl = skill.robot.ctl
+        ctl.arm_to(skill.robot.qpos()[Q_ARM])
+        ctl.arm = ctl.arm_goal.copy()
+        self._planner, self._path, self._k, self._straight = None, None, 0, False
+        return True
 
     def _avoiding(self, skill: ArmSkill) -> Progress:
         """Plan an RRT path a slice per tick (the robot holds still meanwhile), then follow it.

@@ -328,6 +328,9 @@ class ArmSkill(SimSkill):
             self._hold_base()
         # (felt on the last control step's physics steps, the arm held there: robot.contact)
         if step.checks_contact and robot.contact_felt():
+            if step.plan_again(self):  # (once: the next attempt differs, from where the arm stands)
+                self.feedback = f"{self.action}: {step.label or step.kind}: blocked on the way, planning again"
+                return SkillStatus.RUNNING
             if not step.optional:
                 self.abort()
                 return self.fail(f"{self.action}: the arm is blocked ({step.label or step.kind})")
