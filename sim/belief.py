@@ -296,9 +296,7 @@ class Belief:
     def quality(frame: Frame, det) -> float:
         """How well ``det`` was seen: its pixels, less beyond 1.5 m (as 1/range^2), a third at
         the picture's edge (the object may be cut off)."""
-        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
-        camera = -R.T @ t
-        rng = float(np.linalg.norm(np.asarray(det.position, float) - camera))
+        rng = float(np.linalg.norm(np.asarray(det.position, float) - frame.camera_position()))
         q = float(det.pixels) * min(1.0, (1.5 / max(rng, 0.1)) ** 2)
         u, v, depth = frame.project(det.position)
         h, w = frame.depth.shape
@@ -335,8 +333,7 @@ class Belief:
             self._settle(mem, door | {f for f in mem if f.startswith("cooked(")})
 
     def _near(self, frame: Frame, oven: OvenPercept) -> bool:
-        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
-        camera_xy = (-R.T @ t)[:2]
+        camera_xy = frame.camera_position()[:2]
         return float(np.linalg.norm(np.asarray(oven.position[:2]) - camera_xy)) <= self.door_read_range
 
     def _door_in_view(self, frame: Frame, oven: OvenPercept) -> bool:
@@ -421,8 +418,7 @@ class Belief:
         place's top (:attr:`place_seen`) must then be in the picture, unhidden (a far counter
         half in view hid the bottle at its end: it was believed gone and sought on the table)."""
         h, w = frame.depth.shape
-        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
-        camera = -R.T @ t
+        camera = frame.camera_position()
         pos = self.positions.get(obj)
         if pos is None:
             region = next((r for r in self.surfaces if r.name == place), None)
@@ -470,8 +466,7 @@ class Belief:
     def _learn_size(self, frame: Frame, det) -> None:
         """Remember how large ``det``'s object looks (pixels x range^2: the head camera's) when it
         is seen whole: inside the picture, not at its edge."""
-        R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
-        rng = float(np.linalg.norm(np.asarray(det.position, float) - (-R.T @ t)))
+        rng = float(np.linalg.norm(np.asarray(det.position, float) - frame.camera_position()))
         u, v, depth = frame.project(det.position)
         h, w = frame.depth.shape
         if depth > 0 and 0.1 * w <= u < 0.9 * w and 0.1 * h <= v < 0.9 * h:

@@ -49,7 +49,7 @@ class _Worker:
     """The body of a Ray actor: runs episodes one at a time (a second thread answers ``stack``)."""
 
     def __init__(self, root: str | None, niceness: int | None = None) -> None:
-        if niceness is not None:  # (see _driver_niceness)
+        if niceness is not None:  # (the driver's: see _niceness)
             try:
                 os.setpriority(os.PRIO_PROCESS, 0, niceness)
             except (OSError, AttributeError):  # not allowed to raise its priority: it stays as Ray made it
@@ -71,7 +71,7 @@ class _Worker:
         self.thread = threading.get_ident()
         record = run_episode(episode, scenario_text, first=self.count == 0)
         record["worker_episode"] = self.count
-        record["niceness"] = _driver_niceness()  # (the worker's own, read the same way)
+        record["niceness"] = _niceness()
         self.count += 1
         self.thread = None
         return record
@@ -229,7 +229,7 @@ def evaluate(suite: Suite, options: Options) -> list[dict]:
     fresh: set = set()  # actors that have not answered yet: their start-up is not the episode's time
 
     def spawn():
-        actor = Actor.remote(worker_root, None if remote else _driver_niceness())
+        actor = Actor.remote(worker_root, None if remote else _niceness())
         fresh.add(actor)
         return actor
 
@@ -337,8 +337,8 @@ def _start_ray(ray, options: Options, root: Path, cpus: int | None = None) -> No
         raise KejiaError(f"{where}: Ray does not start: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}") from None
 
 
-def _driver_niceness() -> int | None:
-    """The priority local workers take: the driver's own. Ray starts its workers at niceness 15,
+def _niceness() -> int | None:
+    """This process's priority; local workers take the driver's. Ray starts its workers at niceness 15,
     so beside any other work on the machine (a build, a benchmark) the episodes ran about three
     times slower than their own timings said (300 s of wall time per simulated popcorn episode)."""
     try:

@@ -32,6 +32,11 @@ class Frame:
         world[z <= 0] = np.nan
         return world
 
+    def camera_position(self) -> np.ndarray:
+        """Where the camera is in the world, x, y, z (by the extrinsic the picture carries)."""
+        R, t = self.extrinsic[:, :3], self.extrinsic[:, 3]
+        return -R.T @ t
+
     def project(self, point) -> tuple[float, float, float]:
         """Pixel (u, v) and depth of a world point."""
         p = self.extrinsic[:, :3] @ np.asarray(point, float) + self.extrinsic[:, 3]

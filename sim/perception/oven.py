@@ -226,12 +226,7 @@ def wrap_angle(a: float) -> float:
 
 
 def camera_floor_xy(frame: Frame) -> np.ndarray:
-    return _camera_position(frame)[:2]
-
-
-def _camera_position(frame: Frame) -> np.ndarray:
-    R, t = frame.extrinsic[:, :3], frame.extrinsic[:, 3]
-    return -R.T @ t
+    return frame.camera_position()[:2]
 
 
 def local_to_world(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:
@@ -379,7 +374,7 @@ def cavity_contents(frame: Frame, pts: np.ndarray, oven: OvenPercept, geom, min_
     if floor_px.sum() < 30:
         return [], 0.0
     # how much of the floor is in view: each floor pixel's footprint on the floor, summed
-    cam = _camera_position(frame)
+    cam = frame.camera_position()
     fp = pts[floor_px]
     ray = fp - cam
     dist = np.linalg.norm(ray, axis=1)

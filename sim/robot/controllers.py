@@ -65,6 +65,12 @@ class Controllers:
         if speed is not None:
             self.arm_speed = speed
 
+    def arm_at(self, q) -> None:
+        """The arm's target and goal at ``q`` at once, no motion towards it at the speed limit
+        (a path followed by IK a step at a time; a stop where the joints are)."""
+        self.arm = np.asarray(q, float).copy()
+        self.arm_goal = self.arm.copy()
+
     def arm_settled(self, tol: float = 1e-6) -> bool:
         return bool(np.abs(self.arm_goal - self.arm).max() <= tol)
 

@@ -100,8 +100,7 @@ class Robot:
         self.gym_env.step(self._to_drives(action))
         self.contact.end()
         if self.contact.felt_in(self.tick):
-            self.ctl.arm_to(self.qpos()[Q_ARM])
-            self.ctl.arm = self.ctl.arm_goal.copy()
+            self.ctl.arm_at(self.qpos()[Q_ARM])
 
     def contact_felt(self) -> bool:
         """Whether the last control step (the world counts :attr:`tick` up before it) felt a

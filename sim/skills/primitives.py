@@ -107,9 +107,7 @@ class Joints(Primitive):
         if not self.avoid or self._replanned:
             return False
         self._replanned = True
-        ctl = skill.robot.ctl
-        ctl.arm_to(skill.robot.qpos()[Q_ARM])
-        ctl.arm = ctl.arm_goal.copy()
+        skill.robot.ctl.arm_at(skill.robot.qpos()[Q_ARM])
         self._planner, self._path, self._k, self._straight = None, None, 0, False
         return True
 
@@ -213,8 +211,7 @@ class Follow(Primitive):
         s = min(1.0, self._s + robot.dt / max(self.duration, robot.dt))
         q = robot.ik(self.path(s), q_init=robot.commanded_qpos(), max_jump=0.3)
         if q is not None:
-            ctl.arm = q[Q_ARM]
-            ctl.arm_goal = q[Q_ARM]
+            ctl.arm_at(q[Q_ARM])
         else:  # the branch ends (a joint limit): re-solve, move there at the speed limit
             q = robot.ik(self.path(s), q_init=robot.commanded_qpos())
             if q is None or np.abs(q[Q_ARM] - ctl.arm_goal).max() > 1.2:
@@ -305,8 +302,7 @@ class Approach(Primitive):
         q = robot.ik(self.pose_at(self.offset), q_init=q_init)
         if q is None:
             return "lost IK on the approach"
-        robot.ctl.arm = q[Q_ARM]
-        robot.ctl.arm_goal = q[Q_ARM]
+        robot.ctl.arm_at(q[Q_ARM])
         skill.feedback = f"{skill.action}: {self.offset * 100:.1f} cm to the target"
         return False
 

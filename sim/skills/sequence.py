@@ -334,8 +334,7 @@ class ArmSkill(SimSkill):
             if not step.optional:
                 self.abort()
                 return self.fail(f"{self.action}: the arm is blocked ({step.label or step.kind})")
-            robot.ctl.arm = robot.qpos()[Q_ARM]  # an optional step met resistance: stop it there
-            robot.ctl.arm_goal = robot.ctl.arm.copy()
+            robot.ctl.arm_at(robot.qpos()[Q_ARM])  # an optional step met resistance: stop it there
             self._next()
             return SkillStatus.RUNNING
         self.feedback = f"{self.action}: {step.label or step.kind} ({self.i + 1}/{len(self.steps)})"
