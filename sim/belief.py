@@ -265,6 +265,18 @@ class Belief:
         "the red cup" is the cup seen red)."""
         return [f"colour({obj},{c})" for obj, c in sorted(self.colours.items())]
 
+    def door_in_the_way(self) -> None:
+        """A skill found the door too little open for the hand to go in (a person pushed it to,
+        or the sweep left it short), by the angle it read: the memory holds the door shut, so
+        the next plan opens it (the domain's ``door_open`` is "open enough to go in"). Without
+        this, a shut door read with the carried cup in front of it was not believed (such a
+        look does not change the door), and the plan was the refused ``put_in`` again."""
+        v = self.oven_name
+        self.memory -= {f"door_open({v})"}
+        self.memory.add(f"door_close({v})")
+        self._door_pending = set()
+        self._settle(self.memory, {f"door_close({v})"} | self._proprioceived(self.memory))
+
     def put(self, obj: str, fluent: str, position: np.ndarray | None) -> None:
         """The hand let go of ``obj`` where the robot meant to put it: ``fluent`` holds (e.g.
         ``on(cup,counter)``, ``in(cup,oven)``) and the object is at ``position`` (where to look

@@ -125,6 +125,7 @@ class Open(DoorSkill):
         oven = self.belief.oven
         if status is SkillStatus.SUCCESS and oven is not None and oven.door_angle is not None \
                 and oven.door_angle < self.open_enough:
+            self.belief.door_in_the_way()
             return self.fail(f"open({self.args[0]}): the door is seen only {math.degrees(oven.door_angle):.0f} "
                              f"degrees open")
         return status

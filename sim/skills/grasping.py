@@ -176,6 +176,7 @@ class _IntoOven(ArmSkill):
         own arm on the way, may have pushed it to)."""
         angle = self.belief.oven.door_angle
         if angle is not None and angle < self.door_open_enough:
+            self.belief.door_in_the_way()
             return f"the {self.args[1]}'s door is seen {math.degrees(angle):.0f} degrees open: in the way"
         return None
 

@@ -20,8 +20,9 @@ def _open_seeing(degrees: float, fluent: str = "door_open(oven)"):
     skill = Open.__new__(Open)  # (what the verdict reads: the look, the oven's percept)
     skill.args, skill.action = ("oven",), "open(oven)"
     seen = SimpleNamespace(holds=lambda f: f == fluent)
-    skill.belief = SimpleNamespace(look=lambda: seen,
-                                   oven=SimpleNamespace(door_angle=math.radians(degrees)))
+    skill.belief = SimpleNamespace(look=lambda: seen, oven=SimpleNamespace(door_angle=math.radians(degrees)),
+                                   door_in_the_way=lambda: told.append("door in the way"))
+    told = skill.told = []
     skill.robot = SimpleNamespace(ctl=SimpleNamespace(finger=0.0), look_at=lambda p: None)
     skill.look_target = lambda: None
     failures = []
@@ -38,6 +39,7 @@ def test_a_door_seen_ajar_is_not_opened_and_says_how_far_it_is():
     skill, failures = _open_seeing(35.0)
     assert skill.finish() is SkillStatus.FAILURE
     assert failures == ["open(oven): the door is seen only 35 degrees open"]
+    assert skill.told == ["door in the way"]  # (the belief holds it shut: the next plan opens it again)
 
 
 def test_a_door_seen_shut_fails_as_before():
@@ -51,5 +53,8 @@ def test_what_open_calls_opened_is_what_put_in_lets_the_hand_through(degrees):
     opened = _open_seeing(degrees)[0].finish() is SkillStatus.SUCCESS
     put_in = PutIn.__new__(PutIn)
     put_in.args = ("cup", "oven")
-    put_in.belief = SimpleNamespace(oven=SimpleNamespace(door_angle=math.radians(degrees)))
+    told = []
+    put_in.belief = SimpleNamespace(oven=SimpleNamespace(door_angle=math.radians(degrees)),
+                                    door_in_the_way=lambda: told.append("door in the way"))
     assert opened is (put_in.door_in_the_way() is None)
+    assert opened is (told == [])  # a refusal tells the belief
