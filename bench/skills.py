@@ -36,39 +36,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from sim.trials.common import DOMAIN, INSTANCE, at, run_skill  # noqa: E402
+
 SKILLS = ("open", "close", "grasp", "place", "put_in", "take_out", "press")
-DOMAIN = ROOT / "domains" / "kitchen.lp"
-INSTANCE = ROOT / "domains" / "instances" / "popcorn.lp"
-
-
-def run_skill(world, action: str, limit_s: float = 240.0) -> tuple[str, str, float]:
-    """Run ``action`` to its end: ("success" | "failure", reason, world seconds)."""
-    from kejia_bt.skills.base import SkillStatus
-
-    skill = world.skill(action)
-    t0 = world.time
-    skill.start(action)
-    status = SkillStatus.RUNNING
-    while world.time - t0 < limit_s:
-        world.perceive()  # (as the executive does every tick: the belief looks every half second)
-        status = skill.step()
-        if status is not SkillStatus.RUNNING:
-            break
-        world.step()
-    if status is SkillStatus.RUNNING:
-        skill.stop()
-        return "failure", f"{action}: still running after {limit_s:.0f} s", world.time - t0
-    ok = status is SkillStatus.SUCCESS
-    return ("success" if ok else "failure"), ("" if ok else skill.failure), world.time - t0
-
-
-def at(world, place: str) -> None:
-    from sim.navigation import teleport
-
-    teleport(world, world.places[place])
-    world.navigation.reset(world.places[place])
-    for _ in range(5):
-        world.step()
 
 
 def truth(world, skill: str) -> bool:
@@ -77,8 +47,8 @@ def truth(world, skill: str) -> bool:
     door = float(env.mechanics.door_angle[0])
     cup = env.objects["cup"].pose.p[0].cpu().numpy()
     in_oven = bool(env.mechanics.contains(cup))
-    if skill == "open":
-        return door > math.radians(40)
+    if skill == "open":  # (wide enough for put_in: see sim.skills.door.Open.open_enough)
+        return door > math.radians(75)
     if skill == "close":
         return door < math.radians(5)
     if skill in ("grasp", "take_out"):

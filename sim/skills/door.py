@@ -72,15 +72,27 @@ class Open(DoorSkill):
         def pull(s: float) -> sapien.Pose:
             return handle_pose(start_angle + s * (self.pull_angle - start_angle), GRASP_OFFSET)
 
-        pre = handle_pose(start_angle, GRASP_OFFSET + 0.10)
-        grip = handle_pose(start_angle, GRASP_OFFSET)
+        # a door already ajar past where the pull ends (a sweep that fell short, a person) is
+        # swept on from its angle: pulling it by the handle would first swing it back to the pull's end
+        ajar = start_angle >= self.pull_angle - 0.05
+        swept_from = max(self.pull_angle, start_angle)
         self.robot.ctl.finger = OPEN
-        samples = [lerp_pose(pre, grip, k / 8) for k in range(9)] + [pull(k / 20) for k in range(21)]
-        start = chain_start(self.robot, samples, q_from=self.stance_q())
-        if start is None:
-            return Unreachable("no arm motion reaches the handle and follows it round the hinge")
-        end = pull(1.0)
-        away = moved(end, -(rotation_of(end) @ np.array([1.0, 0, 0])) * 0.08)
+        handle: list = []
+        if not ajar:
+            pre = handle_pose(start_angle, GRASP_OFFSET + 0.10)
+            grip = handle_pose(start_angle, GRASP_OFFSET)
+            samples = [lerp_pose(pre, grip, k / 8) for k in range(9)] + [pull(k / 20) for k in range(21)]
+            start = chain_start(self.robot, samples, q_from=self.stance_q())
+            if start is None:
+                return Unreachable("no arm motion reaches the handle and follows it round the hinge")
+            end = pull(1.0)
+            away = moved(end, -(rotation_of(end) @ np.array([1.0, 0, 0])) * 0.08)
+            handle = [
+                Joints(start[Q_ARM], "in front of the handle"),
+                Line(grip, "to the handle", speed=0.05, gripper=CLOSED, settle=12),
+                Arc(pull, self.duration, "pull the door", gripper=OPEN, settle=8),
+                Line(away, "let go", speed=0.08, gripper=CLOSED, settle=6, optional=True),
+            ]
 
         # the sweep: round the door's free edge to its inner side, then the hand (pointing into
         # the oven, fingers closed) swings the door open with its side, round the hinge
@@ -93,22 +105,20 @@ class Open(DoorSkill):
         r_sweep, half_hand = g.door_len - 0.07, 0.045
 
         def sweep(s: float) -> sapien.Pose:
-            th = self.pull_angle + s * (self.angle - self.pull_angle)
+            th = swept_from + s * (self.angle - swept_from)
             c, sn = math.cos(th), math.sin(th)
             return look_pose(at_rel(sn * r_sweep - c * half_hand, c * r_sweep + sn * half_hand), into)
 
-        c0, s0 = math.cos(self.pull_angle), math.sin(self.pull_angle)
+        c0, s0 = math.cos(swept_from), math.sin(swept_from)
         reach = g.door_len + 0.13
         round_edge = look_pose(at_rel(s0 * reach - 0.12 * c0, c0 * reach + 0.12 * s0), into)
         return [
-            Joints(start[Q_ARM], "in front of the handle"),
-            Line(grip, "to the handle", speed=0.05, gripper=CLOSED, settle=12),
-            Arc(pull, self.duration, "pull the door", gripper=OPEN, settle=8),
-            Line(away, "let go", speed=0.08, gripper=CLOSED, settle=6, optional=True),
+            *handle,
             Drive(-self.step_back, "step back"),
             Reach(round_edge, "round the door's edge", avoid=True),
             Line(sweep(0.0), "behind the door", speed=0.06),
-            Arc(sweep, self.push_duration, "sweep the door open"),
+            Arc(sweep, max(1.0, self.push_duration * (self.angle - swept_from) / (self.angle - self.pull_angle)),
+                "sweep the door open"),
             Line(moved(sweep(1.0), front * 0.10), "away from the door", speed=0.10, optional=True),
             *home(self.stance_base()),
             Drive(self.step_back, "step in again"),
@@ -116,9 +126,13 @@ class Open(DoorSkill):
         ]
 
     #: rad the door must be seen open for open(V) to have succeeded: the domain's door_open is
-    #: only "not shut", but the hand needs this much to go in (put_in and take_out refuse less;
-    #: a door the sweep left at 35 degrees was reported opened)
-    open_enough = math.radians(50)
+    #: only "not shut", but the hand needs this much to go in with the cup (put_in and take_out
+    #: refuse less). The door set by hand, put_in from the counter: at 74 degrees it found no
+    #: arm configuration in front of the oven in kitchens 0 and 1, at 76 it went in there, at 78
+    #: in kitchens 0-2 (at 50, the verdict before, a door the sweep left at 51 degrees was
+    #: "opened" and put_in then found none from 100 stances: popcorn seed 14). The sweep aims
+    #: at 83 and leaves the door at 88 in kitchens 0-5
+    open_enough = math.radians(77)
 
     def finish(self):
         status = self.door_looks("door_open", "open")

@@ -48,7 +48,7 @@ def test_a_door_seen_shut_fails_as_before():
     assert failures == ["open(oven): the door does not look open"]
 
 
-@pytest.mark.parametrize("degrees", [45.0, 55.0])
+@pytest.mark.parametrize("degrees", [55.0, 72.0, 80.0, 88.0])
 def test_what_open_calls_opened_is_what_put_in_lets_the_hand_through(degrees):
     opened = _open_seeing(degrees)[0].finish() is SkillStatus.SUCCESS
     put_in = PutIn.__new__(PutIn)
