@@ -18,7 +18,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import statistics
 import sys
@@ -31,53 +30,17 @@ CONDITIONS = ("undisturbed", "pushed", "cameras")
 METHODS = ("end_to_end", "open_loop")
 
 
-def _skills_bench():
-    spec = importlib.util.spec_from_file_location("bench_skills", ROOT / "bench" / "skills.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def press(seed: int, condition: str, method: str) -> dict:
+    """One press trial (:mod:`sim.trials.press`, as ``kejia trial press`` runs it), as a row."""
+    from sim.trials.press import press_trial
 
-
-def press(env, seed: int, condition: str, method: str) -> dict:
-    from kejia_bt.skills.base import SkillStatus
-    from sim.skills.press import Press
-    from sim.world import SapienWorld
-
-    B = _skills_bench()
-    Press.method = method
-    world = SapienWorld(str(B.DOMAIN), str(B.INSTANCE), seed=seed, env=env)
     wall = time.perf_counter()
     try:
-        world.people.put_in_oven("cup")
-        B.at(world, "counter")
-        if condition == "pushed":
-            world.people.backlash("all", 1.0)
-        if condition == "cameras":
-            world.people.turn_camera("head", yaw_deg=2.0, pitch_deg=1.0)
-            world.people.turn_camera("hand", yaw_deg=3.0, pitch_deg=2.0)
-        skill = world.skill("press(button)")
-        skill.start("press(button)")
-        pushed = False
-        status = SkillStatus.RUNNING
-        while status is SkillStatus.RUNNING and world.time < 90:
-            status = skill.step()
-            if condition == "pushed" and not pushed and skill.phase in ("end-to-end", "approach"):
-                world.people.push_arm("shoulder_pan", 60.0, 0.3)
-                pushed = True
-            if status is SkillStatus.RUNNING:
-                world.step()
-        m = world.env.mechanics
-        real = bool(m.heating[0] or m.done[0])
-        log = getattr(skill, "end_to_end_log", [])
-        return {"seed": seed, "condition": condition, "method": method, "success": real,
-                "skill_said": status.name.lower(), "reason": skill.failure or "", "guard_fired": len(getattr(skill, "guard_fired", [])),
-                "guard_reasons": list(getattr(skill, "guard_fired", [])), "stages": log, "world_s": round(world.time, 2),
-                "wall_s": round(time.perf_counter() - wall, 1)}
+        row = press_trial(seed=seed, method=method, condition=condition)
     except Exception as exc:  # a crash is a result too
-        return {"seed": seed, "condition": condition, "method": method, "success": False, "skill_said": "crash",
-                "reason": f"{type(exc).__name__}: {exc}", "guard_fired": 0, "stages": [], "world_s": None, "wall_s": None}
-    finally:
-        world.close()
+        row = {"success": False, "skill_said": "crash", "reason": f"{type(exc).__name__}: {exc}", "guard_fired": 0,
+               "stages": [], "world_s": None}
+    return {"seed": seed, "condition": condition, "method": method, **row, "wall_s": round(time.perf_counter() - wall, 1)}
 
 
 def inference_rate(n: int = 1000) -> dict:
@@ -106,10 +69,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "end_to_end"))
     args = ap.parse_args(argv)
     conditions = [c for c in args.conditions.split(",") if c]
-    import gymnasium as gym
-
     from sim.end_to_end.network import shipped
-    from sim.env import ENV_ID
 
     started = time.perf_counter()
     meta = json.loads(shipped("button").with_suffix(".json").read_text())
@@ -119,11 +79,7 @@ def main(argv=None) -> int:
     for condition in conditions:
         for seed in range(args.first_seed, args.first_seed + args.per_condition):
             for method in METHODS:
-                env = gym.make(ENV_ID, obs_mode="none")
-                try:
-                    row = press(env.unwrapped, seed, condition, method)
-                finally:
-                    env.close()
+                row = press(seed, condition, method)
                 result["rows"].append(row)
                 print(f"{condition:11s} seed {seed:2d} {method:10s} {'ok  ' if row['success'] else 'FAIL'} "
                       f"guard {row['guard_fired']} {row['wall_s']} s  {row['reason'][:110]}", file=sys.stderr, flush=True)

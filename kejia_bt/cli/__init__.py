@@ -32,7 +32,7 @@ from pathlib import Path
 from kejia_bt import __version__, plugins
 from kejia_bt.errors import KejiaError, one_line
 
-COMMANDS = ("plan", "check", "run", "render", "parse", "view", "replay", "eval")  # built in: kejia_bt.cli.<name>_cmd
+COMMANDS = ("plan", "check", "run", "render", "parse", "view", "replay", "eval", "trial")  # built in: kejia_bt.cli.<name>_cmd
 
 
 class _Parser(argparse.ArgumentParser):

@@ -144,42 +144,51 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
     status, outcome, reason, tb = "ok", None, "", ""
     result = None
     watch.start()
+    trial: dict | None = None
     try:
         try:
-            scenario = episode.scenario
-            if episode.generated is not None and scenario_text is None:
+            if episode.trial:
+                record.update({"trial_kind": episode.trial, "method": episode.method, "condition": episode.condition,
+                               "params": dict(episode.params)})
+                record["expected"] = {"outcome": "success", "reason": ""}
+                trial = _run_trial(episode)
+                outcome = "success" if trial.pop("success") else "failed"
+                reason = str(trial.pop("reason", ""))
+            else:
+                scenario = episode.scenario
+                if episode.generated is not None and scenario_text is None:
 
-                tree, gseed, index, low, high = episode.generated
-                generator = _generator(tree, gseed, (low, high), episode.limits)
-                made = time.perf_counter()
-                scenario_text = generator.case(index).text
-                record["scenario_text"] = scenario_text
-                record["generate_s"] = round(time.perf_counter() - made, 4)
-                start = time.perf_counter()  # the episode's own wall time starts now
-            if scenario_text is not None:
-                fd, name = tempfile.mkstemp(suffix=".toml", prefix="kejia-eval-")
-                with os.fdopen(fd, "w", encoding="utf-8") as f:
-                    f.write(scenario_text)
-                temp = Path(name)
-                scenario = str(temp)
-            expected, expected_reason = expected_of(scenario)
-            record["expected"] = {"outcome": expected, "reason": expected_reason}
-            os.environ["KEJIA_SEED"] = str(max(1, episode.seed))  # OMPL's seed in the simulated kitchen (not 0)
-            from kejia_bt.executive import Executive
-            from kejia_bt.trees import load_tree
-            from kejia_bt.worlds.registry import world_kind
+                    tree, gseed, index, low, high = episode.generated
+                    generator = _generator(tree, gseed, (low, high), episode.limits)
+                    made = time.perf_counter()
+                    scenario_text = generator.case(index).text
+                    record["scenario_text"] = scenario_text
+                    record["generate_s"] = round(time.perf_counter() - made, 4)
+                    start = time.perf_counter()  # the episode's own wall time starts now
+                if scenario_text is not None:
+                    fd, name = tempfile.mkstemp(suffix=".toml", prefix="kejia-eval-")
+                    with os.fdopen(fd, "w", encoding="utf-8") as f:
+                        f.write(scenario_text)
+                    temp = Path(name)
+                    scenario = str(temp)
+                expected, expected_reason = expected_of(scenario)
+                record["expected"] = {"outcome": expected, "reason": expected_reason}
+                os.environ["KEJIA_SEED"] = str(max(1, episode.seed))  # OMPL's seed in the simulated kitchen (not 0)
+                from kejia_bt.executive import Executive
+                from kejia_bt.trees import load_tree
+                from kejia_bt.worlds.registry import world_kind
 
-            py_trees.blackboard.Blackboard.clear()
-            root = load_tree(episode.tree)
-            world, seeded = _make_world(world_kind(episode.world), root, scenario, episode.limits.ticks_per_action,
-                                        episode.seed)  # (its physics may take a pooled grounding: no plans)
-            fresh_planners()  # the executive's planners ground afresh
-            record["seed_applied"] = seeded
-            executive = Executive(world, max_replans=episode.limits.max_replans, time_limit=episode.limits.time_limit)
-            if hasattr(world, "listeners"):
-                world.listeners.append(executive.emit)  # the people's acts join the run's events
-            result = executive.run(root)
-            outcome, reason = result.outcome.value, result.reason
+                py_trees.blackboard.Blackboard.clear()
+                root = load_tree(episode.tree)
+                world, seeded = _make_world(world_kind(episode.world), root, scenario, episode.limits.ticks_per_action,
+                                            episode.seed)  # (its physics may take a pooled grounding: no plans)
+                fresh_planners()  # the executive's planners ground afresh
+                record["seed_applied"] = seeded
+                executive = Executive(world, max_replans=episode.limits.max_replans, time_limit=episode.limits.time_limit)
+                if hasattr(world, "listeners"):
+                    world.listeners.append(executive.emit)  # the people's acts join the run's events
+                result = executive.run(root)
+                outcome, reason = result.outcome.value, result.reason
         finally:
             watch.stopped.set()
             if world is not None:
@@ -212,13 +221,16 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
     record.update({
         "status": status, "outcome": outcome, "reason": reason,
         "replans": result.replans if result else None, "ticks": result.ticks if result else None,
-        "world_time_s": round(world.time, 4) if world is not None and result is not None else None,
+        "world_time_s": (round(world.time, 4) if world is not None and result is not None
+                         else trial.pop("world_s", None) if trial is not None else None),
         "wall_s": round(wall, 4),
         "events": _summary(result.events) if result else {},
         "memory": {"before_mb": round(before, 1), "peak_mb": round(watch.peak, 1), "after_mb": round(after, 1),
                    "after_untrimmed_mb": round(untrimmed, 1),
                    "growth_mb": round(after - before, 1), "warmup": first},
     })
+    if trial is not None:
+        record["trial"] = trial  # the trial's own measurements
     if status == "ok" and not first and after - before > episode.limits.leak_mb:
         record["status"] = "leak"
         record["reason"] += f" (the worker kept {after - before:.0f} MB more after it)"
@@ -227,6 +239,19 @@ def run_episode(episode: Episode, scenario_text: str | None = None, *, first: bo
     if tb:
         record["traceback"] = tb[-8000:]
     return record
+
+
+def _run_trial(episode: Episode) -> dict:
+    """One trial (:mod:`kejia_bt.eval.trials`): its kind's run, what it returned (checked)."""
+    from kejia_bt.eval.trials import trial_kind
+
+    kind = trial_kind(episode.trial)
+    os.environ["KEJIA_SEED"] = str(max(1, episode.seed))
+    params = {**kind.params, **dict(episode.params)}
+    out = kind.run(seed=episode.seed, method=episode.method, condition=episode.condition, **params)
+    if not isinstance(out, dict) or not isinstance(out.get("success"), bool):
+        raise TypeError(f"trial kind {episode.trial!r} returned {type(out).__name__}, not a dict with success: bool")
+    return dict(out)
 
 
 def _generator(tree: str, seed: int, per_episode: tuple[int, int], limits):

@@ -89,6 +89,16 @@ def table(records: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def replay_command(r: dict) -> str:
+    """The command that runs a record's episode again alone."""
+    if r.get("trial_kind"):
+        params = "".join(f" --param {k}={v}" for k, v in sorted((r.get("params") or {}).items()))
+        return (f"kejia trial {r['trial_kind']} --method {r.get('method')} --condition {r.get('condition')} "
+                f"--seed {r['seed']}{params}")
+    return (f"kejia run {r['tree']} --world {r['world']} --seed {r['seed']}"
+            + (f" --scenario {r['scenario']}" if r.get("scenario") else ""))
+
+
 def write_report(records: list[dict], out: Path, *, title: str, command: str) -> tuple[Path, Path | None]:
     """``OUT/report.md`` (the table, the soak's memory, the worst episodes) and ``OUT/report.png``."""
     growth = memory_growth(records)
@@ -111,8 +121,7 @@ def write_report(records: list[dict], out: Path, *, title: str, command: str) ->
         for r in wrong[:20]:
             expected = r.get("expected", {}).get("outcome", "success")
             md.append(f"- `{r['id']}`: {r.get('status')} / {r.get('outcome')} (expected {expected}): "
-                      f"{(r.get('reason') or '')[:200]} — replay: `kejia run {r['tree']} --world {r['world']} "
-                      f"--seed {r['seed']}" + (f" --scenario {r['scenario']}" if r.get("scenario") else "") + "`")
+                      f"{(r.get('reason') or '')[:200]} — replay: `{replay_command(r)}`")
         md.append("")
     picture = _plot(records, out / "report.png", title)
     if picture:

@@ -172,7 +172,9 @@ def _duration(seconds: float) -> str:
 
 
 def _failed_record(episode: Episode, status: str, reason: str, tb: str, wall: float) -> dict:
-    return {"id": episode.id, "run": episode.run, "tree": episode.tree, "world": episode.world,
+    trial = ({"trial_kind": episode.trial, "method": episode.method, "condition": episode.condition,
+              "params": dict(episode.params)} if episode.trial else {})
+    return {**trial, "id": episode.id, "run": episode.run, "tree": episode.tree, "world": episode.world,
             "scenario": episode.scenario, "seed": episode.seed, "repeat": episode.repeat, "group": episode.group,
             "status": status, "outcome": None, "reason": reason, "replans": None, "ticks": None,
             "world_time_s": None, "wall_s": round(max(0.0, wall), 3), "events": {}, "memory": {}, "correct": False,

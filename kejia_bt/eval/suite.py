@@ -22,7 +22,16 @@
     repeat = 1                     # each episode this many times (a soak)
     workers = 1                    # the run's own long-lived workers, in order (default: the shared pool)
 
-The episodes of a run are its trees x worlds x (scenarios + generated cases) x seeds x repeat.
+    [[run]]
+    name = "table2"                # a trial instead of trees: one skill, by a method, under a condition
+    trial = "press"                # a trial kind (kejia_bt.eval.trials)
+    methods = ["open_loop", "end_to_end"]   # default: all the kind's
+    conditions = ["undisturbed"]   # default: all the kind's
+    params = { start_within_m = 2.0 }       # the kind's parameters
+    seeds = 15
+
+The episodes of a run are its trees x worlds x (scenarios + generated cases) x seeds x repeat,
+or, for a trial, its methods x conditions x seeds x repeat.
 Every fault is one located line (``suite.toml:12: [[run]] 2: 'seeds': ...``), exit 2.
 """
 
@@ -79,6 +88,10 @@ class Run:
     workers: int | None
     limits: Limits
     line: int
+    trial: str = ""  # a trial kind's name (then trees, worlds and scenarios are empty)
+    methods: tuple[str, ...] = ()
+    conditions: tuple[str, ...] = ()
+    params: tuple[tuple[str, object], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -96,6 +109,10 @@ class Episode:
     pool: str  # "" the shared pool, else the run's own workers
     generated: tuple[str, int, int, int, int] | None = None  # (tree, seed, index, low, high) of a generated case
     group: str = ""  # what the report groups it under
+    trial: str = ""  # a trial's episode: its kind, method, condition and parameters (tree and world "")
+    method: str = ""
+    condition: str = ""
+    params: tuple[tuple[str, object], ...] = ()
 
 
 @dataclass
@@ -109,6 +126,17 @@ class Suite:
         found: list[Episode] = []
         for run in self.runs:
             pool = run.name if run.workers else ""
+            if run.trial:
+                for method in run.methods:
+                    for condition in run.conditions:
+                        group = f"{run.name}: {run.trial} {method} {condition}"
+                        for seed in run.seeds:
+                            for rep in range(run.repeat):
+                                eid = f"{run.name}/{run.trial}/{method}/{condition}/s{seed}" + (f"/r{rep}" if run.repeat > 1 else "")
+                                found.append(Episode(eid, run.name, "", "", None, seed, rep, run.limits, pool,
+                                                     group=group, trial=run.trial, method=method,
+                                                     condition=condition, params=run.params))
+                continue
             per_tree: list[list[Episode]] = []
             for tree in run.trees:
                 stem = Path(tree).stem
@@ -144,7 +172,10 @@ def _relative(path: Path, root: Path) -> str:
 
 
 _SUITE_KEYS = {"description", "limits", "run"}
-_RUN_KEYS = {"name", "tree", "trees", "world", "worlds", "scenarios", "generate", "seeds", "repeat", "workers", "limits"}
+_RUN_KEYS = {"name", "tree", "trees", "world", "worlds", "scenarios", "generate", "seeds", "repeat", "workers", "limits",
+             "trial", "methods", "conditions", "params"}
+_TREE_KEYS = {"tree", "trees", "world", "worlds", "scenarios", "generate"}
+_TRIAL_KEYS = {"trial", "methods", "conditions", "params"}
 _GEN_KEYS = {"n", "per_episode", "seed"}
 MAX_EPISODES = 1_000_000
 
@@ -183,6 +214,59 @@ class _Reader:
                                 f"{key} must be a number from {low:g} to {high:g}, not {_kind(value)}", section)
             changes[key] = float(value)
         return replace(base, **changes)
+
+    def seeds(self, value, i: int) -> tuple[int, ...]:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return tuple(range(self.whole(value, i, "seeds", 1, MAX_EPISODES)))
+        if isinstance(value, dict):
+            if set(value) != {"from", "count"}:
+                raise self.fail(i, "seeds", "a table of seeds is { from = FIRST, count = N }")
+            first = self.whole(value["from"], i, "seeds", 0, 2**31 - 1)
+            return tuple(range(first, first + self.whole(value["count"], i, "seeds", 1, MAX_EPISODES)))
+        if isinstance(value, list) and value:
+            seeds = tuple(self.whole(s, i, "seeds", 0, 2**31 - 1) for s in value)
+            if len(set(seeds)) != len(seeds):
+                raise self.fail(i, "seeds", "a seed is listed twice")
+            return seeds
+        raise self.fail(i, "seeds", f"expected a count, a list of seeds or {{ from, count }}, not {_kind(value)}")
+
+    def trial(self, item: dict, i: int):
+        """(kind, methods, conditions, params) of a trial's run, each checked against the kind."""
+        from kejia_bt.eval.trials import TrialKindError, trial_kind
+
+        name = item["trial"]
+        if not isinstance(name, str):
+            raise self.fail(i, "trial", f"must be a trial kind's name, not {_kind(name)}")
+        try:
+            kind = trial_kind(name)
+        except TrialKindError as exc:
+            raise self.fail(i, "trial", str(exc)) from None
+        chosen = {}
+        for key, known in (("methods", kind.methods), ("conditions", kind.conditions)):
+            value = item.get(key, list(known))
+            values = [value] if isinstance(value, str) else value
+            if not isinstance(values, list) or not values or not all(isinstance(v, str) for v in values):
+                raise self.fail(i, key, f"expected a name or a list of names, not {_kind(value)}")
+            for v in values:
+                if v not in known:
+                    raise self.fail(i, key, f"{quoted(v, 40)} is not one of the {name} trial's {key} ({', '.join(known)})")
+            if len(set(values)) != len(values):
+                raise self.fail(i, key, "a name is listed twice")
+            chosen[key] = tuple(values)
+        params = item.get("params", {})
+        if not isinstance(params, dict):
+            raise self.fail(i, "params", f"must be a table, not {_kind(params)}")
+        for key, value in params.items():
+            if key not in kind.params:
+                raise self.fail(i, "params", f"the {name} trial has no parameter {quoted(key, 40)} "
+                                             f"(it has: {', '.join(kind.params) or 'none'})")
+            default = kind.params[key]
+            number = isinstance(default, (int, float)) and not isinstance(default, bool)
+            if (number and (isinstance(value, bool) or not isinstance(value, (int, float)))) or \
+                    (not number and type(value) is not type(default)):
+                word = "a number" if number else {bool: "true or false", str: "a string"}.get(type(default), type(default).__name__)
+                raise self.fail(i, "params", f"{key} must be {word}, not {_kind(value)}")
+        return name, chosen["methods"], chosen["conditions"], tuple(sorted(params.items()))
 
     def paths(self, value, index: int, key: str, folder: Path, root: Path, *, none_ok: bool = False) -> tuple[str | None, ...]:
         items = [value] if isinstance(value, str) else value
@@ -250,6 +334,29 @@ def load_suite(path: str | Path, root: Path | None = None) -> Suite:
         if name in names:
             raise read.fail(i, "name", f"{quoted(name)} names another run too")
         names.add(name)
+        if "trial" in item:
+            both = sorted(set(item) & _TREE_KEYS)
+            if both:
+                raise read.fail(i, both[0], "a trial's run names no trees, worlds, scenarios or generated cases")
+            trial = read.trial(item, i)
+        else:
+            extra = sorted(set(item) & (_TRIAL_KEYS - {"trial"}))
+            if extra:
+                raise read.fail(i, extra[0], "only a trial's run (trial = \"...\") has methods, conditions or params")
+            trial = None
+        seeds = read.seeds(item.get("seeds", [0]), i)
+        repeat = read.whole(item.get("repeat", 1), i, "repeat", 1, MAX_EPISODES)
+        workers = read.whole(item["workers"], i, "workers", 1, 4096) if "workers" in item else None
+        limits = read.limits(item.get("limits", {}), base, i, "run")
+        if trial is not None:
+            kind, methods, conditions, params = trial
+            run = Run(name, (), (), (), None, seeds, repeat, workers, limits, read.lines.line("run", i),
+                      trial=kind, methods=methods, conditions=conditions, params=params)
+            total += len(methods) * len(conditions) * len(seeds) * repeat
+            if total > MAX_EPISODES:
+                raise read.fail(i, None, f"the suite has more than {MAX_EPISODES:,} episodes")
+            suite.runs.append(run)
+            continue
         if ("tree" in item) == ("trees" in item):
             raise read.fail(i, None, "give exactly one of 'tree' or 'trees'")
         key = "tree" if "tree" in item else "trees"
@@ -286,23 +393,6 @@ def load_suite(path: str | Path, root: Path | None = None) -> Suite:
             generate = Generate(n, (pe[0], pe[1]), gseed)
         if not scenarios and generate is None:
             scenarios = (None,)
-        seeds_value = item.get("seeds", [0])
-        if isinstance(seeds_value, int) and not isinstance(seeds_value, bool):
-            seeds = tuple(range(read.whole(seeds_value, i, "seeds", 1, MAX_EPISODES)))
-        elif isinstance(seeds_value, dict):
-            if set(seeds_value) != {"from", "count"}:
-                raise read.fail(i, "seeds", "a table of seeds is { from = FIRST, count = N }")
-            first = read.whole(seeds_value["from"], i, "seeds", 0, 2**31 - 1)
-            seeds = tuple(range(first, first + read.whole(seeds_value["count"], i, "seeds", 1, MAX_EPISODES)))
-        elif isinstance(seeds_value, list) and seeds_value:
-            seeds = tuple(read.whole(s, i, "seeds", 0, 2**31 - 1) for s in seeds_value)
-            if len(set(seeds)) != len(seeds):
-                raise read.fail(i, "seeds", "a seed is listed twice")
-        else:
-            raise read.fail(i, "seeds", f"expected a count, a list of seeds or {{ from, count }}, not {_kind(seeds_value)}")
-        repeat = read.whole(item.get("repeat", 1), i, "repeat", 1, MAX_EPISODES)
-        workers = read.whole(item["workers"], i, "workers", 1, 4096) if "workers" in item else None
-        limits = read.limits(item.get("limits", {}), base, i, "run")
         run = Run(name, tuple(t for t in trees if t), tuple(worlds), scenarios, generate, seeds, repeat, workers,
                   limits, read.lines.line("run", i))
         total += len(run.trees) * len(worlds) * (len(scenarios) + (generate.n if generate else 0)) * len(seeds) * repeat
