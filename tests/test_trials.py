@@ -54,7 +54,7 @@ def _suite(tmp_path, body: str):
 def test_a_trial_run_is_methods_by_conditions_by_seeds(toy_kind, tmp_path):
     suite = load_suite(_suite(tmp_path, 'conditions = ["far"]\nparams = { reach = 0.7 }\nseeds = 3\n'), tmp_path)
     episodes = suite.episodes(tmp_path / "out", tmp_path)
-    assert [e.id for e in episodes] == [f"t/toy/{m}/far/s{s}" for m in ("long", "short") for s in range(3)]
+    assert [e.id for e in episodes] == [f"t/toy/{m}/far/s{s}" for s in range(3) for m in ("long", "short")]
     assert {e.params for e in episodes} == {(("reach", 0.7),)}
     assert episodes[0].group == "t: toy long far"
 

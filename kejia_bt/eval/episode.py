@@ -104,6 +104,18 @@ def _summary(events) -> dict:
     latencies = [e.latency_s for e in events if e.event_type == "Replanned"]
     if latencies:
         out["replan_latency_s"] = {"mean": sum(latencies) / len(latencies), "max": max(latencies)}
+    out["plans"] = [{"tick": e.tick, "reason": e.reason, "actions": list(e.actions)}
+                    for e in events if e.event_type == "PlanMade"][:12]
+    out["failed_steps"] = [e.action for e in events if e.event_type == "StepFinished" and e.status == "failure"][:20]
+    # how long after each disturbance the robot noticed something (a conflict, or a belief
+    # corrected with the plan kept): world seconds and ticks, None if it never did
+    noticed = [e for e in events if e.event_type in ("ConflictDetected", "BeliefUpdated")]
+    delays = []
+    for d in (e for e in events if e.event_type == "Disturbance"):
+        first = next((e for e in noticed if e.tick >= d.tick), None)
+        delays.append(None if first is None else {"s": round(first.time - d.time, 3), "ticks": first.tick - d.tick})
+    if delays:
+        out["noticed_after"] = delays[:20]
     return out
 
 

@@ -126,11 +126,11 @@ class Suite:
         found: list[Episode] = []
         for run in self.runs:
             pool = run.name if run.workers else ""
-            if run.trial:
-                for method in run.methods:
+            if run.trial:  # seed by seed (a kitchen's methods and conditions side by side: a part run compares)
+                for seed in run.seeds:
                     for condition in run.conditions:
-                        group = f"{run.name}: {run.trial} {method} {condition}"
-                        for seed in run.seeds:
+                        for method in run.methods:
+                            group = f"{run.name}: {run.trial} {method} {condition}"
                             for rep in range(run.repeat):
                                 eid = f"{run.name}/{run.trial}/{method}/{condition}/s{seed}" + (f"/r{rep}" if run.repeat > 1 else "")
                                 found.append(Episode(eid, run.name, "", "", None, seed, rep, run.limits, pool,

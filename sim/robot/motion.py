@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import time
 import weakref
+import zlib
 
 import numpy as np
 from ompl import base as ob
@@ -77,6 +78,7 @@ class ArmMotionPlanner:
         self.simplified = False
         self.work = 0  # collision checks made (states, and edges in one batched call each): the search's clock
         self._ss = self._keep = self._validator = self._space = None  # OMPL's problem while searching (see release)
+        self._reseed = False
         if not self.goals:
             hits = {f"{c.a}-{c.b}" for g in goals if self._inside(g) for c in checker.contacts(g)} \
                 if hasattr(checker, "contacts") else set()
@@ -137,7 +139,9 @@ class ArmMotionPlanner:
         if hasattr(planner, "setRange"):
             planner.setRange(0.5)
         ss.setPlanner(planner)
+        reseed_ompl(self.start, *self.goals, [self.resolution, 0.0])  # (the path simplifier's random numbers)
         ss.setup()
+        self._reseed = True  # (the planner's sampler is made at its first search: seeded then)
         self._ss = ss
         self._keep = (s0, goal, planner, si)  # nanobind: keep the states alive with the problem
 
@@ -177,6 +181,9 @@ class ArmMotionPlanner:
         t0 = time.perf_counter()
         ss = self._ss
         if not ss.haveExactSolutionPath():
+            if self._reseed:
+                reseed_ompl(self.start, *self.goals, [self.resolution, 1.0])
+                self._reseed = False
             until = self.work + max(1, int(self.checks_per_step[self.batched] * budget / 0.05))
             ss.solve(ob.PlannerTerminationCondition(lambda: self.work >= until))
             self.planning_s += time.perf_counter() - t0
@@ -226,6 +233,24 @@ class ArmMotionPlanner:
             self.failure = f"no collision-free path found in {timeout:.0f} s"
             self.release()
         return self.path
+
+
+def reseed_ompl(*problem) -> None:
+    """Seed OMPL's random numbers from ``$KEJIA_SEED`` and ``problem`` (the start, the goals, the
+    resolution): the random generators OMPL makes next (a planner's sampler, a path simplifier)
+    depend on the problem alone, not on what was planned before in the process. Seeded once per
+    process instead, an episode in a long-lived ``kejia eval`` worker found other paths than the
+    same episode run alone (the case study's scenario 2, seed 0: no IK from 50 stances in the
+    worker, success alone), so a failure could not be replayed. (OMPL's generator of seeds is
+    reseeded: generators made before keep their numbers; OMPL says so in an error, kept quiet.)"""
+    from ompl import util as ou
+
+    base = max(1, int(os.environ.get("KEJIA_SEED", "1")))
+    values = np.round(np.concatenate([np.ravel(np.asarray(p, float)) for p in problem]), 4) + 0.0  # (no -0.0)
+    seed = zlib.crc32(values.tobytes(), base & 0xFFFFFFFF) % (2**31 - 2) + 1  # (OMPL: not 0)
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed))
+    ou.setLogLevel(ou.LOG_WARN)
 
 
 _SEEDED = False

@@ -72,3 +72,34 @@ def test_the_planner_leaves_its_start_and_goals_as_they_were():
     assert planner.path is not None
     assert np.array_equal(TUCK_ARM, before)
     assert np.array_equal(start, [0.0, 0.0, 3.0, 0.5, 3.0, 0.5, 3.0])
+
+
+def test_a_path_does_not_depend_on_what_was_planned_before_it_in_the_process():
+    """Each planner seeds OMPL from the seed and its own problem: an episode in a long-lived
+    kejia eval worker plans what the same episode plans alone (seeded once per process, the
+    case study's scenario 2 failed in a worker and succeeded replayed alone)."""
+    import numpy as np
+
+    from sim.robot.motion import ArmMotionPlanner
+
+    class Slab:
+        def is_free(self, q):
+            q = np.asarray(q)
+            return not (abs(q[0]) < 0.25 and abs(q[1]) < 0.9)
+
+        def path_free(self, a, b, resolution=0.03, valid=None):
+            n = max(2, int(np.ceil(np.abs(b - a).max() / resolution)) + 1)
+            check = valid or self.is_free
+            return all(check(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n))
+
+    start = np.array([-0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
+    goal = np.array([0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
+
+    def plan(s, g):
+        path = ArmMotionPlanner(Slab(), s, [g]).solve(timeout=60.0)
+        assert path is not None
+        return [list(map(float, q)) for q in path]
+
+    alone = plan(start, goal)
+    plan(start + [0.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0], goal - [0.0, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0])  # another problem first
+    assert len(alone) > 2 and plan(start, goal) == alone

@@ -1,0 +1,80 @@
+"""``kejia experiment NAME``: one of the paper's experiments re-run in the simulated kitchen.
+
+A plugin command of ``kejia`` (entry point ``experiment`` of ``kejia_bt.commands``)::
+
+    kejia experiment table2 [--quick] [--workers N] [--address auto] [--out FOLDER] [--limit N]
+    kejia experiment --list
+
+Runs the experiment's suite with ``kejia eval`` (its episodes' records in ``FOLDER/NAME/``,
+resumed by the same command after a crash or Ctrl-C), then writes ``FOLDER/NAME.md`` (our figures
+beside the paper's, the command, the seeds, the commit) and ``FOLDER/NAME.png``. FOLDER is
+``bench/results/paper`` (``bench/results/paper/quick`` with ``--quick``). Exit 0 when the report
+is written, 2 for a bad name or flag.
+"""
+
+from __future__ import annotations
+
+import importlib
+import shlex
+import sys
+from pathlib import Path
+
+from kejia_bt.errors import KejiaError, close_matches, one_line
+from kejia_bt.inputs import whole_number
+
+
+def add_parser(sub) -> None:
+    from sim.experiments import EXPERIMENTS
+
+    p = sub.add_parser("experiment", help="re-run one of the paper's experiments in the simulated kitchen")
+    p.add_argument("name", nargs="?", metavar="NAME", help=f"one of: {', '.join(EXPERIMENTS)}")
+    p.add_argument("--quick", action="store_true", help="the reduced suite (minutes), for a check")
+    p.add_argument("--workers", type=whole_number(1, 4096), metavar="N", help="workers (default: one per core)")
+    p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster: auto, or ray://HOST:PORT")
+    p.add_argument("--out", metavar="FOLDER", help="where the report goes (default bench/results/paper, or its quick/)")
+    p.add_argument("--limit", type=whole_number(1, 1_000_000), metavar="N", help="only the suite's first N episodes")
+    p.add_argument("--list", action="store_true", help="the experiments and their suites")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from sim.experiments import EXPERIMENTS, RESULTS
+    from sim.experiments.report import Context
+
+    if args.list or not args.name:
+        for e in EXPERIMENTS.values():
+            print(f"{e.name}: {e.title}\n  suite {e.suite.relative_to(RESULTS.parents[2])}, quick "
+                  f"{e.quick.relative_to(RESULTS.parents[2])}")
+        return 0
+    if args.name not in EXPERIMENTS:
+        raise KejiaError(f"no experiment {one_line(args.name, 40)!r}{close_matches(args.name, EXPERIMENTS)} "
+                         f"(experiments: {', '.join(EXPERIMENTS)})")
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        raise KejiaError("kejia experiment needs Ray: pip install -e '.[eval]'") from None
+    from kejia_bt.eval.runner import Options, evaluate
+    from kejia_bt.eval.suite import load_suite
+
+    exp = EXPERIMENTS[args.name]
+    suite_path = exp.quick if args.quick else exp.suite
+    folder = Path(args.out) if args.out else (RESULTS / "quick" if args.quick else RESULTS)
+    if folder.exists() and not folder.is_dir():
+        raise KejiaError(f"--out {folder}: is a file, not a folder")
+    suite = load_suite(suite_path)
+    records_dir = folder / exp.name
+    records = evaluate(suite, Options(out=records_dir, address=args.address, workers=args.workers, limit=args.limit))
+    if not records:
+        raise KejiaError(f"{exp.name}: no episode finished; nothing to report")
+    command = "kejia " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["experiment"] else \
+        f"kejia experiment {exp.name}" + (" --quick" if args.quick else "")
+    ctx = Context(title=exp.title, command=command, suite=suite_path, quick=args.quick,
+                  out=folder / f"{exp.name}.md", picture=folder / f"{exp.name}.png",
+                  records_path=records_dir / "results.jsonl")
+    from sim.experiments.report import header
+
+    module = importlib.import_module(f"sim.experiments.{exp.module}")
+    lines = header(ctx, records) + module.report(records, ctx)
+    ctx.out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print(f"wrote {ctx.out} and {ctx.picture}")
+    return 0

@@ -1,0 +1,71 @@
+"""The paper experiments' reports (no simulator: records made by hand): Table 2's cells put our
+counts beside the paper's, and say which of the paper's methods are not built or not run; the
+case study counts an episode only when it succeeded and shows what the paper's scenario
+describes (the conflict detected and the replan made)."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("matplotlib", reason="the reports draw their figures with matplotlib")
+
+from sim.experiments import case_study, table2  # noqa: E402
+from sim.experiments.report import Context, header  # noqa: E402
+
+
+def _ctx(tmp_path, name: str) -> Context:
+    return Context(title=name, command=f"kejia experiment {name}", suite=tmp_path / "s.toml", quick=False,
+                   out=tmp_path / f"{name}.md", picture=tmp_path / f"{name}.png", records_path=tmp_path / "r.jsonl")
+
+
+def _press(method, condition, seed, ok, **trial):
+    return {"id": f"table2/press/{method}/{condition}/s{seed}", "seed": seed, "method": method, "condition": condition,
+            "trial_kind": "press", "params": {}, "status": "ok", "outcome": "success" if ok else "failed",
+            "reason": "" if ok else "press: the display shows idle, not heating", "started": 100.0 + seed,
+            "wall_s": 20.0, "trial": {"guard_fired": trial.get("guard", 0), "false_success": False}}
+
+
+def test_table2_puts_each_count_beside_the_paper_s(tmp_path):
+    records = [_press("open_loop", "pushed", s, s < 1) for s in range(3)]
+    records += [_press("end_to_end", "pushed", s, True, guard=s) for s in range(3)]
+    lines = table2.report(records, _ctx(tmp_path, "table2"))
+    text = "\n".join(lines)
+    assert "| Open-loop (depth camera -> computed pose) | 1/3 (6-79 %); paper 3 | 1/3 (6-79 %); paper 3 |" in text
+    assert "| Ours (the end-to-end layer, Algorithm 3) | 3/3 (44-100 %); paper 14 |" in text
+    assert "Not built yet (the press trial has no such method): Closed-loop" in text
+    assert "guard fired in 2 of 3 presses (3 times in all)" in text
+    assert "open_loop, 2x: press: the display shows idle" in text
+    assert "kejia trial press --method open_loop --condition pushed --seed 1" in text
+    assert (tmp_path / "table2.png").stat().st_size > 1000
+    head = "\n".join(header(_ctx(tmp_path, "table2"), records))
+    assert "6 episodes" in head and "(seeds 0-2;" in head
+
+
+def _episode(scenario, seed, outcome="success", conflicts=(), plans=(), beliefs=0):
+    return {"id": f"case_study/popcorn/sapien/{scenario}/s{seed}", "seed": seed, "tree": "trees/popcorn.xml",
+            "world": "sapien", "scenario": f"scenarios/{scenario}.toml", "status": "ok", "outcome": outcome,
+            "reason": "the goal holds" if outcome == "success" else "put_in(cup,oven) failed twice in a row the same way",
+            "replans": len(plans), "world_time_s": 150.0, "started": 0.0, "wall_s": 60.0,
+            "events": {"conflicts": list(conflicts), "counts": {"BeliefUpdated": beliefs},
+                       "plans": [{"actions": ["navigate(counter)", "open(oven)"]}] + [{"actions": p} for p in plans],
+                       "noticed_after": [{"s": 0.4, "ticks": 8}]}}
+
+
+def test_the_case_study_counts_an_episode_only_when_it_ends_as_the_paper_describes(tmp_path):
+    s3 = "scenario3_door_closed_before_put_in"
+    replaced = ["place(cup,counter)", "open(oven)", "grasp(cup)", "put_in(cup,oven)"]
+    good = _episode(s3, 0, conflicts=["put_in(cup,oven): action_failed"], plans=[replaced])
+    no_replan = _episode(s3, 1, conflicts=["put_in(cup,oven): action_failed"], plans=[["put_in(cup,oven)"]])
+    gave_up = _episode(s3, 2, outcome="gave up", conflicts=["put_in(cup,oven): action_failed"], plans=[replaced])
+    s6 = "scenario6_open_fails"
+    opened_again = _episode(s6, 0, conflicts=["open(oven): action_failed"], plans=[["open(oven)", "navigate(table)"]])
+    assert case_study.as_described(good) and case_study.as_described(opened_again)
+    assert not case_study.as_described(no_replan) and not case_study.as_described(gave_up)
+    lines = case_study.report([good, no_replan, gave_up, opened_again], _ctx(tmp_path, "case-study"))
+    text = "\n".join(lines)
+    assert "**2 of 4 episodes** ended as the paper describes" in text
+    row = next(line for line in lines if line.startswith("| scenario3 |"))
+    assert row.endswith("| 2/3 (21-94 %) | 1/3 | 1.0 | 0.40 s, 0.40 s | 150 |"), row
+    assert "scenario3 seed 1: ok / success: succeeded, without what the scenario shows" in text
+    assert f"--scenario scenarios/{s3}.toml" in text
+    assert (tmp_path / "case-study.png").stat().st_size > 1000
