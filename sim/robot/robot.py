@@ -68,6 +68,9 @@ class Robot:
         self.dt = float(self._env.control_timestep)
         self.tick = 0
         self.faults = Faults(seed=seed)
+        #: a fiducial marker on the gripper (sim.robot.marker.GripperMarker), for the closed-loop
+        #: press that servos on it; None: the robot has none (it is not on the real KeJia)
+        self.marker = None
         self.ctl = Controllers()
         q = self.qpos()
         self.ctl.arm = q[Q_ARM].copy()

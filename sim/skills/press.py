@@ -10,6 +10,9 @@ RRT reach), then close in:
   push past the contact. Its confidence guard may hand back to planning (a fresh look);
 * ``method = "open_loop"`` (the paper's baseline): advance along the perceived button's axis
   until the arm meets resistance (:class:`~sim.skills.primitives.Approach`);
+* ``method = "marker"`` (the paper's closed-loop baseline): the same approach, corrected every
+  control step by a marker on the gripper seen by the head camera
+  (:class:`~sim.skills.marker_approach.MarkerApproach`; the robot needs ``robot.marker``);
 
 then back off, tuck the arm, and check the display (heating, or already done, is success).
 Without the button's weights (or torch) the end-to-end method falls back to the open loop.
@@ -37,13 +40,22 @@ class Press(ArmSkill):
     contact_error = 0.01  # rad of arm joint tracking error that means contact
     timeout = 40.0
     redock = False
-    #: how the last centimetres are closed: "end_to_end" (Algorithm 3 on the gripper camera) or
-    #: "open_loop" (along the perceived axis until resistance: the paper's baseline)
+    #: how the last centimetres are closed: "end_to_end" (Algorithm 3 on the gripper camera),
+    #: "open_loop" (along the perceived axis until resistance: the paper's baseline) or "marker"
+    #: (that approach closed on a marker on the gripper: the paper's closed-loop baseline)
     method = "end_to_end"  # (bench/results/end_to_end.md: 45/45 presses, the open loop 20/45 in the same kitchens)
     servo_start = 0.04  # m in front of the perceived button where the end-to-end stage starts
 
     def closing(self, approach: Approach, button, front):
         """The primitives that close the last centimetres (see :attr:`method`)."""
+        if self.method == "marker":  # the closed-loop baseline: a marker on the gripper, seen by the head
+            from sim.skills.marker_approach import MarkerApproach
+
+            marker = getattr(self.robot, "marker", None)
+            if marker is None:
+                raise ValueError("press by the marker needs a marker on the gripper (sim.robot.marker.GripperMarker)")
+            return [MarkerApproach(marker, approach.point, approach.axis, "approach", start=approach.offset,
+                                   reach=approach.reach, speed=approach.speed, contact_error=approach.contact_error)]
         if self.method == "end_to_end" and _weights_ready():
             from sim.end_to_end.servo import Servo
 

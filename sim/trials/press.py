@@ -2,8 +2,10 @@
 by a method, under a condition, in the kitchen of a seed.
 
 Methods (:attr:`sim.skills.press.Press.method`): ``open_loop`` (the perceived button's pose,
-then along its axis until resistance: the paper's baseline) and ``end_to_end`` (ours: Algorithm
-3 on the gripper camera for the last centimetres).
+then along its axis until resistance: the paper's baseline), ``marker`` (that approach closed
+on an ArUco marker on the gripper seen by the head camera: the paper's closed-loop baseline; the
+marker is put on the gripper for these trials only) and ``end_to_end`` (ours: Algorithm 3 on
+the gripper camera for the last centimetres).
 
 Conditions:
 
@@ -25,7 +27,7 @@ import numpy as np
 
 from sim.trials.common import kitchen, run_skill, start_near
 
-METHODS = ("open_loop", "end_to_end")
+METHODS = ("open_loop", "marker", "end_to_end")
 CONDITIONS = ("undisturbed", "pushed", "cameras")
 PARAMS = {"start_within_m": 0.0, "limit_s": 90.0}  # (the trial's parameters, their defaults)
 
@@ -66,6 +68,10 @@ def press_trial(seed: int, method: str, condition: str, start_within_m: float = 
                         "world_s": round(world.time, 2)}
         else:
             at(world, "counter")
+        if method == "marker":
+            from sim.robot.marker import GripperMarker
+
+            world.robot.marker = GripperMarker(world.env)
         during = disturb(world, condition)
         t0 = world.time
         skill = world.skill("press(button)")
@@ -77,4 +83,15 @@ def press_trial(seed: int, method: str, condition: str, start_within_m: float = 
                 "skill_said": said, "false_success": said == "success" and not heats,
                 "guard_fired": len(getattr(skill, "guard_fired", [])), "guard_reasons": list(getattr(skill, "guard_fired", [])),
                 "stages": list(getattr(skill, "end_to_end_log", [])), "press_world_s": round(world.time - t0, 2),
+                **_marker_counts(skill),
                 "world_s": round(world.time, 2)}
+
+
+def _marker_counts(skill) -> dict:
+    """How often the marker approach saw the marker (its pictures), for the closed-loop method."""
+    from sim.skills.marker_approach import MarkerApproach
+
+    steps = [p for p in getattr(skill, "steps", []) if isinstance(p, MarkerApproach)]
+    if not steps:
+        return {}
+    return {"marker_seen": sum(p.sightings for p in steps), "marker_missed": sum(p.misses for p in steps)}
