@@ -422,6 +422,12 @@ class Belief:
             candidates = [p for p in self.places if p not in in_view and f"on({obj},{p})" in self.planner.fluents]
             if candidates:
                 mem.add(f"on({obj},{min(candidates, key=lambda p: self._place_seen_at.get(p, -math.inf))})")
+                # where it was seen last is not where it is sought: a look there judges it by the
+                # place's top (_should_see), and a grasp does not reach for the old spot (the cup
+                # gone from the counter, sought on the table, was reached for on the counter from
+                # 37 stances round the table: "no IK")
+                self.positions.pop(obj, None)
+                self.sightings.forget(obj)
 
     def _should_see(self, frame: Frame, obj: str, unknown=(), place: str = "") -> bool:
         """Whether this look would have recognised ``obj`` where it is believed to be (not seeing

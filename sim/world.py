@@ -112,6 +112,9 @@ class SapienWorld:
         self.gym_env, self.env = env, env.unwrapped
         self.gym_env.reset(seed=seed)
         self.seed = seed
+        from sim.robot.motion import set_planning_seed
+
+        set_planning_seed(seed)  # (the arm's RRT paths: the same kitchen seed, the same paths, alone or in a worker)
         self.robot = Robot(self.gym_env, seed=seed)
         self.dt = self.robot.dt
         known = {f[len("robot_at("):-1] for f in self.planner.fluents if f.startswith("robot_at(")}

@@ -235,9 +235,21 @@ class ArmMotionPlanner:
         return self.path
 
 
+_PLANNING_SEED: int | None = None
+
+
+def set_planning_seed(seed: int) -> None:
+    """The seed every planner of this process seeds from from now on (the simulated kitchen's
+    seed: :class:`sim.world.SapienWorld` sets it); before any, ``$KEJIA_SEED`` (default 1).
+    ``kejia run --seed 3`` once planned with seed 1 while ``kejia eval`` planned the same
+    episode with 3: a failing episode did not fail replayed alone."""
+    global _PLANNING_SEED
+    _PLANNING_SEED = max(1, int(seed))
+
+
 def reseed_ompl(*problem) -> None:
-    """Seed OMPL's random numbers from ``$KEJIA_SEED`` and ``problem`` (the start, the goals, the
-    resolution): the random generators OMPL makes next (a planner's sampler, a path simplifier)
+    """Seed OMPL's random numbers from the planning seed (:func:`set_planning_seed`) and
+    ``problem`` (the start, the goals, the resolution): the random generators OMPL makes next (a planner's sampler, a path simplifier)
     depend on the problem alone, not on what was planned before in the process. Seeded once per
     process instead, an episode in a long-lived ``kejia eval`` worker found other paths than the
     same episode run alone (the case study's scenario 2, seed 0: no IK from 50 stances in the
@@ -245,7 +257,7 @@ def reseed_ompl(*problem) -> None:
     reseeded: generators made before keep their numbers; OMPL says so in an error, kept quiet.)"""
     from ompl import util as ou
 
-    base = max(1, int(os.environ.get("KEJIA_SEED", "1")))
+    base = _PLANNING_SEED if _PLANNING_SEED is not None else max(1, int(os.environ.get("KEJIA_SEED", "1")))
     values = np.round(np.concatenate([np.ravel(np.asarray(p, float)) for p in problem]), 4) + 0.0  # (no -0.0)
     seed = zlib.crc32(values.tobytes(), base & 0xFFFFFFFF) % (2**31 - 2) + 1  # (OMPL: not 0)
     ou.setLogLevel(ou.LOG_NONE)

@@ -35,7 +35,28 @@ class Grasp(ArmSkill):
     servo_start = 0.04  # m in front of the grasp where the end-to-end loop starts
 
     def look_target(self):
-        return self.belief.positions.get(self.args[0])
+        pos = self._where_believed()
+        if pos is not None:
+            return pos
+        region = self.kitchen.surface(self.navigation_place())
+        if region is None:
+            return self.belief.positions.get(self.args[0])
+        return np.array([sum(region.x) / 2, sum(region.y) / 2, region.height])  # (the place's top: look for it)
+
+    #: m beyond the place's top an object's spot may lie and still be on it (a cup at the edge)
+    on_place_margin = 0.10
+
+    def _where_believed(self):
+        """Where the object was last seen, when that is on the place the robot stands at (else
+        None: it was seen elsewhere, and is believed here only by a search, or not at all)."""
+        pos = self.belief.positions.get(self.args[0])
+        region = self.kitchen.surface(self.navigation_place())
+        if pos is None or region is None:
+            return pos
+        m = self.on_place_margin
+        if region.x[0] - m <= pos[0] <= region.x[1] + m and region.y[0] - m <= pos[1] <= region.y[1] + m:
+            return pos
+        return None
 
     def stance_reach(self):
         t = self.template(self.args[0])
@@ -61,9 +82,9 @@ class Grasp(ArmSkill):
 
     def script(self):
         (obj,) = self.args
-        pos = self.belief.positions.get(obj)
-        if pos is None:
-            return f"{obj} not seen"
+        pos = self._where_believed()
+        if pos is None:  # (its last spot elsewhere: grasping there from here had no IK from any stance)
+            return f"{obj} not seen on the {self.navigation_place()}"
         x, y, _ = self.stance_base()
         a = np.array([pos[0] - x, pos[1] - y, 0.0])
         a /= np.linalg.norm(a)

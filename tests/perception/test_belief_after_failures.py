@@ -1,6 +1,8 @@
-"""A skill that finds the oven's door too little open for the hand tells the belief, and the next
-plan opens the door (no simulator: the belief's memory and the kitchen's planner). In the case
-study's scenario 3 (a person shuts the door as the robot, cup in hand, is about to put it in),
+"""What the belief holds after a skill found the world not as believed, so that the next plan
+differs (no simulator: the belief's memory and the kitchen's planner).
+
+A skill that finds the oven's door too little open for the hand tells the belief, and the next
+plan opens the door. In the case study's scenario 3 (a person shuts the door as the robot, cup in hand, is about to put it in),
 put_in read the door shut with the carried cup in front of it, a look that does not change the
 believed door, so the replan was the refused put_in again and the episode gave up."""
 
@@ -9,9 +11,11 @@ from __future__ import annotations
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
+
 from kejia_bt.planning.planner import Planner
 from kejia_bt.planning.state import WorldState
-from sim.belief import Belief
+from sim.belief import Belief, Sightings
 
 ROOT = Path(__file__).resolve().parents[2]
 KITCHEN = (str(ROOT / "domains" / "kitchen.lp"), str(ROOT / "domains" / "instances" / "popcorn.lp"))
@@ -42,3 +46,23 @@ def test_a_door_in_the_way_is_believed_shut_and_the_next_plan_opens_it():
     actions = list(plan.actions)
     assert "open(oven)" in actions
     assert actions.index("open(oven)") < actions.index("put_in(cup,oven)")
+
+
+def test_an_object_gone_from_its_place_is_sought_elsewhere_without_its_old_spot():
+    """The cup gone from the counter is sought on the table: its last spot, on the counter, is
+    forgotten, so a look at the table judges it by the table's top and the grasp there does not
+    reach for the counter (the case study's scenario 1, seed 3: "no IK for the pre-grasp from
+    37 stances round the table", twice, and the episode gave up)."""
+    planner = Planner(*KITCHEN)
+    b = _belief(planner)
+    b.memory = {"robot_at(counter)", "outagent(cup)", "outagent(bottle)", "on(bottle,counter)", "on(pen,table)",
+                "outagent(pen)", "on(box,table)", "outagent(box)", "door_open(oven)"}  # the cup: on nothing now
+    b.places = ["table", "counter"]
+    b.robot = SimpleNamespace(held=None, holding=lambda: None)
+    b.last_percept = SimpleNamespace(seen_places=["counter"])
+    b._looked_at, b._search_seen_at, b._place_seen_at = 5.0, None, {}
+    b.positions = {"cup": np.array([0.3, -2.1, 0.85]), "pen": np.array([0.1, 1.2, 0.74])}
+    b.sightings = Sightings()
+    b._search(b.memory)
+    assert "on(cup,table)" in b.memory
+    assert "cup" not in b.positions and "pen" in b.positions
