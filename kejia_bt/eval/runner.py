@@ -64,6 +64,7 @@ class _Worker:
 
         self.count = 0
         self.thread: int | None = None
+        self.commit = _commit()  # the code this worker runs (it imports it once: later edits are not in it)
 
     def run(self, episode: Episode, scenario_text: str | None) -> dict:
         from kejia_bt.eval.episode import run_episode
@@ -71,6 +72,8 @@ class _Worker:
         self.thread = threading.get_ident()
         record = run_episode(episode, scenario_text, first=self.count == 0)
         record["worker_episode"] = self.count
+        if self.commit:
+            record["commit"] = self.commit
         record["niceness"] = _niceness()
         self.count += 1
         self.thread = None
@@ -337,6 +340,20 @@ def _start_ray(ray, options: Options, root: Path, cpus: int | None = None) -> No
 
         where = f"--address {options.address}" if options.address else "a local Ray"
         raise KejiaError(f"{where}: Ray does not start: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}") from None
+
+
+def _commit() -> str:
+    """The working folder's git commit (``+dirty`` with local changes to tracked files), or ''."""
+    import subprocess
+
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True,
+                              timeout=5).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, timeout=5).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return head + ("+dirty" if head and dirty else "")
 
 
 def _niceness() -> int | None:

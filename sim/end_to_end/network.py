@@ -29,6 +29,8 @@ DEPTH_RANGE_MM = 300.0  # depth channel: mm / this, clipped to [0, 1] (nothing s
 
 
 class EndToEndNet(nn.Module):
+    architecture = "kejia"
+
     def __init__(self, image_size: int = 64, n_moves: int = len(MOVES)) -> None:
         super().__init__()
         self.image_size, self.n_moves = image_size, n_moves
@@ -48,6 +50,52 @@ class EndToEndNet(nn.Module):
         return self.head(torch.cat([x, prev], dim=1))
 
 
+class LevineNet(nn.Module):
+    """The full end-to-end baseline of Table 2: the structure of Levine et al. (2018)'s grasping
+    network scaled to a 64x64 picture, trained like ours on the same minute of labelled data (the
+    paper: "we simply generated the actions labels ... and used the network structure proposed by
+    Levine et al."). Colour only, as theirs (the depth channel is dropped); a 64-filter 6x6
+    convolution with stride 2 and pooling, six 5x5 convolutions and pooling, the motor command
+    (here the previous move, one-hot) through a fully connected layer tiled over the feature map
+    and added to it, six 3x3 convolutions and pooling, three more, two fully connected layers of
+    64, 5 outputs; batch normalisation after every convolution. ~1 M parameters, ~0.2 G
+    multiply-adds a picture (ours: 0.2 M and 9 M)."""
+
+    architecture = "levine"
+
+    def __init__(self, image_size: int = 64, n_moves: int = len(MOVES)) -> None:
+        super().__init__()
+        self.image_size, self.n_moves = image_size, n_moves
+
+        def conv(c_in: int, k: int, stride: int = 1) -> list[nn.Module]:
+            return [nn.Conv2d(c_in, 64, k, stride=stride, padding=k // 2), nn.BatchNorm2d(64), nn.ReLU(inplace=True)]
+
+        self.stem = nn.Sequential(*conv(3, 6, 2), nn.MaxPool2d(2),  # 64 -> 32 -> 16
+                                  *[m for _ in range(6) for m in conv(64, 5)], nn.MaxPool2d(2))  # -> 8
+        self.command = nn.Sequential(nn.Linear(n_moves, 64), nn.ReLU(inplace=True))
+        self.body = nn.Sequential(*[m for _ in range(6) for m in conv(64, 3)], nn.MaxPool2d(2),  # -> 4
+                                  *[m for _ in range(3) for m in conv(64, 3)])
+        flat = 64 * (image_size // 16) ** 2
+        self.head = nn.Sequential(nn.Linear(flat, 64), nn.ReLU(inplace=True), nn.Linear(64, 64), nn.ReLU(inplace=True),
+                                  nn.Linear(64, n_moves))
+
+    def forward(self, images: torch.Tensor, prev: torch.Tensor) -> torch.Tensor:
+        x = self.stem(images[:, :3])
+        x = x + self.command(prev)[:, :, None, None]  # (the motor command, tiled over the map)
+        return self.head(self.body(x).flatten(1))
+
+
+#: the networks a weights file may hold, by its meta's "architecture"
+ARCHITECTURES = {"kejia": EndToEndNet, "levine": LevineNet}
+
+
+def make(architecture: str = "kejia", image_size: int = 64) -> nn.Module:
+    """A fresh network of ``architecture`` (see :data:`ARCHITECTURES`)."""
+    if architecture not in ARCHITECTURES:
+        raise KejiaError(f"no network architecture {architecture!r} (architectures: {', '.join(ARCHITECTURES)})")
+    return ARCHITECTURES[architecture](image_size)
+
+
 def to_input(images: np.ndarray, depth: np.ndarray) -> torch.Tensor:
     """RGB uint8 (B, S, S, 3) or (S, S, 3) and depth mm (B, S, S) or (S, S) -> float (B, 4, S, S) in [0, 1]."""
     a, d = np.asarray(images), np.asarray(depth, np.float32)
@@ -58,8 +106,9 @@ def to_input(images: np.ndarray, depth: np.ndarray) -> torch.Tensor:
     return torch.cat([rgb, torch.from_numpy(np.clip(d, 0.0, 1.0).astype(np.float32))[:, None]], dim=1)
 
 
-def save(net: EndToEndNet, path: str | Path, meta: dict) -> None:
-    torch.save({"state_dict": net.state_dict(), "meta": {"image_size": net.image_size, "moves": list(MOVES), **meta}},
+def save(net: nn.Module, path: str | Path, meta: dict) -> None:
+    torch.save({"state_dict": net.state_dict(), "meta": {"image_size": net.image_size, "moves": list(MOVES),
+                                                         "architecture": getattr(net, "architecture", "kejia"), **meta}},
                str(path))
 
 
@@ -71,7 +120,7 @@ def load(path: str | Path) -> tuple[EndToEndNet, dict]:
     try:
         blob = torch.load(str(path), map_location="cpu", weights_only=True)
         meta = blob["meta"]
-        net = EndToEndNet(int(meta.get("image_size", 64)))
+        net = ARCHITECTURES[meta.get("architecture", "kejia")](int(meta.get("image_size", 64)))
         net.load_state_dict(blob["state_dict"])
     except KejiaError:
         raise

@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from sim.end_to_end.labels import MOVES, one_hot
-from sim.end_to_end.network import EndToEndNet, load, to_input
+from sim.end_to_end.network import EndToEndNet, load, make, to_input
 
 SCRATCH_LR, FINE_TUNE_LR = 1e-3, 1e-6
 
@@ -33,6 +33,7 @@ class TrainConfig:
     seed: int = 0
     time_limit: float = 110.0  # s of training at most
     pretrained: str | None = None
+    architecture: str = "kejia"  # the network (sim.end_to_end.network.ARCHITECTURES; "levine": the baseline)
     device: str | None = None  # None: cuda if available, else cpu
     threads: int = 1  # CPU threads (measured here: 2 threads on the 2 shared cores were slower than 1)
 
@@ -72,7 +73,7 @@ def train(images: np.ndarray, depth: np.ndarray, labels: np.ndarray, prev: np.nd
         net, _meta = load(config.pretrained)
         lr = FINE_TUNE_LR if config.lr is None else config.lr
     else:
-        net = EndToEndNet(images.shape[1])
+        net = make(config.architecture, images.shape[1])
         lr = SCRATCH_LR if config.lr is None else config.lr
     net = net.to(device)
     tr, va = split(episodes, config.val_fraction)

@@ -3,7 +3,7 @@
 A plugin command of ``kejia`` (entry point ``train`` of ``kejia_bt.commands``)::
 
     kejia train button.h5 [--out button.pt] [--pretrained W.pt] [--lr 1e-3] [--epochs 30]
-                [--time-limit 110] [--seed 0] [--quiet]
+                [--time-limit 110] [--seed 0] [--architecture kejia|levine] [--quiet]
 
 Writes the weights (``.pt``) and their provenance (the same name, ``.json``: the command, the
 data file's seed and commit, this commit, the accuracies). The learning rate is 1e-3 from
@@ -33,6 +33,8 @@ def add_parser(sub) -> None:
     p.add_argument("--time-limit", type=number(1.0, 86_400.0, "seconds"), default=110.0, metavar="S",
                    help="seconds of training at most (default %(default)s)")
     p.add_argument("--seed", type=whole_number(0, 2**31 - 1), default=0, help="seed of the initial weights and batches")
+    p.add_argument("--architecture", choices=("kejia", "levine"), default="kejia",
+                   help="the network: ours (default), or Levine et al.'s structure (Table 2's full end-to-end baseline)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -56,7 +58,7 @@ def run(args) -> int:
         load(args.pretrained)  # a bad weights file: one line before the data is read
     data = read(args.data)
     config = TrainConfig(epochs=args.epochs, lr=args.lr, time_limit=args.time_limit, seed=args.seed,
-                         pretrained=args.pretrained)
+                         pretrained=args.pretrained, architecture=args.architecture)
     net, report = train(data.images, data.depth, data.labels, data.prev_actions, data.episode, config, progress=not args.quiet)
     command = "kejia train " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia train {args.data}"
     meta = {"target": data.attrs["target"], "command": command, "data": {k: data.attrs[k] for k in (

@@ -44,8 +44,10 @@ def header(ctx: Context, records: list[dict]) -> list[str]:
     status = {k: sum(r.get("status") == k for r in records) for k in ("crash", "hang", "leak")}
     quick = (" **The quick form**: a reduced suite for a check, not the experiment; read its counts so."
              if ctx.quick else "")
+    ran = sorted({r.get("commit") or "" for r in records})
+    at = ", ".join(c or "unrecorded" for c in ran) if ran != [""] else f"unrecorded (the report: {commit() or 'unknown'})"
     return [f"# {ctx.title}", "",
-            f"`{ctx.command}` (suite `{_relative(ctx.suite)}`), at commit {commit() or 'unknown'}, "
+            f"`{ctx.command}` (suite `{_relative(ctx.suite)}`), the episodes run at commit {at}, "
             f"{time.strftime('%Y-%m-%d', time.gmtime())}, on {os.cpu_count()} CPU cores ({platform.machine()}, "
             f"no GPU used): {len(records)} episodes, {span_s(records) / 60:.0f} min of wall time from the first one's "
             f"start to the last one's end "

@@ -13,6 +13,8 @@ RRT reach), then close in:
 * ``method = "marker"`` (the paper's closed-loop baseline): the same approach, corrected every
   control step by a marker on the gripper seen by the head camera
   (:class:`~sim.skills.marker_approach.MarkerApproach`; the robot needs ``robot.marker``);
+* ``method = "levine"`` (the paper's full end-to-end baseline): the end-to-end stage with
+  Levine et al.'s network structure trained on the same data (weights ``button_levine``);
 
 then back off, tuck the arm, and check the display (heating, or already done, is success).
 Without the button's weights (or torch) the end-to-end method falls back to the open loop.
@@ -42,7 +44,8 @@ class Press(ArmSkill):
     redock = False
     #: how the last centimetres are closed: "end_to_end" (Algorithm 3 on the gripper camera),
     #: "open_loop" (along the perceived axis until resistance: the paper's baseline) or "marker"
-    #: (that approach closed on a marker on the gripper: the paper's closed-loop baseline)
+    #: (that approach closed on a marker on the gripper: the paper's closed-loop baseline) or
+    #: "levine" (the end-to-end stage with Levine et al.'s network: the full end-to-end baseline)
     method = "end_to_end"  # (bench/results/end_to_end.md: 45/45 presses, the open loop 20/45 in the same kitchens)
     servo_start = 0.04  # m in front of the perceived button where the end-to-end stage starts
 
@@ -56,6 +59,13 @@ class Press(ArmSkill):
                 raise ValueError("press by the marker needs a marker on the gripper (sim.robot.marker.GripperMarker)")
             return [MarkerApproach(marker, approach.point, approach.axis, "approach", start=approach.offset,
                                    reach=approach.reach, speed=approach.speed, contact_error=approach.contact_error)]
+        if self.method == "levine":  # the full end-to-end baseline: Levine et al.'s network, the same data
+            from sim.end_to_end.network import shipped
+            from sim.end_to_end.servo import Servo, policy_for
+
+            return [Line(approach.pose_at(self.servo_start), "closing in", speed=0.06, optional=True),
+                    Servo("button", -front, "end-to-end", finish="press",
+                          policy=policy_for("button", shipped("button_levine")))]
         if self.method == "end_to_end" and _weights_ready():
             from sim.end_to_end.servo import Servo
 

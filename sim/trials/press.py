@@ -4,8 +4,10 @@ by a method, under a condition, in the kitchen of a seed.
 Methods (:attr:`sim.skills.press.Press.method`): ``open_loop`` (the perceived button's pose,
 then along its axis until resistance: the paper's baseline), ``marker`` (that approach closed
 on an ArUco marker on the gripper seen by the head camera: the paper's closed-loop baseline; the
-marker is put on the gripper for these trials only) and ``end_to_end`` (ours: Algorithm 3 on
-the gripper camera for the last centimetres).
+marker is put on the gripper for these trials only), ``levine`` (the end-to-end stage with
+Levine et al.'s network structure trained on the same minute of data: the paper's full
+end-to-end baseline) and ``end_to_end`` (ours: Algorithm 3 on the gripper camera for the last
+centimetres).
 
 Conditions:
 
@@ -27,7 +29,7 @@ import numpy as np
 
 from sim.trials.common import kitchen, run_skill, start_near
 
-METHODS = ("open_loop", "marker", "end_to_end")
+METHODS = ("open_loop", "marker", "levine", "end_to_end")
 CONDITIONS = ("undisturbed", "pushed", "cameras")
 PARAMS = {"start_within_m": 0.0, "limit_s": 90.0}  # (the trial's parameters, their defaults)
 

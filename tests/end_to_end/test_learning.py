@@ -83,6 +83,28 @@ def test_a_tiny_training_run_learns_a_separable_toy_set(tmp_path):
     assert 0.0 <= policy.decide(test["images"][0], test["depth"][0], 0)[1] <= 1.0
 
 
+def test_the_levine_baseline_trains_and_its_weights_load_as_its_own_structure(tmp_path):
+    """Table 2's full end-to-end baseline: Levine et al.'s structure, trained by the same code
+    (on colour alone: the toy's squares are bright in every channel; 32x32 pictures to keep the
+    deep network quick), well above chance (0.2; measured 0.82), saved and loaded back as that
+    structure, not ours."""
+    from sim.end_to_end.network import LevineNet, Policy, load, save
+    from sim.end_to_end.train import TrainConfig, train
+
+    cols, _ = toy(250, size=32)
+    net, report = train(cols["images"], cols["depth"], cols["labels"], cols["prev_actions"], cols["episode"],
+                        TrainConfig(epochs=15, time_limit=120, architecture="levine"), progress=False)
+    assert isinstance(net, LevineNet) and report["val_accuracy"] >= 0.5, report
+    path = tmp_path / "levine.pt"
+    save(net, path, {"target": "button"})
+    loaded, meta = load(path)
+    assert isinstance(loaded, LevineNet) and meta["architecture"] == "levine" and loaded.image_size == 32
+    test, _ = toy(60, seed=1, size=32)
+    policy = Policy(loaded, meta)
+    moves = [policy.decide(img, d, 0)[0] for img, d in zip(test["images"], test["depth"], strict=True)]
+    assert np.mean(np.array(moves) == test["labels"]) >= 0.5
+
+
 def test_the_cli_answers_bad_input_with_one_line_and_exit_2(tmp_path, capsys):
     from kejia_bt.cli import main
 

@@ -32,8 +32,8 @@ def test_table2_puts_each_count_beside_the_paper_s(tmp_path):
     text = "\n".join(lines)
     assert "| Open-loop (depth camera -> computed pose) | 1/3 (6-79 %); paper 3 | 1/3 (6-79 %); paper 3 |" in text
     assert "| Ours (the end-to-end layer, Algorithm 3) | 3/3 (44-100 %); paper 14 |" in text
-    assert "Not built yet (the press trial has no such method): End-to-end (Levine" in text
-    assert "Not in this run: Closed-loop (a marker on the gripper, hand-eye calibrated), paper 14/15/12." in text
+    assert ("Not in this run: Closed-loop (a marker on the gripper, hand-eye calibrated), paper 14/15/12; "
+            "End-to-end (Levine et al.'s network, the same minute of data), paper -.") in text
     assert "guard fired in 2 of 3 presses (3 times in all)" in text
     assert "open_loop, 2x: press: the display shows idle" in text
     assert "kejia trial press --method open_loop --condition pushed --seed 1" in text
