@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.trials.common import kitchen, run_skill, start_near
+from sim.trials.common import at, kitchen, run_skill, start_near
 
 METHODS = ("open_loop", "marker", "levine", "end_to_end")
 CONDITIONS = ("undisturbed", "pushed", "cameras")
@@ -55,8 +55,6 @@ def disturb(world, condition: str):
 
 def press_trial(seed: int, method: str, condition: str, start_within_m: float = 0.0, limit_s: float = 90.0) -> dict:
     """One press (see the module); the trial's record."""
-    from sim.trials.common import at
-
     with kitchen(seed) as world:
         world.people.put_in_oven("cup")
         out: dict = {}
