@@ -107,11 +107,12 @@ def _summary(events) -> dict:
     out["plans"] = [{"tick": e.tick, "reason": e.reason, "actions": list(e.actions)}
                     for e in events if e.event_type == "PlanMade"][:12]
     out["failed_steps"] = [e.action for e in events if e.event_type == "StepFinished" and e.status == "failure"][:20]
-    # how long after each disturbance the robot noticed something (a conflict, or a belief
-    # corrected with the plan kept): world seconds and ticks, None if it never did
+    # how long after each disturbance that changed what holds (a fluent a look can see: not a
+    # push or a knocked camera, which the skills feel) the robot noticed something (a conflict,
+    # or a belief corrected with the plan kept): world seconds and ticks, None if it never did
     noticed = [e for e in events if e.event_type in ("ConflictDetected", "BeliefUpdated")]
     delays = []
-    for d in (e for e in events if e.event_type == "Disturbance"):
+    for d in (e for e in events if e.event_type == "Disturbance" and (e.added or e.removed)):
         first = next((e for e in noticed if e.tick >= d.tick), None)
         delays.append(None if first is None else {"s": round(first.time - d.time, 3), "ticks": first.tick - d.tick})
     if delays:

@@ -61,6 +61,18 @@ SCENARIOS = {
 }
 
 
+def _changes_fluents(rec: dict) -> bool:
+    """Whether the episode's scenario has a person change what holds (a door, an object's place):
+    something a look can notice. A push, a knocked camera or a failed action is felt by the skill."""
+    from kejia_bt.worlds.scenario import ScenarioError, load_scenario
+
+    path = rec.get("scenario")
+    try:
+        return bool(path) and any(d.add or d.remove for d in load_scenario(path).disturbances)
+    except (ScenarioError, OSError):
+        return False
+
+
 def scenario_of(rec: dict) -> str:
     return Path(rec.get("scenario") or "none").stem.split("_")[0]
 
@@ -88,14 +100,17 @@ def report(records: list[dict], ctx: Context) -> list[str]:
         words, ours, _ = SCENARIOS.get(name, ("-", "the task succeeds", None))
         described = sum(as_described(r) for r in rows)
         replans = [r.get("replans") for r in rows if r.get("replans") is not None]
-        delays = [d["s"] for r in rows for d in r.get("events", {}).get("noticed_after", []) if d]
+        delays = [d["s"] for r in rows if _changes_fluents(r) for d in r.get("events", {}).get("noticed_after", []) if d]
         world = [r.get("world_time_s") for r in rows if r.get("world_time_s") is not None]
         lines.append(f"| {name} | {words} | {ours} | {count(rows)} | {described}/{len(rows)} | "
                      f"{statistics.mean(replans) if replans else float('nan'):.1f} | "
                      + (f"{statistics.median(delays):.2f} s, {max(delays):.2f} s" if delays else "-")
                      + f" | {statistics.median(world) if world else float('nan'):.0f} |")
-    lines += ["", "Noticed after: world seconds from a person's act to the first conflict or corrected belief (the "
-                  "belief looks every half second; a changed door is believed when two looks in a row read it so)."]
+    lines += ["", "Noticed after: world seconds from a person's act that changes what holds (the door, an object's "
+                  "place) to the first conflict or corrected belief; the belief looks every half second, and a changed "
+                  "door is believed when two looks in a row read it so. Scenario 1 changes the world before the start "
+                  "(noticed at the first look), and a push, a knocked camera or a failed action changes no fluent: the "
+                  "skill feels it (contact, the end-to-end layer, its own failure), so these show '-'."]
     wrong = [r for r in records if not as_described(r)]
     if wrong:
         lines += ["", "## Not as described", ""]

@@ -45,9 +45,12 @@ def header(ctx: Context, records: list[dict]) -> list[str]:
     quick = (" **The quick form**: a reduced suite for a check, not the experiment; read its counts so."
              if ctx.quick else "")
     ran = sorted({r.get("commit") or "" for r in records})
-    at = ", ".join(c or "unrecorded" for c in ran) if ran != [""] else f"unrecorded (the report: {commit() or 'unknown'})"
+    if ran == [""]:
+        at = f"the episodes' commit not in their records, the report written at {commit() or 'an unknown commit'}"
+    else:
+        at = "the episodes run at " + ", ".join(c or "a commit not recorded" for c in ran)
     return [f"# {ctx.title}", "",
-            f"`{ctx.command}` (suite `{_relative(ctx.suite)}`), the episodes run at commit {at}, "
+            f"`{ctx.command}` (suite `{_relative(ctx.suite)}`), {at}, "
             f"{time.strftime('%Y-%m-%d', time.gmtime())}, on {os.cpu_count()} CPU cores ({platform.machine()}, "
             f"no GPU used): {len(records)} episodes, {span_s(records) / 60:.0f} min of wall time from the first one's "
             f"start to the last one's end "
