@@ -3,6 +3,7 @@
 A plugin command of ``kejia`` (entry point ``experiment`` of ``kejia_bt.commands``)::
 
     kejia experiment table2 [--quick] [--workers N] [--address auto] [--out FOLDER] [--limit N]
+    kejia experiment table2 --report      (the report from the episodes recorded so far)
     kejia experiment --list
 
 Runs the experiment's suite with ``kejia eval`` (its episodes' records in ``FOLDER/NAME/``,
@@ -33,6 +34,8 @@ def add_parser(sub) -> None:
     p.add_argument("--address", metavar="ADDR", help="an existing Ray cluster: auto, or ray://HOST:PORT")
     p.add_argument("--out", metavar="FOLDER", help="where the report goes (default bench/results/paper, or its quick/)")
     p.add_argument("--limit", type=whole_number(1, 1_000_000), metavar="N", help="only the suite's first N episodes")
+    p.add_argument("--report", action="store_true",
+                   help="run nothing: write the report from the episodes already recorded (a part run)")
     p.add_argument("--list", action="store_true", help="the experiments and their suites")
     p.set_defaults(func=run)
 
@@ -63,7 +66,13 @@ def run(args) -> int:
         raise KejiaError(f"--out {folder}: is a file, not a folder")
     suite = load_suite(suite_path)
     records_dir = folder / exp.name
-    records = evaluate(suite, Options(out=records_dir, address=args.address, workers=args.workers, limit=args.limit))
+    if args.report:
+        from kejia_bt.eval.runner import read_results
+
+        done = read_results(records_dir / "results.jsonl")
+        records = [done[e.id] for e in suite.episodes(records_dir, Path.cwd().resolve())[:args.limit] if e.id in done]
+    else:
+        records = evaluate(suite, Options(out=records_dir, address=args.address, workers=args.workers, limit=args.limit))
     if not records:
         raise KejiaError(f"{exp.name}: no episode finished; nothing to report")
     command = "kejia " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["experiment"] else \

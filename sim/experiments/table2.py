@@ -46,11 +46,20 @@ def report(records: list[dict], ctx: Context) -> list[str]:
         if which:
             lines += ["", f"{words}: " + "; ".join(
                 f"{PAPER[m][0]}, paper {'/'.join(map(str, PAPER[m][1])) if PAPER[m][1] else '-'}" for m in which) + "."]
-    guard = [r for r in records if r.get("method") == "end_to_end"]
-    if guard:
-        fired = [r.get("trial", {}).get("guard_fired", 0) for r in guard]
-        lines += ["", f"The end-to-end layer's confidence guard fired in {sum(f > 0 for f in fired)} of {len(guard)} "
-                      f"presses ({sum(fired)} times in all), each time handing back to planning with a fresh look."]
+    for m in ("end_to_end", "levine"):
+        guard = [r for r in records if r.get("method") == m]
+        if guard:
+            fired = [r.get("trial", {}).get("guard_fired", 0) for r in guard]
+            lines += ["", f"{PAPER[m][0].split(' (')[0]}: the end-to-end layer's confidence guard fired in "
+                          f"{sum(f > 0 for f in fired)} of {len(guard)} presses ({sum(fired)} times in all), each time "
+                          "handing back to planning with a fresh look."]
+    marked = [r for r in records if r.get("method") == "marker"]
+    if marked:
+        seen = sum(r.get("trial", {}).get("marker_seen", 0) for r in marked)
+        missed = sum(r.get("trial", {}).get("marker_missed", 0) for r in marked)
+        lines += ["", f"Closed-loop: the marker was found in {seen} of the head camera's {seen + missed} pictures "
+                      f"during the approaches ({sum(r.get('trial', {}).get('marker_missed', 0) > 0 for r in marked)} "
+                      f"of {len(marked)} presses lost it at least once)."]
     false = [r for r in records if r.get("trial", {}).get("false_success")]
     lines += ["", f"False successes (the skill said it pressed, the oven does not heat): {len(false)}."]
     fails = [r for r in records if r.get("outcome") != "success"]

@@ -34,7 +34,7 @@ def test_table2_puts_each_count_beside_the_paper_s(tmp_path):
     assert "| Ours (the end-to-end layer, Algorithm 3) | 3/3 (44-100 %); paper 14 |" in text
     assert ("Not in this run: Closed-loop (a marker on the gripper, hand-eye calibrated), paper 14/15/12; "
             "End-to-end (Levine et al.'s network, the same minute of data), paper -.") in text
-    assert "guard fired in 2 of 3 presses (3 times in all)" in text
+    assert "Ours: the end-to-end layer's confidence guard fired in 2 of 3 presses (3 times in all)" in text
     assert "open_loop, 2x: press: the display shows idle" in text
     assert "kejia trial press --method open_loop --condition pushed --seed 1" in text
     assert (tmp_path / "table2.png").stat().st_size > 1000
