@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 import sapien
 
-from sim.env.agent import Q_ARM
 from sim.skills.primitives import Approach
 
 
@@ -65,12 +64,8 @@ class MarkerApproach(Approach):
                 if near or robot.time - self._aligning >= self.align_s:
                     self._aligned = True
                 else:  # hold in front of the button, corrected
-                    q_init = robot.qpos()
-                    q_init[Q_ARM] = robot.ctl.arm
-                    q = robot.ik(self.pose_at(self.offset), q_init=q_init)
-                    if q is None:
+                    if not self.command(robot):
                         return "lost IK aligning on the marker"
-                    robot.ctl.arm_at(q[Q_ARM])
                     skill.feedback = (f"{skill.action}: aligning on the marker ({1000 * np.linalg.norm(error):.1f} mm)"
                                       if error is not None else f"{skill.action}: the marker is out of sight")
                     return False

@@ -297,14 +297,21 @@ class Approach(Primitive):
         if self.offset < -self.past:  # past the travel and more: nothing met
             self.contact, self._hold = False, 0
             return False
+        if not self.command(robot):
+            return "lost IK on the approach"
+        skill.feedback = f"{skill.action}: {self.offset * 100:.1f} cm to the target"
+        return False
+
+    def command(self, robot) -> bool:
+        """The arm sent towards :meth:`pose_at` the current offset (IK from where it is being
+        taken); False when there is no IK solution."""
         q_init = robot.qpos()
         q_init[Q_ARM] = robot.ctl.arm
         q = robot.ik(self.pose_at(self.offset), q_init=q_init)
         if q is None:
-            return "lost IK on the approach"
+            return False
         robot.ctl.arm_at(q[Q_ARM])
-        skill.feedback = f"{skill.action}: {self.offset * 100:.1f} cm to the target"
-        return False
+        return True
 
 
 class Drive(Primitive):
