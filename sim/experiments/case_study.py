@@ -141,8 +141,8 @@ def _plot(groups: dict[str, list[dict]], ctx: Context) -> None:
         k = sum(as_described(r) for r in rows)
         a, b = wilson(k, len(rows))
         rates.append(k / len(rows))
-        err[0].append(rates[-1] - a)
-        err[1].append(b - rates[-1])
+        err[0].append(max(0.0, rates[-1] - a))  # (the interval's rounding may put its end past the rate)
+        err[1].append(max(0.0, b - rates[-1]))
     ax.bar(names, rates, yerr=err, capsize=4, color="#4c72b0")
     for i, n in enumerate(names):
         ax.text(i, 0.03, f"{sum(as_described(r) for r in groups[n])}/{len(groups[n])}", ha="center", color="white")

@@ -19,6 +19,9 @@ PAPER = {
 }
 
 
+GUARDED = {"end_to_end": "Ours", "levine": "Levine et al.'s network"}  # (the methods with a confidence guard)
+
+
 def report(records: list[dict], ctx: Context) -> list[str]:
     by = {(r.get("method"), r.get("condition")): [] for r in records}
     for r in records:
@@ -50,7 +53,7 @@ def report(records: list[dict], ctx: Context) -> list[str]:
         guard = [r for r in records if r.get("method") == m]
         if guard:
             fired = [r.get("trial", {}).get("guard_fired", 0) for r in guard]
-            lines += ["", f"{PAPER[m][0].split(' (')[0]}: the end-to-end layer's confidence guard fired in "
+            lines += ["", f"{GUARDED[m]}: the end-to-end layer's confidence guard fired in "
                           f"{sum(f > 0 for f in fired)} of {len(guard)} presses ({sum(fired)} times in all), each time "
                           "handing back to planning with a fresh look."]
     marked = [r for r in records if r.get("method") == "marker"]
@@ -94,8 +97,8 @@ def _plot(by: dict, methods: list[str], conditions: list[str], ctx: Context) -> 
             k, n = sum(r.get("outcome") == "success" for r in rows), len(rows)
             a, b = wilson(k, n)
             rates.append(k / n if n else 0.0)
-            lo.append(rates[-1] - a)
-            hi.append(b - rates[-1])
+            lo.append(max(0.0, rates[-1] - a))  # (the interval's rounding may put its end past the rate)
+            hi.append(max(0.0, b - rates[-1]))
         pos = x - 0.4 + width * (i + 0.5)
         ax.bar(pos, rates, width * 0.9, yerr=[lo, hi], capsize=3, ecolor="0.45", label=words.split(" (")[0])
         if paper is not None:

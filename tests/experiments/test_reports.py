@@ -27,13 +27,14 @@ def _press(method, condition, seed, ok, **trial):
 
 def test_table2_puts_each_count_beside_the_paper_s(tmp_path):
     records = [_press("open_loop", "pushed", s, s < 1) for s in range(3)]
+    records += [_press("levine", "pushed", s, False) for s in range(3)]  # (0 of 3: the interval's end at the rate)
     records += [_press("end_to_end", "pushed", s, True, guard=s) for s in range(3)]
     lines = table2.report(records, _ctx(tmp_path, "table2"))
     text = "\n".join(lines)
     assert "| Open-loop (depth camera -> computed pose) | 1/3 (6-79 %); paper 3 | 1/3 (6-79 %); paper 3 |" in text
     assert "| Ours (the end-to-end layer, Algorithm 3) | 3/3 (44-100 %); paper 14 |" in text
-    assert ("Not in this run: Closed-loop (a marker on the gripper, hand-eye calibrated), paper 14/15/12; "
-            "End-to-end (Levine et al.'s network, the same minute of data), paper -.") in text
+    assert "Not in this run: Closed-loop (a marker on the gripper, hand-eye calibrated), paper 14/15/12." in text
+    assert "| End-to-end (Levine et al.'s network, the same minute of data) | 0/3 (0-56 %); paper - |" in text
     assert "Ours: the end-to-end layer's confidence guard fired in 2 of 3 presses (3 times in all)" in text
     assert "open_loop, 2x: press: the display shows idle" in text
     assert "kejia trial press --method open_loop --condition pushed --seed 1" in text
