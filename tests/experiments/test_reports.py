@@ -40,7 +40,7 @@ def test_table2_puts_each_count_beside_the_paper_s(tmp_path):
     assert "kejia trial press --method open_loop --condition pushed --seed 1" in text
     assert (tmp_path / "table2.png").stat().st_size > 1000
     head = "\n".join(header(_ctx(tmp_path, "table2"), records))
-    assert "6 episodes" in head and "(seeds 0-2;" in head
+    assert "9 episodes" in head and "(seeds 0-2;" in head
 
 
 def _episode(scenario, seed, outcome="success", conflicts=(), plans=(), beliefs=0):
