@@ -15,10 +15,11 @@ from kejia_bt.cli import main  # noqa: E402
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 
-def test_table2_quick_presses_by_both_methods_and_reports_beside_the_paper(tmp_path, capsys):
-    assert main(["experiment", "table2", "--quick", "--limit", "2", "--workers", "1", "--out", str(tmp_path)]) == 0
+def test_table2_quick_presses_by_every_method_and_reports_beside_the_paper(tmp_path, capsys):
+    assert main(["experiment", "table2", "--quick", "--limit", "4", "--workers", "2", "--out", str(tmp_path)]) == 0
     records = [json.loads(line) for line in (tmp_path / "table2" / "results.jsonl").read_text().splitlines()]
-    assert {r["method"] for r in records} == {"open_loop", "end_to_end"}
+    assert {r["method"] for r in records} == {"open_loop", "marker", "levine", "end_to_end"}
+    assert {r["condition"] for r in records} == {"undisturbed"}
     assert all(r["status"] == "ok" and r["trial"]["start"] for r in records)  # (from a random start, driven there)
     report = (tmp_path / "table2.md").read_text()
     assert "| Ours (the end-to-end layer, Algorithm 3) | " in report and "; paper 15 |" in report
