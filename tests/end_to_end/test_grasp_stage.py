@@ -17,12 +17,14 @@ from scripted_arm import Scripted, ScriptedArm  # noqa: E402  (tests/end_to_end/
 import sim.end_to_end.network as network  # noqa: E402
 from sim.end_to_end.labels import GO, LEFT  # noqa: E402
 from sim.end_to_end.servo import Servo  # noqa: E402
+from sim.perception import PlaceRegion  # noqa: E402
 from sim.skills.grasping import Grasp  # noqa: E402
 from sim.skills.manipulate import Manipulate  # noqa: E402
 from sim.skills.poses import CLOSED  # noqa: E402
 from sim.skills.sequence import ArmSkill  # noqa: E402
 
 CUP = np.array([0.8, 0.0, 0.8])
+TABLE = PlaceRegion("table", (0.5, 1.1), (-0.4, 0.4), 0.75)  # (the cup stands on it)
 
 
 def grasp(monkeypatch, tmp_path, wall=0.9, stage=True, near=np.inf):
@@ -32,11 +34,22 @@ def grasp(monkeypatch, tmp_path, wall=0.9, stage=True, near=np.inf):
     g = Grasp.__new__(Grasp)  # (the script needs the belief, the stance and the hand only)
     g.args, g.action, g.feedback = ("cup",), "grasp(cup)", ""
     g.belief = SimpleNamespace(positions={"cup": CUP})
+    g.kitchen = SimpleNamespace(surface=lambda place: TABLE if place == "table" else None)
+    g.navigation_place = lambda: "table"
     g.stance_base = lambda: (0.0, 0.0, 0.0)
     g.robot = ScriptedArm(wall, near)
     g.end_to_end_log, g.guard_fired, g.hand_backs = [], [], 0
     g.end_to_end_stage = stage
     return g
+
+
+def test_a_cup_last_seen_on_another_place_is_not_reached_for_from_here(monkeypatch, tmp_path):
+    """Sought on the table, last seen on the counter: the grasp refuses (the next look moves the
+    search on) and looks at the table's top, not at the counter."""
+    g = grasp(monkeypatch, tmp_path)
+    g.belief.positions["cup"] = np.array([0.2, -2.1, 0.85])
+    assert g.script() == "cup not seen on the table"
+    assert np.allclose(g.look_target(), [0.8, 0.0, 0.75])
 
 
 def test_without_the_option_the_script_is_the_planned_grasp(monkeypatch, tmp_path):
