@@ -76,9 +76,6 @@ def run(args) -> int:
             raise KejiaError(f"--param {quoted(name, 40)}: the {kind.name} trial has no such parameter "
                              f"(it has: {', '.join(kind.params) or 'none'})")
         params[name] = _value(name, text, kind.params[name])
-    import os
-
-    os.environ["KEJIA_SEED"] = str(max(1, args.seed))  # (as kejia eval's workers)
     start = time.perf_counter()
     out = kind.run(seed=args.seed, method=method, condition=condition, **params)
     out.setdefault("wall_s", round(time.perf_counter() - start, 2))

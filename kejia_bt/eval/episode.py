@@ -259,7 +259,6 @@ def _run_trial(episode: Episode) -> dict:
     from kejia_bt.eval.trials import trial_kind
 
     kind = trial_kind(episode.trial)
-    os.environ["KEJIA_SEED"] = str(max(1, episode.seed))
     params = {**kind.params, **dict(episode.params)}
     out = kind.run(seed=episode.seed, method=episode.method, condition=episode.condition, **params)
     if not isinstance(out, dict) or not isinstance(out.get("success"), bool):

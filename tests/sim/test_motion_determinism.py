@@ -10,27 +10,12 @@ import subprocess
 import sys
 
 SCRIPT = r"""
-import json, sys, time
-import numpy as np
+import json, sys
+sys.path.insert(0, sys.argv[2])
+from slab_space import GOAL, START, Slab
 from sim.robot.motion import ArmMotionPlanner
 
-slow = float(sys.argv[1])
-
-class BoxInJointSpace:
-    '''Free everywhere but a slab the straight move from start to goal crosses.'''
-    def is_free(self, q):
-        if slow:
-            time.sleep(slow)
-        q = np.asarray(q)
-        return not (abs(q[0]) < 0.25 and abs(q[1]) < 0.9)
-    def path_free(self, a, b, resolution=0.03, valid=None):
-        n = max(2, int(np.ceil(np.abs(b - a).max() / resolution)) + 1)
-        check = valid or self.is_free
-        return all(check(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n))
-
-start = np.array([-0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
-goal = np.array([0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
-planner = ArmMotionPlanner(BoxInJointSpace(), start, [goal])
+planner = ArmMotionPlanner(Slab(float(sys.argv[1])), START, [GOAL])
 path = planner.solve(timeout=60.0)
 print(json.dumps(None if path is None else [list(map(float, q)) for q in path]))
 """
@@ -38,7 +23,7 @@ print(json.dumps(None if path is None else [list(map(float, q)) for q in path]))
 
 def _plan(slow: float) -> list:
     env = dict(os.environ, KEJIA_SEED="7")
-    out = subprocess.run([sys.executable, "-c", SCRIPT, str(slow)], capture_output=True, text=True, env=env, timeout=300)
+    out = subprocess.run([sys.executable, "-c", SCRIPT, str(slow), os.path.dirname(__file__)], capture_output=True, text=True, env=env, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     path = json.loads(out.stdout.strip().splitlines()[-1])
     assert path is not None
@@ -78,22 +63,11 @@ def test_a_path_does_not_depend_on_what_was_planned_before_it_in_the_process():
     """Each planner seeds OMPL from the seed and its own problem: an episode in a long-lived
     kejia eval worker plans what the same episode plans alone (seeded once per process, the
     case study's scenario 2 failed in a worker and succeeded replayed alone)."""
-    import numpy as np
+    from slab_space import GOAL, START, Slab
 
     from sim.robot.motion import ArmMotionPlanner
 
-    class Slab:
-        def is_free(self, q):
-            q = np.asarray(q)
-            return not (abs(q[0]) < 0.25 and abs(q[1]) < 0.9)
-
-        def path_free(self, a, b, resolution=0.03, valid=None):
-            n = max(2, int(np.ceil(np.abs(b - a).max() / resolution)) + 1)
-            check = valid or self.is_free
-            return all(check(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n))
-
-    start = np.array([-0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
-    goal = np.array([0.8, 0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
+    start, goal = START, GOAL
 
     def plan(s, g):
         path = ArmMotionPlanner(Slab(), s, [g]).solve(timeout=60.0)
