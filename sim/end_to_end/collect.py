@@ -3,11 +3,13 @@
 The paper's reality-simulation-unified method, in the simulator: the gripper is put at poses
 sampled in front of the target (its working point short of the target by up to ``radius``,
 within ``side`` of its axis: :func:`draw_offset`; the hand turned a little), the gripper
-camera takes an RGB-D picture with the fingers in view, and the picture is labelled with the move that reduces the error (:mod:`sim.end_to_end.labels`),
-from the known poses (the simulator plays the motion-capture system). Every ``chunk`` pictures
-the kitchen is reset (the oven, the objects and the robot's stance move); every picture draws
-its own background colours, light and camera mount, each randomisation switchable (the ablations
-of Table 1). Pictures are taken by IK and a teleport (no physics step), rendered alone with the
+camera takes an RGB-D picture with the fingers in view, and the picture is labelled with the
+move that reduces the error (:mod:`sim.end_to_end.labels`), from the known poses (the
+simulator plays the motion-capture system). Every ``chunk`` pictures the kitchen is reset (the
+oven, the objects and the robot's stance move); every picture draws its own background colours,
+light and camera mount, each randomisation switchable (the ablations of Table 1), and the hand
+can be left out of the pictures (``show_gripper``: Table 1's "without the gripper in the field
+of view"). Pictures are taken by IK and a teleport (no physics step), rendered alone with the
 robot's links outside the view hidden (:func:`sim.robot.cameras.capture`): ~7 ms a picture here.
 
 ``num_envs`` > 1 runs that many kitchens at once on ManiSkill's GPU backend (same code, batched);
@@ -47,6 +49,9 @@ class CollectConfig:
     randomize_background: bool = True
     randomize_light: bool = True
     randomize_camera: bool = True
+    #: the hand in the gripper camera's view (False: its links hidden from the pictures: the
+    #: ablation of Table 1 "without the gripper in the field of view")
+    show_gripper: bool = True
     chunk: int = 100  # pictures per kitchen (then a reset: the oven, objects, stance move)
     near_fraction: float = 0.3  # of the poses drawn within radius / 3 (precision near the target)
     aligned_fraction: float = 0.25  # of the poses drawn with the sideways error near the tolerance ("go" and its edge)
@@ -258,6 +263,9 @@ class Collector:
         cam = self.u._sensors[HAND_CAMERA_SMALL]
         if cam.config.width != c.image_size:
             raise ValueError(f"the small gripper camera is {cam.config.width}x{cam.config.width}, not {c.image_size}")
+        from sim.robot.cameras import CameraCuller, gripper_bodies, hide
+
+        hidden_hand = [] if c.show_gripper else hide(gripper_bodies(self.u))  # (before the camera: left alone by it)
         camera = HandCamera(self.u, HAND_CAMERA_SMALL) if self.n_envs == 1 else _BatchedCamera(self.u, HAND_CAMERA_SMALL)
         bar = _Bar(N, f"collect {c.target}", progress)
         i, episode, failures = 0, -1, 0
@@ -331,12 +339,13 @@ class Collector:
         finally:
             bar.close()
             camera.close()
+            CameraCuller.restore(hidden_hand)
         seconds = time.perf_counter() - t0
         attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "side": c.side,
                  "contact_range": c.contact_range, "pressed_button": c.pressed_button, "tolerance": c.tolerance,
                  "image_size": c.image_size, "randomize_background": c.randomize_background,
                  "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
-                 "collect_seconds": round(seconds, 2), "first_picture_seconds": round(first_seconds or 0.0, 2),
+                 "show_gripper": c.show_gripper, "collect_seconds": round(seconds, 2), "first_picture_seconds": round(first_seconds or 0.0, 2),
                  "ik_failures": failures, "skipped_kitchens": self.skipped_kitchens, "num_envs": self.n_envs}
         return cols, attrs
 

@@ -3,7 +3,7 @@
 A plugin command of ``kejia`` (entry point ``collect`` of ``kejia_bt.commands``)::
 
     kejia collect button [--images 3000] [--out button.h5] [--radius 0.05] [--seed 0]
-                  [--no-background] [--no-light] [--no-camera] [--num-envs 1] [--quiet]
+                  [--no-background] [--no-light] [--no-camera] [--no-gripper] [--num-envs 1] [--quiet]
 
 Writes the HDF5 file of :mod:`sim.end_to_end.dataset` and prints its summary (pictures a
 second, labels). Exit 2 on bad input, one line.
@@ -34,6 +34,8 @@ def add_parser(sub) -> None:
     p.add_argument("--no-background", action="store_true", help="no background colour randomisation")
     p.add_argument("--no-light", action="store_true", help="no light randomisation")
     p.add_argument("--no-camera", action="store_true", help="no randomisation of the gripper camera's mount")
+    p.add_argument("--no-gripper", action="store_true",
+                   help="the hand left out of the pictures (the ablation 'without the gripper in the field of view')")
     p.add_argument("--num-envs", type=whole_number(1, 4096), default=1, metavar="N",
                    help="kitchens at once on ManiSkill's GPU backend (needs CUDA; default %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -51,7 +53,7 @@ def run(args) -> int:
         raise KejiaError(f"the default output: {problem} (give --out)")
     config = CollectConfig(target=args.target, images=args.images, radius=args.radius, seed=args.seed,
                            randomize_background=not args.no_background, randomize_light=not args.no_light,
-                           randomize_camera=not args.no_camera, num_envs=args.num_envs,
+                           randomize_camera=not args.no_camera, show_gripper=not args.no_gripper, num_envs=args.num_envs,
                            pressed_button=args.pressed_button)
     command = "kejia collect " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia collect {args.target}"
     try:

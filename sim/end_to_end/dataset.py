@@ -65,6 +65,10 @@ class Samples:
     def __len__(self) -> int:
         return len(self.columns["labels"])
 
+    def first(self, n: int) -> Samples:
+        """The first ``n`` pictures (the collector's order: whole kitchens, then part of one)."""
+        return Samples({k: v[:n] for k, v in self.columns.items()}, dict(self.attrs))
+
     def __getattr__(self, name: str) -> np.ndarray:
         try:
             return self.__dict__["columns"][name]

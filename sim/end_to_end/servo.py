@@ -293,3 +293,32 @@ class Servo(Primitive):
         if not self._command(skill, back, speed=0.4):
             return skill.hand_back(f"end-to-end {self.target}: {why}")
         return False
+
+
+class Alone:
+    """What a :class:`Servo` needs of its skill when the loop runs by itself (the grasp trials
+    of Table 1 and Figs. 4-5, tests): the robot, a feedback line, the logs; a hand-back is
+    recorded and ends the loop with its reason (there is no planner to hand back to)."""
+
+    def __init__(self, robot, action: str = "end-to-end") -> None:
+        self.robot, self.action, self.feedback = robot, action, ""
+        self.end_to_end_log: list[dict] = []
+        self.guard_fired: list[str] = []
+        self.handed_back: list[str] = []
+
+    def hand_back(self, why: str) -> str:
+        self.handed_back.append(why)
+        return why
+
+
+def run_alone(world, servo: Servo, ticks: int = 300) -> tuple[Progress, Alone]:
+    """Algorithm 3's loop by itself, one control step of ``world`` per tick, to its end or
+    ``ticks``: (its result: True, a failure's reason, or False when still running; the stand-in skill)."""
+    stage = Alone(world.robot)
+    result: Progress = False
+    for _ in range(ticks):
+        result = servo.advance(stage)
+        if result is not False:
+            break
+        world.step()
+    return result, stage

@@ -2,7 +2,7 @@
 
 A plugin command of ``kejia`` (entry point ``train`` of ``kejia_bt.commands``)::
 
-    kejia train button.h5 [--out button.pt] [--pretrained W.pt] [--lr 1e-3] [--epochs 30]
+    kejia train button.h5 [--out button.pt] [--images N] [--pretrained W.pt] [--lr 1e-3] [--epochs 30]
                 [--time-limit 110] [--seed 0] [--architecture kejia|levine] [--quiet]
 
 Writes the weights (``.pt``) and their provenance (the same name, ``.json``: the command, the
@@ -26,6 +26,8 @@ def add_parser(sub) -> None:
     p = sub.add_parser("train", help="train the end-to-end network on a data file of kejia collect")
     p.add_argument("data", metavar="DATA.h5", help="a data file of kejia collect")
     p.add_argument("--out", type=output_file(".pt"), metavar="W.pt", help="the weights file (default DATA with .pt)")
+    p.add_argument("--images", type=whole_number(1, 100_000_000), metavar="N",
+                   help="train on the data's first N pictures only (default all; the sweep of Fig. 4)")
     p.add_argument("--pretrained", metavar="W.pt", help="start from these weights (fine-tuning)")
     p.add_argument("--lr", type=number(0.0, 1.0, "a learning rate", low_open=True), metavar="RATE",
                    help="learning rate (default 1e-3, or 1e-6 with --pretrained)")
@@ -57,13 +59,17 @@ def run(args) -> int:
     if args.pretrained:
         load(args.pretrained)  # a bad weights file: one line before the data is read
     data = read(args.data)
+    if args.images is not None:
+        if args.images > len(data):
+            raise KejiaError(f"{args.data}: --images {args.images}, but the file has {len(data)} pictures")
+        data = data.first(args.images)
     config = TrainConfig(epochs=args.epochs, lr=args.lr, time_limit=args.time_limit, seed=args.seed,
                          pretrained=args.pretrained, architecture=args.architecture)
     net, report = train(data.images, data.depth, data.labels, data.prev_actions, data.episode, config, progress=not args.quiet)
     command = "kejia train " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia train {args.data}"
     meta = {"target": data.attrs["target"], "command": command, "data": {k: data.attrs[k] for k in (
         "target", "seed", "radius", "side", "contact_range", "pressed_button", "tolerance", "randomize_background", "randomize_light",
-        "randomize_camera", "command", "commit", "collect_seconds") if k in data.attrs} | {"file": Path(args.data).name,
+        "randomize_camera", "show_gripper", "command", "commit", "collect_seconds") if k in data.attrs} | {"file": Path(args.data).name,
         "images": len(data), "label_counts": dict(zip(MOVES, np.bincount(data.labels, minlength=len(MOVES)).tolist(),
                                                        strict=True))}, "commit": commit(),
         "pretrained": Path(args.pretrained).name if args.pretrained else None,

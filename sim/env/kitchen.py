@@ -280,7 +280,7 @@ class KejiaKitchenEnv(BaseEnv):
             self.objects[name].set_pose(Pose.create_from_pq(p=[spot[0], spot[1], th + heights[name] + 0.002], q=q))
         bx, by = L.bottle_xy
         self.bottle.set_pose(Pose.create_from_pq(p=[bx + u(R.bottle_xy), by + u(R.bottle_xy),
-                                                    ch + BOTTLE_HEIGHT / 2 + 0.025 + 0.002]))
+                                                    ch + BOTTLE_HEIGHT / 2 + 0.002]))  # (its bottom 2 mm above the counter)
         for actor in self.objects.values():
             actor.set_linear_velocity(torch.zeros(len(env_idx), 3))
             actor.set_angular_velocity(torch.zeros(len(env_idx), 3))

@@ -31,6 +31,13 @@ class Experiment:
 
 
 EXPERIMENTS = {e.name: e for e in (
+    Experiment("table1", "Table 1: grasp quality of the end-to-end layer by method (Section 7.1)",
+               SUITES / "paper" / "table1.toml", SUITES / "paper" / "table1_quick.toml", "table1"),
+    Experiment("fig4", "Fig. 4: grasp quality against the number of training pictures (Section 7.1)",
+               SUITES / "paper" / "fig4.toml", SUITES / "paper" / "fig4_quick.toml", "fig4"),
+    Experiment("fig5", "Fig. 5: grasp quality against the start's distance, with and without pretrained weights "
+                       "(Section 7.1)",
+               SUITES / "paper" / "fig5.toml", SUITES / "paper" / "fig5_quick.toml", "fig5"),
     Experiment("table2", "Table 2: pressing the oven's heat button (Section 7.2)",
                SUITES / "paper" / "table2.toml", SUITES / "paper" / "table2_quick.toml", "table2"),
     Experiment("case-study", "The case study: popcorn under scenarios 1-6 (Section 7.3)",

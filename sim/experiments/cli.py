@@ -4,6 +4,7 @@ A plugin command of ``kejia`` (entry point ``experiment`` of ``kejia_bt.commands
 
     kejia experiment table2 [--quick] [--workers N] [--address auto] [--out FOLDER] [--limit N]
     kejia experiment table2 --report      (the report from the episodes recorded so far)
+    kejia experiment table1 --weights     (first collects and trains the weights it runs with, when missing)
     kejia experiment --list
 
 Runs the experiment's suite with ``kejia eval`` (its episodes' records in ``FOLDER/NAME/``,
@@ -36,6 +37,9 @@ def add_parser(sub) -> None:
     p.add_argument("--limit", type=whole_number(1, 1_000_000), metavar="N", help="only the suite's first N episodes")
     p.add_argument("--report", action="store_true",
                    help="run nothing: write the report from the episodes already recorded (a part run)")
+    p.add_argument("--weights", action="store_true",
+                   help="first make the weights the experiment runs with that are missing (kejia collect, kejia train)")
+    p.add_argument("--data", metavar="FOLDER", help="where --weights keeps the data it collects (default: a temporary folder)")
     p.add_argument("--list", action="store_true", help="the experiments and their suites")
     p.set_defaults(func=run)
 
@@ -60,6 +64,14 @@ def run(args) -> int:
     from kejia_bt.eval.suite import load_suite
 
     exp = EXPERIMENTS[args.name]
+    from sim.experiments import weights
+
+    if args.weights:
+        weights.make(exp.name, Path(args.data) if args.data else None, progress=True)
+    elif weights.missing(exp.name) and not args.report:
+        gone = weights.missing(exp.name)
+        raise KejiaError(f"{exp.name}: {len(gone)} weights files it runs with are missing ({gone[0].out}"
+                         f"{', ...' if len(gone) > 1 else ''}): add --weights to make them")
     suite_path = exp.quick if args.quick else exp.suite
     folder = Path(args.out) if args.out else (RESULTS / "quick" if args.quick else RESULTS)
     if folder.exists() and not folder.is_dir():

@@ -77,15 +77,41 @@ def robot_culler(env) -> CameraCuller:
     return culler
 
 
-def capture(env, uid: str, depth: bool = False, cull: bool = True) -> tuple[dict, dict]:
-    """Render only camera ``uid`` now (the robot's links outside its view hidden meanwhile);
-    returns its observation (``rgb``, and ``depth`` if asked) and its parameters."""
+#: the links of Fetch's hand: what "the gripper in the field of view" of the gripper camera is
+GRIPPER_LINKS = ("gripper_link", "r_gripper_finger_link", "l_gripper_finger_link")
+
+
+def gripper_bodies(env) -> list:
+    """The render bodies of the hand's links (:data:`GRIPPER_LINKS`) in ``env``."""
+    import sapien.render as sr
+
+    bodies = []
+    for link in env.agent.robot.links:
+        if link.name in GRIPPER_LINKS:
+            body = link._objs[0].entity.find_component_by_type(sr.RenderBodyComponent)
+            if body is not None:
+                bodies.append(body)
+    return bodies
+
+
+def hide(bodies) -> list:
+    """Hide the visible ones of ``bodies``; returns what to give :meth:`CameraCuller.restore`."""
+    hidden = [b for b in bodies if b.visibility != 0.0]
+    for b in hidden:
+        b.visibility = 0.0
+    return hidden
+
+
+def capture(env, uid: str, depth: bool = False, cull: bool = True, without=()) -> tuple[dict, dict]:
+    """Render only camera ``uid`` now (the robot's links outside its view hidden meanwhile, and
+    the render bodies ``without``: :func:`gripper_bodies` for a camera that does not see the
+    hand); returns its observation (``rgb``, and ``depth`` if asked) and its parameters."""
     env.scene.update_render(update_sensors=True, update_human_render_cameras=False)
     cam = env._sensors[uid]
     params = cam.get_params()
-    hidden = []
+    hidden = hide(without)
     if cull:
-        hidden = robot_culler(env).hide_outside(params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
+        hidden += robot_culler(env).hide_outside(params["intrinsic_cv"][0].cpu().numpy().astype(np.float64),
                                                 params["extrinsic_cv"][0].cpu().numpy().astype(np.float64),
                                                 (cam.config.width, cam.config.height))
     try:

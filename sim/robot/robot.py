@@ -35,7 +35,7 @@ from sim.env.agent import (
 )
 from sim.perception.frame import Frame
 from sim.robot.arm_model import ArmModel
-from sim.robot.cameras import capture
+from sim.robot.cameras import capture, gripper_bodies
 from sim.robot.collision import ArmCollisionChecker
 from sim.robot.collision_model import ArmCollisionModel, SceneModel
 from sim.robot.contact import ContactSense
@@ -71,6 +71,9 @@ class Robot:
         #: a fiducial marker on the gripper (sim.robot.marker.GripperMarker), for the closed-loop
         #: press that servos on it; None: the robot has none (it is not on the real KeJia)
         self.marker = None
+        #: whether the gripper camera sees the hand (its fingers at the picture's edge, as
+        #: mounted): False for the ablation of Table 1 trained and run without it in view
+        self.hand_camera_sees_gripper = True
         self.ctl = Controllers()
         q = self.qpos()
         self.ctl.arm = q[Q_ARM].copy()
@@ -252,7 +255,8 @@ class Robot:
         ``size`` (its own size), mounted where the main one is now: the end-to-end layer's input."""
         sensors = self._env._sensors
         sensors[HAND_CAMERA_SMALL].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
-        obs = capture(self._env, HAND_CAMERA_SMALL, depth=True)[0]
+        without = () if self.hand_camera_sees_gripper else gripper_bodies(self._env)
+        obs = capture(self._env, HAND_CAMERA_SMALL, depth=True, without=without)[0]
         rgb = self.faults.image(obs["rgb"][0].cpu().numpy())
         depth = np.clip(obs["depth"][0, ..., 0].cpu().numpy(), 0, None).astype(np.uint16)
         if rgb.shape[0] != size:

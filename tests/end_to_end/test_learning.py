@@ -110,13 +110,16 @@ def test_the_cli_answers_bad_input_with_one_line_and_exit_2(tmp_path, capsys):
 
     junk = tmp_path / "junk.h5"
     junk.write_bytes(b"\x89HDF-ish")
+    toy_file = tmp_path / "toy.h5"
+    dataset.write(toy_file, *toy(250))
     for argv, words in ((["train", str(tmp_path / "none.h5")], "no such data file"),
                         (["train", str(junk)], "not an HDF5 data file"),
                         (["train", str(junk), "--lr", "0"], "argument --lr"),
                         (["train", str(junk), "--pretrained", str(junk)], "not a weights file"),
                         (["collect", "oven"], "invalid choice"),
                         (["collect", "button", "--images", "0"], "argument --images"),
-                        (["collect", "button", "--out", str(tmp_path / "no" / "x.h5")], "does not exist")):
+                        (["collect", "button", "--out", str(tmp_path / "no" / "x.h5")], "does not exist"),
+                        (["train", str(toy_file), "--images", "500"], "--images 500, but the file has 250 pictures")):
         try:
             code = main(argv)
         except SystemExit as exc:  # argparse's own errors
@@ -124,3 +127,20 @@ def test_the_cli_answers_bad_input_with_one_line_and_exit_2(tmp_path, capsys):
         assert code == 2, argv
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and words in err[0] and "Traceback" not in err[0], (argv, err)
+
+
+def test_training_on_the_first_pictures_of_a_file_keeps_their_order_and_says_how_many(tmp_path, capsys):
+    """kejia train --images N (Fig. 4's sweep): the first N pictures, whole kitchens first; the
+    provenance counts N."""
+    import json
+
+    from kejia_bt.cli import main
+
+    data = tmp_path / "toy.h5"
+    dataset.write(data, *toy(250))
+    first = dataset.read(data).first(100)
+    assert len(first) == 100 and first.episode.max() == 3 and first.attrs["target"] == "button"
+    out = tmp_path / "w.pt"
+    assert main(["train", str(data), "--images", "100", "--epochs", "1", "--out", str(out), "--quiet"]) == 0
+    meta = json.loads(out.with_suffix(".json").read_text())
+    assert meta["data"]["images"] == 100 and meta["report"]["train_images"] + meta["report"]["val_images"] == 100

@@ -71,3 +71,59 @@ def test_the_case_study_counts_an_episode_only_when_it_ends_as_the_paper_describ
     assert "scenario3 seed 1: ok / success: succeeded, without what the scenario shows" in text
     assert f"--scenario scenarios/{s3}.toml" in text
     assert (tmp_path / "case-study.png").stat().st_size > 1000
+
+
+def _grasp(method, seed, distances, *, target="cup", images=3000, start_m=0.0, run="table1"):
+    """A grasp trial's record: one attempt per final distance (None: the loop handed back)."""
+    from sim.trials.grasp import level
+
+    rows = [{"distance_mm": d, "sideways_mm": d if d is not None else 30.0, "forward_mm": 3.0, "level": level(d),
+             "stop": "reached" if d is not None else "none", "moves": 30, "redraws": 0,
+             "guard": None if d is not None else "the network is unsure", "reason": "" if d is not None else
+             "end-to-end cup: the network is unsure"} for d in distances]
+    ok = all(r["level"] != "fail" for r in rows)
+    return {"id": f"{run}/grasp/{method}/camera_moved/s{seed}", "seed": seed, "method": method,
+            "condition": "camera_moved", "trial_kind": "grasp", "params": {"start_m": start_m}, "status": "ok",
+            "outcome": "success" if ok else "failed", "reason": "", "started": 100.0, "wall_s": 20.0,
+            "trial": {"target": target, "images": images, "val_accuracy": 0.8, "attempts": rows}}
+
+
+def test_table1_counts_attempts_by_quality_level_beside_the_paper_s_row(tmp_path):
+    from sim.experiments import table1
+
+    records = [_grasp("full", 0, [1.0, 1.9, 2.5, 3.5, 4.9]), _grasp("full", 1, [0.5, 7.0, None], target="pen"),
+               _grasp("no_camera", 0, [4.5, 6.0])]
+    lines = table1.report(records, _ctx(tmp_path, "table1"))
+    text = "\n".join(lines)
+    # 0.5, 1.0 and 1.9 mm perfect; 2.5 good; 3.5 not bad; 4.9 pass: 6 of 8 within 5 mm
+    assert "| Full method | 3 | 1 | 1 | 1 | **6/8** | 112 / 3 / 63 / 22; 200 |" in text
+    assert "| Without camera randomization | 0 | 0 | 0 | 1 | **1/2** | 0 / 0 / 88 / 86; 174 |" in text
+    assert "| Full method | 5/5 (2.5) | 1/3 (3.8) |" in text  # per object: cup, pen
+    assert "full, 1x: end-to-end cup: the network is unsure" in text
+    assert "kejia trial grasp --method full --condition camera_moved --seed 1 --param start_m=0.0" in text
+    assert (tmp_path / "table1.png").stat().st_size > 1000
+
+
+def test_fig4_groups_attempts_by_the_pictures_their_weights_were_trained_on(tmp_path):
+    from sim.experiments import fig4
+
+    records = [_grasp("full", 0, [1.0, 8.0], images=250, run="images250"),
+               _grasp("full", 0, [1.0, 1.5], images=1000, run="images1000"),
+               _grasp("full", 0, [1.0, 2.2], images=3000, run="images3000")]
+    text = "\n".join(fig4.report(records, _ctx(tmp_path, "fig4")))
+    assert "| 250 | 1 | 0 | 0 | 0 | 1 | **1/2** (" in text
+    assert "| 3000 | 1 | 1 | 0 | 0 | 0 | **2/2** (" in text
+    assert "the fewest that reach that share: 1000" in text
+    assert (tmp_path / "fig4.png").stat().st_size > 1000
+
+
+def test_fig5_puts_the_pretrained_and_the_scratch_network_side_by_side_by_start_distance(tmp_path):
+    from sim.experiments import fig5
+
+    records = [_grasp("pretrained", 0, [1.0, 1.0], start_m=0.02), _grasp("full", 0, [1.0, 9.0], start_m=0.02),
+               _grasp("pretrained", 0, [1.0, None], start_m=0.08), _grasp("full", 0, [None, None], start_m=0.08)]
+    text = "\n".join(fig5.report(records, _ctx(tmp_path, "fig5")))
+    assert "| 2 cm | 2/2 within 5 mm (2 perfect; median 1.0 mm) | 1/2 within 5 mm (1 perfect; median 5.0 mm) |" in text
+    assert "| 8 cm | 1/2 within 5 mm (1 perfect; median 1.0 mm) | 0/2 within 5 mm (0 perfect; median - mm) |" in text
+    assert "(a) pretrained: within the trained range 2/2 within 5 mm, beyond it 1/2." in text
+    assert (tmp_path / "fig5.png").stat().st_size > 1000

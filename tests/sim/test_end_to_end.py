@@ -8,18 +8,6 @@ import pytest
 pytestmark = pytest.mark.sim
 
 
-class _Stage:
-    """What the Servo needs of its skill (the real ArmSkill gives the same)."""
-
-    def __init__(self, robot):
-        self.robot, self.action, self.feedback = robot, "press(button)", ""
-        self.end_to_end_log, self.guard_fired, self.handed_back = [], [], []
-
-    def hand_back(self, why):
-        self.handed_back.append(why)
-        return why
-
-
 def _hold_arm_at(world, q, finger):
     """Put the arm at ``q`` (a teleport of the joints: the straight joint move from the tuck would
     sweep through the furniture), hold it there with the fingers at ``finger``, let it settle."""
@@ -37,14 +25,9 @@ def _hold_arm_at(world, q, finger):
 
 def _run(world, servo, ticks=300):
     """Algorithm 3's loop to its end: (its result, the stage it ran for)."""
-    stage = _Stage(world.robot)
-    result = False
-    for _ in range(ticks):
-        result = servo.advance(stage)
-        if result is not False:
-            break
-        world.step()
-    return result, stage
+    from sim.end_to_end.servo import run_alone
+
+    return run_alone(world, servo, ticks)
 
 
 def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
@@ -117,3 +100,24 @@ def test_the_shipped_cup_weights_close_on_the_cup_from_a_3_cm_offset(kitchen):
         world.step()
     assert robot.finger_gap() >= 0.008  # on the cup, not closed on nothing
     assert not stage.guard_fired
+
+
+def test_a_gripper_camera_that_does_not_see_the_hand_pictures_the_scene_without_it(kitchen):
+    """Table 1's ablation "without the gripper in the field of view": the hand's links hidden
+    from the gripper camera; what lies beyond them in the picture is unchanged."""
+    import numpy as np
+
+    from sim.world import SapienWorld
+
+    world = SapienWorld.around(kitchen, seed=0)
+    robot = world.robot
+    with_hand = robot.hand_rgbd()[1].astype(float)
+    robot.hand_camera_sees_gripper = False
+    without = robot.hand_rgbd()[1].astype(float)
+    robot.hand_camera_sees_gripper = True
+    again = robot.hand_rgbd()[1].astype(float)
+    changed = np.abs(with_hand - without) > 5  # mm of depth
+    assert 0.01 < changed.mean() < 0.5  # the fingers (part of the picture), not the whole view
+    behind = without[changed]
+    assert ((behind > with_hand[changed]) | (behind == 0)).all()  # farther than the fingers were, or nothing in range
+    assert np.array_equal(again, with_hand)  # shown again afterwards

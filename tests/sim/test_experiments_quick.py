@@ -1,6 +1,6 @@
-"""The paper experiments' quick forms run end to end (issue 16): ``kejia experiment table2
---quick`` and ``kejia experiment case-study --quick``, cut to their first episodes, run on a
-Ray worker in the simulated kitchen and write their report and figure."""
+"""The paper experiments' quick forms run end to end (issue 16): ``kejia experiment table1
+--quick``, ``table2 --quick`` and ``case-study --quick``, cut to their first episodes, run on
+Ray workers in the simulated kitchen and write their report and figure."""
 
 from __future__ import annotations
 
@@ -31,3 +31,17 @@ def test_case_study_quick_reports_each_scenario_as_the_paper_describes_it(tmp_pa
     report = (tmp_path / "case-study.md").read_text()
     assert "| scenario1 | While preparing the first action" in report
     assert "ended as the paper describes" in report and (tmp_path / "case-study.png").stat().st_size > 1000
+
+
+def test_table1_quick_grades_every_method_s_attempts_beside_the_paper(tmp_path):
+    assert main(["experiment", "table1", "--quick", "--workers", "2", "--out", str(tmp_path)]) == 0
+    records = [json.loads(line) for line in (tmp_path / "table1" / "results.jsonl").read_text().splitlines()]
+    assert {r["method"] for r in records} == {"full", "no_background", "no_gripper_view", "no_camera"}
+    assert all(r["status"] == "ok" and len(r["trial"]["attempts"]) == 2 for r in records), records
+    for r in records:
+        for a in r["trial"]["attempts"]:  # each graded from a start within the trained range, the camera moved
+            assert a["level"] in ("perfect", "good", "not bad", "pass", "fail")
+            assert a["start_distance_mm"] <= 50.0 and any(a["mount"])
+    report = (tmp_path / "table1.md").read_text()
+    assert "| Full method | " in report and "112 / 3 / 63 / 22; 200 |" in report
+    assert "**The quick form**" in report and (tmp_path / "table1.png").stat().st_size > 1000

@@ -1,0 +1,69 @@
+"""Fig. 4's report: grasp quality against the number of training pictures (the paper: high
+feasibility at 3000 pictures)."""
+
+from __future__ import annotations
+
+from kejia_bt.eval.report import wilson
+from sim.experiments.grasp_quality import GRADED, LEVEL_NAMES, attempts, failures, levels, median_mm, stacked, within
+from sim.experiments.report import Context
+
+
+def by_images(rows: list[dict]) -> dict[int, list[dict]]:
+    """The attempts by the number of pictures their weights were trained on (their provenance)."""
+    out: dict[int, list[dict]] = {}
+    for a in rows:
+        out.setdefault(int(a.get("images") or 0), []).append(a)
+    return dict(sorted(out.items()))
+
+
+def report(records: list[dict], ctx: Context) -> list[str]:
+    rows = attempts(records)
+    groups = by_images(rows)
+    targets = sorted({a["target"] for a in rows if a.get("target")})
+    full = groups.get(max(groups)) if groups else []
+    reference = within(full) / len(full) if full else 0.0
+    lines = [GRADED, "",
+             f"The {', '.join(targets)}; the hand started uniformly within 5 cm of the grasp position (in front of it, "
+             "at most 3.5 cm off its axis), the gripper camera's mount changed for every attempt. Every point's weights "
+             "are trained alike (kejia train's defaults, the same seed) on the first N pictures of one collection "
+             "(`kejia collect bottle --images 5000 --seed 0`; 3000: the shipped weights, the same pictures).", "",
+             "| pictures | perfect | good | not bad | pass | fail | within 5 mm (95 % interval) | median distance, mm "
+             "| validation accuracy |", "|---|---|---|---|---|---|---|---|---|"]
+    for n, g in groups.items():
+        c = levels(g)
+        lo, hi = wilson(within(g), len(g))
+        val = sorted({a.get("val_accuracy") for a in g if a.get("val_accuracy") is not None})
+        lines.append(f"| {n} | " + " | ".join(str(c[k]) for k in LEVEL_NAMES) + f" | **{within(g)}/{len(g)}** "
+                     f"({100 * lo:.0f}-{100 * hi:.0f} %) | {median_mm(g, 'distance_mm')} | "
+                     + (", ".join(f"{v:.1%}" for v in val) or "-") + " |")
+    enough = [n for n, g in groups.items() if g and within(g) / len(g) >= reference - 1e-9]
+    if groups:
+        lines += ["", f"The most pictures ({max(groups)}) bring {within(full)}/{len(full)} within 5 mm; the fewest "
+                      f"that reach that share: {min(enough) if enough else '-'} (the issue's target: <= 1000). "
+                      "The paper: high feasibility at 3000 pictures."]
+    lines += [""] + failures(rows, records)
+    _plot(groups, ctx)
+    lines += ["", f"![grasp quality against the number of training pictures]({ctx.picture.name})"]
+    return lines
+
+
+def _plot(groups: dict[int, list[dict]], ctx: Context) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7.0, 4.0), dpi=110)
+    x = np.arange(len(groups))
+    stacked(ax, x, list(groups.values()), 0.6)
+    ax.set_xticks(x, [str(n) for n in groups])
+    ax.set_xlabel("training pictures")
+    ax.set_ylim(0, 1.0)
+    ax.set_ylabel("share of attempts")
+    ax.set_title("Fig. 4 in the simulated kitchen: grasp quality against the number of pictures"
+                 + (" (quick form)" if ctx.quick else ""), fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(ctx.picture)
+    plt.close(fig)
