@@ -2,7 +2,7 @@
 
 A plugin command of ``kejia`` (entry point ``collect`` of ``kejia_bt.commands``)::
 
-    kejia collect button [--images 3000] [--out button.h5] [--radius 0.05] [--seed 0]
+    kejia collect button [--images 3000] [--out button.h5] [--radius 0.05] [--seed 0] [--tolerance 0.0025]
                   [--no-background] [--no-light] [--no-camera] [--no-gripper] [--num-envs 1] [--quiet]
 
 Writes the HDF5 file of :mod:`sim.end_to_end.dataset` and prints its summary (pictures a
@@ -29,6 +29,8 @@ def add_parser(sub) -> None:
     p.add_argument("--radius", type=number(0.005, 0.2, "a distance in metres"), default=0.05, metavar="M",
                    help="the hand's working point at most this far in front of the target (default %(default)s m)")
     p.add_argument("--seed", type=whole_number(0, 2**31 - 1), default=0, help="seed of poses and randomisation (default %(default)s)")
+    p.add_argument("--tolerance", type=number(0.0002, 0.02, "a distance in metres"), default=0.0025, metavar="M",
+                   help="sideways error within which a picture's move is go (default %(default)s m)")
     p.add_argument("--pressed-button", action="store_true",
                    help="show the button pushed in at the contact (measured worse under pushes: off by default)")
     p.add_argument("--no-background", action="store_true", help="no background colour randomisation")
@@ -54,7 +56,7 @@ def run(args) -> int:
     config = CollectConfig(target=args.target, images=args.images, radius=args.radius, seed=args.seed,
                            randomize_background=not args.no_background, randomize_light=not args.no_light,
                            randomize_camera=not args.no_camera, show_gripper=not args.no_gripper, num_envs=args.num_envs,
-                           pressed_button=args.pressed_button)
+                           pressed_button=args.pressed_button, tolerance=args.tolerance)
     command = "kejia collect " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia collect {args.target}"
     try:
         attrs = collect(config, out, command=command, progress=not args.quiet)

@@ -182,7 +182,17 @@ class Close(DoorSkill):
         def sweep(s: float) -> sapien.Pose:
             return look_pose(at(start + s * (-self.sweep_past - start)), into)
 
-        first = look_pose(at(start, gap=self.approach_gap), into)
+        touch = at(start, gap=self.approach_gap)
+        first = look_pose(touch, into)
+        # the hand comes to the door from in front of the oven; a door opened past square (the
+        # open swing ends at its stop, ~109 deg) leans its face towards the oven's front, and that
+        # way ran the fingers into it (no arm motion beside the door, case study scenario 6,
+        # seeds 6 and 9): then it comes along the face instead, as far off it as it will touch it
+        normal = at(start, gap=self.approach_gap + 0.01) - touch
+        normal /= np.linalg.norm(normal)
+        toward = front * 0.12
+        if float(toward @ normal) < 0.0:
+            toward = toward - float(toward @ normal) * normal
         end = sweep(1.0)
         # lift the hand straight up along the shut door, over its top edge: off the handle bar if
         # the sweep slid the hand behind it (backing off straight away then pulled the door ajar)
@@ -190,7 +200,7 @@ class Close(DoorSkill):
         self.robot.ctl.finger = CLOSED
         return [
             Drive(-self.step_back, "step back"),
-            Reach(moved(first, front * 0.12), "beside the door", chain=False, avoid=True),
+            Reach(moved(first, toward), "beside the door", chain=False, avoid=True),
             Line(first, "to the door", speed=0.06),
             Arc(sweep, self.duration, "sweep the door shut", optional=True),
             Line(aside, "up the door, over its top", speed=0.05, optional=True),
