@@ -65,6 +65,12 @@ class Servo(Primitive):
     :meth:`~sim.skills.sequence.ArmSkill.end_to_end`); otherwise it is done at once and moves
     nothing, its ``gripper`` left alone (a grasp's planned approach already closed the hand).
 
+    ``soft``: each step moves by the *expected* move under the network's probabilities (each
+    move's step weighted by its probability) instead of the most likely move's whole step: near
+    the edge of the labels' tolerance, where "go" and a sideways move are about as likely, the
+    hand keeps closing the last millimetres while it goes forward (the grasps; the press keeps
+    the paper's argmax).
+
     ``reach_depth`` (mm; a grasp's target): the target pose counts as reached, and the loop
     stops without a contact (a cup slides away from the palm rather than hold it back), when the
     gripper camera's median depth over the picture's central ``REACH_PATCH`` is at most this
@@ -77,7 +83,7 @@ class Servo(Primitive):
                  lag_prior: float | None = None, max_steps: int = 160, max_travel: float = 0.08, finish: str | None = None, press_depth: float = 0.006,
                  hold: int = 6, backoff: float = 0.03, guard: ConfidenceGuard | None = None, start=None,
                  after_hand_over: bool = False, start_speed: float = 0.4, reach_depth: float | None = None,
-                 **options) -> None:
+                 soft: bool = False, **options) -> None:
         super().__init__(label or "end-to-end", **options)
         self.target = target
         self.frame = ApproachFrame.of(forward, up)
@@ -91,6 +97,7 @@ class Servo(Primitive):
         self._to_start = False  # the joint move to ``start`` is under way
         self.skipped = False  # (after_hand_over and no hand-over: nothing done)
         self.reach_depth = reach_depth
+        self.soft = soft
         self.reached = False  # stopped by ``reach_depth``
         self.depths: list[float] = []  # the central patch's median depth of each picture (mm)
         self.prev = GO
@@ -247,7 +254,7 @@ class Servo(Primitive):
         t = time.perf_counter()
         rgb, depth = robot.hand_rgbd(self.policy.meta.get("image_size", 64))
         t1 = time.perf_counter()
-        move, margin, _probs = self.policy.decide(rgb, depth, self.prev)
+        move, margin, probs = self.policy.decide(rgb, depth, self.prev)
         self._infer.append(time.perf_counter() - t1)
         self._render.append(t1 - t)
         self.moves.append(move)
@@ -270,9 +277,14 @@ class Servo(Primitive):
         why = self.guard.update(move, margin)
         if why is not None:
             return self._fire(skill, why)
-        self._goal = self._goal + self.frame.step(move, self.step)
-        if move == GO:
-            self._travel += self.step
+        if self.soft:  # the expected move under the network's probabilities (each move's step weighted)
+            p = np.asarray(probs, float)
+            self._goal = self._goal + sum(p[k] * self.frame.step(k, self.step) for k in range(len(MOVES)))
+            self._travel += self.step * float(p[GO])
+        else:
+            self._goal = self._goal + self.frame.step(move, self.step)
+            if move == GO:
+                self._travel += self.step
         if not self._command(skill, self._goal):
             return f"end-to-end {self.target}: no IK solution for the next move ({MOVES[move]})"
         self.prev = move  # (Algorithm 3, line 7: the move made is the next step's a_{t-1})

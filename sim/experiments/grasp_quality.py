@@ -21,13 +21,17 @@ GRADED = ("The distance graded is the hand's working point (the pads' centre) fr
 
 
 def attempts(records: list[dict]) -> list[dict]:
-    """Every attempt of the records, with its episode's method, condition, params, target, seed
-    and weights (a crashed episode: no attempts)."""
+    """Every attempt of the records, with its episode's method (``full_argmax``: the full method
+    under the paper's argmax control), condition, params, target, seed and weights (a crashed
+    episode: no attempts)."""
     out = []
     for r in records:
         t = r.get("trial") or {}
         for a in t.get("attempts", []):
-            out.append({**a, "method": r.get("method"), "condition": r.get("condition"), "seed": r.get("seed"),
+            method = r.get("method")
+            if t.get("control", "expected") != "expected":  # (the paper's argmax: a row of its own)
+                method = f"{method}_{t['control']}"
+            out.append({**a, "method": method, "condition": r.get("condition"), "seed": r.get("seed"),
                         "params": r.get("params") or {}, "target": t.get("target"), "images": t.get("images"),
                         "val_accuracy": t.get("val_accuracy"), "record": r})
     return out

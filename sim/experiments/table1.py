@@ -20,6 +20,7 @@ from sim.experiments.report import Context
 #: the paper's rows (Section 7.1): method -> (its words, [perfect, good, not bad, pass], total of 200)
 PAPER = {
     "full": ("Full method", (112, 3, 63, 22), 200),
+    "full_argmax": ("Full method, moving by the most likely move (the paper's Algorithm 3)", (112, 3, 63, 22), 200),
     "no_background": ("Without background randomization", (101, 0, 0, 92), 193),
     "no_gripper_view": ("Without gripper in the field of view", (0, 0, 1, 41), 42),
     "no_camera": ("Without camera randomization", (0, 0, 88, 86), 174),
@@ -37,7 +38,9 @@ def report(records: list[dict], ctx: Context) -> list[str]:
              "within 5 cm of the grasp position (in front of it, at most 3.5 cm off its axis: the trained range), "
              + ("the gripper camera's mount changed for every attempt (up to 3 degrees and 4 mm per axis)"
                 if conditions == ["camera_moved"] else f"conditions {', '.join(conditions)}")
-             + ". Each method runs its own weights, trained as the full method's (3000 pictures, the same seed) on "
+             + ". The loop moves by the network's expected move (every move's step weighted by its probability); "
+               "the full method's second row moves by the most likely one, as the paper's Algorithm 3 does. "
+               "Each method runs its own weights, trained as the full method's (3000 pictures, the same seed) on "
                "data with its factor removed; without the gripper in view, the hand is hidden from the gripper camera "
                "in the data and in the trial.", "",
              "| method | perfect [0,2) mm | good [2,3) | not bad [3,4) | pass [4,5) | within 5 mm | the paper (of 200) |",

@@ -77,8 +77,10 @@ class Grasp(ArmSkill):
         if obj not in REACH_DEPTH or not shipped(obj).is_file():
             return []
         start = look_pose(np.asarray(at.p, float) - fwd * self.servo_start, fwd, up=up)
+        # (soft: the expected move, closer to the grasp position than the most likely one's,
+        # sim.trials.grasp measured it)
         return [Servo(obj, fwd, "end-to-end", up=up, start=start, after_hand_over=True, reach_depth=REACH_DEPTH[obj],
-                      gripper=CLOSED, settle=15)]
+                      gripper=CLOSED, settle=15, soft=True)]
 
     def script(self):
         (obj,) = self.args

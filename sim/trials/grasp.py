@@ -27,6 +27,13 @@ Methods (the weights the loop runs with, :func:`weights_for`):
 
 ``images`` > 0 runs the weights trained on that many pictures instead (Fig. 4's sweep).
 
+``control``: ``expected`` (each step moves by the network's expected move: every move's step
+weighted by its probability, :class:`~sim.end_to_end.servo.Servo`'s ``soft``) or ``argmax``
+(the paper's Algorithm 3: the most likely move's whole step). Measured on the cup (kitchens 0
+and 3, 20 attempts each way): argmax stops the sideways corrections as soon as the network
+says go, at the edge of its 2.5 mm tolerance, 2-3.5 mm off (2 perfect of 20 with the camera
+calibrated, 6 with it moved); the expected move keeps closing the last millimetres (17 and 8).
+
 Conditions: ``camera_moved`` (the gripper camera's mount changed for every attempt, up to 3
 degrees and 4 mm per axis: the paper's evaluation) and ``calibrated``.
 
@@ -48,7 +55,9 @@ from sim.trials.common import kitchen
 
 METHODS = ("full", "no_background", "no_gripper_view", "no_camera", "pretrained")
 CONDITIONS = ("camera_moved", "calibrated")
-PARAMS = {"target": "any", "attempts": 10, "start_within_m": 0.05, "start_m": 0.0, "side_m": 0.035, "images": 0}
+PARAMS = {"target": "any", "attempts": 10, "start_within_m": 0.05, "start_m": 0.0, "side_m": 0.035, "images": 0,
+          "control": "expected"}
+CONTROLS = ("expected", "argmax")  # (Servo's soft option: the expected move, or the paper's most likely one)
 SMALL = ("cup", "bottle", "pen")  # the small objects of Table 1
 #: the quality levels by the final sideways distance (mm): upper bounds, then "fail"
 LEVELS = (("perfect", 2.0), ("good", 3.0), ("not bad", 4.0), ("pass", 5.0))
@@ -130,7 +139,8 @@ def stance(world, target: str, reach_back: float):
 
 
 def grasp_trial(seed: int, method: str, condition: str, target: str = "any", attempts: int = 10,
-                start_within_m: float = 0.05, start_m: float = 0.0, side_m: float = 0.035, images: int = 0) -> dict:
+                start_within_m: float = 0.05, start_m: float = 0.0, side_m: float = 0.035, images: int = 0,
+                control: str = "expected") -> dict:
     """One kitchen's attempts (see the module); the trial's record."""
     from sim.end_to_end.servo import policy_for
     from sim.end_to_end.targets import spec
@@ -138,6 +148,8 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
     name = SMALL[seed % len(SMALL)] if target == "any" else target
     if name not in SMALL:
         raise ValueError(f"target {target!r}: not one of any, {', '.join(SMALL)}")
+    if control not in CONTROLS:
+        raise ValueError(f"control {control!r}: not one of {', '.join(CONTROLS)}")
     path = weights_for(name, method, int(images))
     policy = policy_for(name, path)
     rng = np.random.default_rng([seed, 11])
@@ -154,14 +166,15 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
         s = spec(world.env, name, base=tuple(base))  # (where the object rests now)
         obj = world.env.objects[name]
         home = (obj.pose.p[0].cpu().numpy().copy(), obj.pose.q[0].cpu().numpy().copy())
-        rows = [_attempt(world, s, policy, name, method, condition, rng, home, start_within_m, start_m, side_m)
+        rows = [_attempt(world, s, policy, name, method, condition, rng, home, start_within_m, start_m, side_m,
+                         control == "expected")
                 for _ in range(int(attempts))]
         world_s = round(world.time, 2)
     levels = [r["level"] for r in rows]
     within = sum(v != FAIL for v in levels)
     return {"success": within == len(rows), "reason": "" if within == len(rows) else
             f"{len(rows) - within} of {len(rows)} attempts ended more than 5 mm off or were handed back",
-            "target": name, "weights": path.name, "images": policy.meta.get("data", {}).get("images"),
+            "target": name, "weights": path.name, "control": control, "images": policy.meta.get("data", {}).get("images"),
             "val_accuracy": policy.meta.get("report", {}).get("val_accuracy"), "stance": [round(float(v), 3) for v in base],
             "levels": {k: levels.count(k) for k, _ in (*LEVELS, (FAIL, 0))}, "attempts": rows,
             "world_s": world_s}
@@ -176,7 +189,7 @@ def _stand(world, base) -> None:
     world.robot.ctl.torso = TORSO
 
 
-def _attempt(world, s, policy, name, method, condition, rng, home, within, exactly, side) -> dict:
+def _attempt(world, s, policy, name, method, condition, rng, home, within, exactly, side, soft) -> dict:
     import sapien
 
     from sim.end_to_end.labels import error_in_frame
@@ -207,7 +220,7 @@ def _attempt(world, s, policy, name, method, condition, rng, home, within, exact
                 "reason": f"no start of {START_DRAWS} drawn clear of the {name} with an IK solution"}
     start = float(np.linalg.norm(offset))
     servo = Servo(name, s.frame.forward, up=s.frame.up, policy=policy, reach_depth=REACH_DEPTH.get(name),
-                  max_steps=260, max_travel=start + 0.03)
+                  max_steps=260, max_travel=start + 0.03, soft=soft)
     result, stage = run_alone(world, servo, ticks=900)
     gripper = env.agent.gripper_link.pose  # the truth (the motion capture)
     g = sapien.Pose(p=gripper.p[0].cpu().numpy(), q=gripper.q[0].cpu().numpy())

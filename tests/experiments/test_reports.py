@@ -73,7 +73,7 @@ def test_the_case_study_counts_an_episode_only_when_it_ends_as_the_paper_describ
     assert (tmp_path / "case-study.png").stat().st_size > 1000
 
 
-def _grasp(method, seed, distances, *, target="cup", images=3000, start_m=0.0, run="table1"):
+def _grasp(method, seed, distances, *, target="cup", images=3000, start_m=0.0, run="table1", control="expected"):
     """A grasp trial's record: one attempt per final distance (None: the loop handed back)."""
     from sim.trials.grasp import level
 
@@ -85,19 +85,20 @@ def _grasp(method, seed, distances, *, target="cup", images=3000, start_m=0.0, r
     return {"id": f"{run}/grasp/{method}/camera_moved/s{seed}", "seed": seed, "method": method,
             "condition": "camera_moved", "trial_kind": "grasp", "params": {"start_m": start_m}, "status": "ok",
             "outcome": "success" if ok else "failed", "reason": "", "started": 100.0, "wall_s": 20.0,
-            "trial": {"target": target, "images": images, "val_accuracy": 0.8, "attempts": rows}}
+            "trial": {"target": target, "images": images, "val_accuracy": 0.8, "control": control, "attempts": rows}}
 
 
 def test_table1_counts_attempts_by_quality_level_beside_the_paper_s_row(tmp_path):
     from sim.experiments import table1
 
     records = [_grasp("full", 0, [1.0, 1.9, 2.5, 3.5, 4.9]), _grasp("full", 1, [0.5, 7.0, None], target="pen"),
-               _grasp("no_camera", 0, [4.5, 6.0])]
+               _grasp("no_camera", 0, [4.5, 6.0]), _grasp("full", 2, [2.5], control="argmax")]
     lines = table1.report(records, _ctx(tmp_path, "table1"))
     text = "\n".join(lines)
     # 0.5, 1.0 and 1.9 mm perfect; 2.5 good; 3.5 not bad; 4.9 pass: 6 of 8 within 5 mm
     assert "| Full method | 3 | 1 | 1 | 1 | **6/8** | 112 / 3 / 63 / 22; 200 |" in text
     assert "| Without camera randomization | 0 | 0 | 0 | 1 | **1/2** | 0 / 0 / 88 / 86; 174 |" in text
+    assert "| Full method, moving by the most likely move (the paper's Algorithm 3) | 0 | 1 | 0 | 0 | **1/1** |" in text
     assert "| Full method | 5/5 (2.5) | 1/3 (3.8) |" in text  # per object: cup, pen
     assert "full, 1x: end-to-end cup: the network is unsure" in text
     assert "kejia trial grasp --method full --condition camera_moved --seed 1 --param start_m=0.0" in text
