@@ -4,7 +4,17 @@ feasibility at 3000 pictures)."""
 from __future__ import annotations
 
 from kejia_bt.eval.report import wilson
-from sim.experiments.grasp_quality import GRADED, LEVEL_NAMES, attempts, failures, levels, median_mm, stacked, within
+from sim.experiments.grasp_quality import (
+    GRADED,
+    LEVEL_NAMES,
+    attempts,
+    failures,
+    finish,
+    levels,
+    median_mm,
+    stacked,
+    within,
+)
 from sim.experiments.report import Context
 
 
@@ -59,11 +69,4 @@ def _plot(groups: dict[int, list[dict]], ctx: Context) -> None:
     stacked(ax, x, list(groups.values()), 0.6)
     ax.set_xticks(x, [str(n) for n in groups])
     ax.set_xlabel("training pictures")
-    ax.set_ylim(0, 1.0)
-    ax.set_ylabel("share of attempts")
-    ax.set_title("Fig. 4 in the simulated kitchen: grasp quality against the number of pictures"
-                 + (" (quick form)" if ctx.quick else ""), fontsize=10)
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(ctx.picture)
-    plt.close(fig)
+    finish(fig, ax, "Fig. 4 in the simulated kitchen: grasp quality against the number of pictures", ctx, "lower right")

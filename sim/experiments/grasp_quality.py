@@ -97,3 +97,17 @@ def stacked(ax, positions, groups: list[list[dict]], width: float, labels: bool 
         ax.bar(positions, share, width, bottom=bottom, color=COLOURS[name], edgecolor="white", linewidth=0.5,
                label=LEVEL_WORDS[name] if labels else None)
         bottom += share
+
+
+def finish(fig, ax, title: str, ctx, legend: str) -> None:
+    """The shares' axis, the title (the quick form said), the legend; the figure written to
+    the report's picture and closed."""
+    import matplotlib.pyplot as plt
+
+    ax.set_ylim(0, 1.0)
+    ax.set_ylabel("share of attempts")
+    ax.set_title(title + (" (quick form)" if ctx.quick else ""), fontsize=10)
+    ax.legend(fontsize=7, loc=legend)
+    fig.tight_layout()
+    fig.savefig(ctx.picture)
+    plt.close(fig)

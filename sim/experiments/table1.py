@@ -9,6 +9,7 @@ from sim.experiments.grasp_quality import (
     LEVEL_NAMES,
     attempts,
     failures,
+    finish,
     levels,
     median_mm,
     quartiles,
@@ -100,11 +101,4 @@ def _plot(rows: list[dict], methods: list[str], ctx: Context) -> None:
                linewidth=0.5)
         bottom += share
     ax.set_xticks(x, [PAPER.get(m, (m,))[0].replace("Without ", "without\n") for m in methods], fontsize=8)
-    ax.set_ylim(0, 1.0)
-    ax.set_ylabel("share of attempts")
-    ax.set_title("Table 1 in the simulated kitchen: ours (left bars) and the paper's (hatched)"
-                 + (" (quick form)" if ctx.quick else ""), fontsize=10)
-    ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(ctx.picture)
-    plt.close(fig)
+    finish(fig, ax, "Table 1 in the simulated kitchen: ours (left bars) and the paper's (hatched)", ctx, "upper right")
