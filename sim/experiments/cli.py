@@ -89,6 +89,8 @@ def run(args) -> int:
         raise KejiaError(f"{exp.name}: no episode finished; nothing to report")
     command = "kejia " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["experiment"] else \
         f"kejia experiment {exp.name}" + (" --quick" if args.quick else "")
+    if args.report:  # (the report names the command that ran the episodes)
+        command = command.replace(" --report", "")
     ctx = Context(title=exp.title, command=command, suite=suite_path, quick=args.quick,
                   out=folder / f"{exp.name}.md", picture=folder / f"{exp.name}.png",
                   records_path=records_dir / "results.jsonl")

@@ -101,13 +101,16 @@ def stacked(ax, positions, groups: list[list[dict]], width: float, labels: bool 
 
 def finish(fig, ax, title: str, ctx, legend: str) -> None:
     """The shares' axis, the title (the quick form said), the legend; the figure written to
-    the report's picture and closed."""
+    the report's picture and closed. ``legend``: a matplotlib location, or "outside" (right of the axes)."""
     import matplotlib.pyplot as plt
 
     ax.set_ylim(0, 1.0)
     ax.set_ylabel("share of attempts")
     ax.set_title(title + (" (quick form)" if ctx.quick else ""), fontsize=10)
-    ax.legend(fontsize=7, loc=legend)
+    if legend == "outside":
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    else:
+        ax.legend(fontsize=7, loc=legend)
     fig.tight_layout()
     fig.savefig(ctx.picture)
     plt.close(fig)

@@ -28,6 +28,10 @@ PAPER = {
 }
 
 
+SHORT = {"full": "full", "full_argmax": "full,\nargmax moves", "no_background": "without\nbackground rand.",
+         "no_gripper_view": "without the\ngripper in view", "no_camera": "without\ncamera rand."}  # (the figure's labels)
+
+
 def report(records: list[dict], ctx: Context) -> list[str]:
     rows = attempts(records)
     methods = [m for m in PAPER if any(a["method"] == m for a in rows)] + sorted(
@@ -71,11 +75,11 @@ def report(records: list[dict], ctx: Context) -> list[str]:
         lines.append(f"| {PAPER.get(m, (m,))[0]} | {stops['reached']} / {stops['contact']} / {stops['none']} | "
                      f"{quartiles(mine, 'forward_mm')} | {median_mm(mine, 'moves')} | "
                      f"{sum(bool(a.get('guard')) for a in mine)} | {sum(a.get('redraws', 0) for a in mine)} |")
-    vals = {m: sorted({a.get('val_accuracy') for a in rows if a['method'] == m and a.get('val_accuracy') is not None})
-            for m in methods}
+    vals = {m: {a["target"]: a["val_accuracy"] for a in rows if a["method"] == m and a.get("val_accuracy") is not None}
+            for m in methods if not m.endswith("_argmax")}
     lines += ["", "The weights' validation accuracy (held-out kitchens of their own data): "
-              + "; ".join(f"{PAPER.get(m, (m,))[0]}: " + ", ".join(f"{v:.1%}" for v in vals[m]) for m in methods if vals[m])
-              + " (one value per object)."]
+              + "; ".join(f"{PAPER.get(m, (m,))[0]}: " + ", ".join(f"{t} {v:.1%}" for t, v in sorted(vals[m].items()))
+                          for m in vals if vals[m]) + "."]
     lines += [""] + failures(rows, records)
     _plot(rows, methods, ctx)
     lines += ["", f"![grasp quality per method]({ctx.picture.name})"]
@@ -89,7 +93,7 @@ def _plot(rows: list[dict], methods: list[str], ctx: Context) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=110)
+    fig, ax = plt.subplots(figsize=(9.0, 4.2), dpi=110)
     x = np.arange(len(methods))
     groups = [[a for a in rows if a["method"] == m] for m in methods]
     stacked(ax, x - 0.18, groups, 0.34)
@@ -100,5 +104,5 @@ def _plot(rows: list[dict], methods: list[str], ctx: Context) -> None:
         ax.bar(x + 0.18, share, 0.34, bottom=bottom, color=COLOURS[LEVEL_NAMES[k]], edgecolor="0.3", hatch="//",
                linewidth=0.5)
         bottom += share
-    ax.set_xticks(x, [PAPER.get(m, (m,))[0].replace("Without ", "without\n") for m in methods], fontsize=8)
-    finish(fig, ax, "Table 1 in the simulated kitchen: ours (left bars) and the paper's (hatched)", ctx, "upper right")
+    ax.set_xticks(x, [SHORT.get(m, m) for m in methods], fontsize=8)
+    finish(fig, ax, "Table 1 in the simulated kitchen: ours (left bars) and the paper's (hatched)", ctx, "outside")
