@@ -18,6 +18,9 @@ from sim.experiments.grasp_quality import (
 from sim.experiments.report import Context
 
 
+FULL_IMAGES = 3000  # the full method's (the shipped weights') pictures
+
+
 def by_images(rows: list[dict]) -> dict[int, list[dict]]:
     """The attempts by the number of pictures their weights were trained on (their provenance)."""
     out: dict[int, list[dict]] = {}
@@ -30,7 +33,8 @@ def report(records: list[dict], ctx: Context) -> list[str]:
     rows = attempts(records)
     groups = by_images(rows)
     targets = sorted({a["target"] for a in rows if a.get("target")})
-    full = groups.get(max(groups)) if groups else []
+    full_n = FULL_IMAGES if FULL_IMAGES in groups else max(groups, default=0)  # the full method's (the shipped weights)
+    full = groups.get(full_n, [])
     reference = within(full) / len(full) if full else 0.0
     lines = [GRADED, "",
              f"The {', '.join(targets)}; the hand started uniformly within 5 cm of the grasp position (in front of it, "
@@ -48,8 +52,10 @@ def report(records: list[dict], ctx: Context) -> list[str]:
                      + (", ".join(f"{v:.1%}" for v in val) or "-") + " |")
     enough = [n for n, g in groups.items() if g and within(g) / len(g) >= reference - 1e-9]
     if groups:
-        lines += ["", f"The most pictures ({max(groups)}) bring {within(full)}/{len(full)} within 5 mm; the fewest "
-                      f"that reach that share: {min(enough) if enough else '-'} (the issue's target: <= 1000). "
+        most = groups[max(groups)]
+        lines += ["", f"The full method's weights ({full_n} pictures) bring {within(full)}/{len(full)} within 5 mm; the "
+                      f"fewest pictures that reach that share: {min(enough) if enough else '-'} (the issue's target: "
+                      f"<= 1000); the most ({max(groups)}) bring {within(most)}/{len(most)}. "
                       "The paper: high feasibility at 3000 pictures."]
     lines += [""] + failures(rows, records)
     _plot(groups, ctx)
@@ -64,9 +70,9 @@ def _plot(groups: dict[int, list[dict]], ctx: Context) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(7.0, 4.0), dpi=110)
+    fig, ax = plt.subplots(figsize=(8.5, 4.0), dpi=110)
     x = np.arange(len(groups))
     stacked(ax, x, list(groups.values()), 0.6)
     ax.set_xticks(x, [str(n) for n in groups])
     ax.set_xlabel("training pictures")
-    finish(fig, ax, "Fig. 4 in the simulated kitchen: grasp quality against the number of pictures", ctx, "lower right")
+    finish(fig, ax, "Fig. 4 in the simulated kitchen: grasp quality against the number of pictures", ctx, "outside")

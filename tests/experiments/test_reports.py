@@ -114,7 +114,7 @@ def test_fig4_groups_attempts_by_the_pictures_their_weights_were_trained_on(tmp_
     text = "\n".join(fig4.report(records, _ctx(tmp_path, "fig4")))
     assert "| 250 | 1 | 0 | 0 | 0 | 1 | **1/2** (" in text
     assert "| 3000 | 1 | 1 | 0 | 0 | 0 | **2/2** (" in text
-    assert "the fewest that reach that share: 1000" in text
+    assert "the fewest pictures that reach that share: 1000" in text
     assert (tmp_path / "fig4.png").stat().st_size > 1000
 
 
