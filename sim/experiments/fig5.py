@@ -45,8 +45,11 @@ def report(records: list[dict], ctx: Context) -> list[str]:
     for m in methods:
         inside = [a for d, g in panels[m].items() if d <= TRAINED_RANGE_CM for a in g]
         outside = [a for d, g in panels[m].items() if d > TRAINED_RANGE_CM for a in g]
+        guarded = sum(bool(a.get("guard")) for a in outside)
         lines += ["", f"{dict(PANELS)[m]}: within the trained range {within(inside)}/{len(inside)} within 5 mm, "
-                      f"beyond it {within(outside)}/{len(outside)}."]
+                      f"beyond it {within(outside)}/{len(outside)}; of the attempts beyond it, {guarded} ended by the "
+                      "confidence guard handing back to planning (most: the hand wandered 6 cm sideways, the guard's "
+                      "bound on the trained range)."]
     lines += [""] + failures(rows, records)
     _plot(panels, distances, ctx)
     lines += ["", f"![grasp quality against the start's distance]({ctx.picture.name})"]
@@ -71,8 +74,9 @@ def _plot(panels: dict[str, dict[float, list[dict]]], distances: list[float], ct
         ax.set_title(dict(PANELS)[m], fontsize=10)
         ax.set_ylim(0, 1.0)
     axes[0][0].set_ylabel("share of attempts")
-    axes[0][0].legend(fontsize=7, loc="lower left")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="center right")
     fig.suptitle("Fig. 5 in the simulated kitchen" + (" (quick form)" if ctx.quick else ""), fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 0.87, 1.0))
     fig.savefig(ctx.picture)
     plt.close(fig)

@@ -126,5 +126,5 @@ def test_fig5_puts_the_pretrained_and_the_scratch_network_side_by_side_by_start_
     text = "\n".join(fig5.report(records, _ctx(tmp_path, "fig5")))
     assert "| 2 cm | 2/2 within 5 mm (2 perfect; median 1.0 mm) | 1/2 within 5 mm (1 perfect; median 5.0 mm) |" in text
     assert "| 8 cm | 1/2 within 5 mm (1 perfect; median 1.0 mm) | 0/2 within 5 mm (0 perfect; median - mm) |" in text
-    assert "(a) pretrained: within the trained range 2/2 within 5 mm, beyond it 1/2." in text
+    assert "(a) pretrained: within the trained range 2/2 within 5 mm, beyond it 1/2; of the attempts beyond it, 1 ended" in text
     assert (tmp_path / "fig5.png").stat().st_size > 1000
