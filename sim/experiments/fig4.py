@@ -17,7 +17,6 @@ from sim.experiments.grasp_quality import (
 )
 from sim.experiments.report import Context
 
-
 FULL_IMAGES = 3000  # the full method's (the shipped weights') pictures
 
 

@@ -77,17 +77,16 @@ def robot_culler(env) -> CameraCuller:
     return culler
 
 
-#: the links of Fetch's hand: what "the gripper in the field of view" of the gripper camera is
-GRIPPER_LINKS = ("gripper_link", "r_gripper_finger_link", "l_gripper_finger_link")
-
-
 def gripper_bodies(env) -> list:
-    """The render bodies of the hand's links (:data:`GRIPPER_LINKS`) in ``env``."""
+    """The render bodies of the hand's links (:data:`sim.robot.arm_model.HAND_LINKS`: what "the
+    gripper in the field of view" of the gripper camera is) in ``env``."""
     import sapien.render as sr
+
+    from sim.robot.arm_model import HAND_LINKS
 
     bodies = []
     for link in env.agent.robot.links:
-        if link.name in GRIPPER_LINKS:
+        if link.name in HAND_LINKS:
             body = link._objs[0].entity.find_component_by_type(sr.RenderBodyComponent)
             if body is not None:
                 bodies.append(body)
