@@ -160,3 +160,17 @@ def test_bad_suites_are_one_located_line(text, message, tmp_path, capsys):
     assert code == 2 and len(lines) == 1 and "Traceback" not in out + err, err
     assert re.search(message, lines[0]), lines[0]
     assert not (tmp_path / "out").exists()  # nothing started, nothing written
+
+
+def test_a_short_soak_s_memory_growth_is_measured_over_half_its_episodes_each():
+    """The soak's simulated part is 20 episodes in one worker: too few for windows of 10 after
+    the first; the windows shrink to 9 (early: episodes 2-10, late: the last 9)."""
+    from kejia_bt.eval.report import memory_growth
+
+    after = [1000.0] + [1100.0] * 9 + [1150.0] + [1133.0] * 9  # 20 episodes
+    records = [{"pid": 7, "run": "soak_sapien", "worker_episode": i, "memory": {"after_mb": mb}}
+               for i, mb in enumerate(after)]
+    (g,) = memory_growth(records)
+    assert g["episodes"] == 20 and g["early_mb"] == 1100.0 and g["late_mb"] == 1133.0
+    assert abs(g["growth_pct"] - 3.0) < 1e-9
+    assert memory_growth(records[:6]) == []  # (too few to say)

@@ -39,7 +39,9 @@ def groups(records: list[dict]) -> dict[str, list[dict]]:
 def memory_growth(records: list[dict], window: int = 10) -> list[dict]:
     """Per long-lived worker (process) with enough episodes: its resident memory after the
     episodes, early (the median over episodes 2 to ``window`` + 1, after the first one warmed it
-    up) and late (the median over the last ``window``), and the growth between them."""
+    up) and late (the median over the last ``window``), and the growth between them. A worker
+    with fewer than ``2 * window + 1`` episodes gets windows of half its episodes after the first
+    (7 episodes at least: the soak's 20 simulated ones, 9 and 9)."""
     by_worker: dict[tuple, list[dict]] = defaultdict(list)
     for r in records:
         if r.get("memory", {}).get("after_mb") is not None and r.get("pid") is not None:
@@ -48,12 +50,13 @@ def memory_growth(records: list[dict], window: int = 10) -> list[dict]:
     for (_host, pid), rows in sorted(by_worker.items()):
         run = ", ".join(sorted({r["run"] for r in rows}))
         rows.sort(key=lambda r: (r.get("worker_episode", 0), r.get("started", 0)))
-        if len(rows) < 2 * window + 1:
+        w = min(window, (len(rows) - 1) // 2)  # (the soak's 20 simulated episodes: 9 early, 9 late)
+        if w < 3:
             continue
         after = [r["memory"]["after_mb"] for r in rows]
-        early, late = statistics.median(after[1:window + 1]), statistics.median(after[-window:])
+        early, late = statistics.median(after[1:w + 1]), statistics.median(after[-w:])
         half = len(after) // 2
-        middle = statistics.median(after[max(1, half - window):half])
+        middle = statistics.median(after[max(1, half - w):half])
         out.append({"run": run, "pid": pid, "episodes": len(rows), "first_mb": after[0], "early_mb": early,
                     "middle_mb": middle, "late_mb": late, "last_mb": after[-1],
                     "growth_pct": 100 * (late - early) / early, "second_half_pct": 100 * (late - middle) / middle,
