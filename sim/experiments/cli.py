@@ -68,8 +68,7 @@ def run(args) -> int:
 
     if args.weights:
         weights.make(exp.name, Path(args.data) if args.data else None, progress=True)
-    elif weights.missing(exp.name) and not args.report:
-        gone = weights.missing(exp.name)
+    elif not args.report and (gone := weights.missing(exp.name)):
         raise KejiaError(f"{exp.name}: {len(gone)} weights files it runs with are missing ({gone[0].out}"
                          f"{', ...' if len(gone) > 1 else ''}): add --weights to make them")
     suite_path = exp.quick if args.quick else exp.suite

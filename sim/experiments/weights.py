@@ -78,8 +78,7 @@ def missing(experiment: str) -> list[Recipe]:
 def make(experiment: str, data: Path | None = None, *, force: bool = False, progress: bool = True) -> list[Path]:
     """Make the weights ``experiment`` needs (the missing ones; every one with ``force``);
     returns the files written. Each step is a ``kejia`` command, printed before it runs."""
-    recipes = RECIPES.get(experiment, list)()
-    todo = recipes if force else [r for r in recipes if not r.path.is_file()]
+    todo = RECIPES.get(experiment, list)() if force else missing(experiment)
     folder = Path(data) if data else default_data_folder()
     folder.mkdir(parents=True, exist_ok=True)
     PAPER_WEIGHTS.mkdir(parents=True, exist_ok=True)

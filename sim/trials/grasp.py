@@ -114,7 +114,7 @@ def draw_start(rng: np.random.Generator, within: float, exactly: float = 0.0, si
 def stance(world, target: str, reach_back: float):
     """A base pose the arm reaches the target's grasp from, and the pose ``reach_back`` in front
     of it (as the collector chooses: the place's stance, else along the furniture, else the
-    skills' candidates), with its target spec; None if none."""
+    skills' candidates); None if none."""
     import itertools
 
     from kejia_bt.navigation.geometry import Pose2D
@@ -134,7 +134,7 @@ def stance(world, target: str, reach_back: float):
         q[Q_BASE] = base
         if all(world.robot.kinematics.solve(s.gripper_pose(s.point - s.frame.forward * back), q) is not None
                for back in (0.0, reach_back)):
-            return base, s
+            return base
     return None
 
 
@@ -157,11 +157,10 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
         for _ in range(SETTLE_TICKS):  # the objects come to rest (they are put down a little above their surfaces)
             world.step()
         reach_back = max(start_within_m, start_m) + 0.01
-        found = stance(world, name, reach_back)
-        if found is None:
+        base = stance(world, name, reach_back)
+        if base is None:
             return {"success": False, "reason": f"no stance reaches the {name}'s grasp and {reach_back * 100:.0f} cm "
                                                 f"in front of it", "target": name, "attempts": []}
-        base, _ = found
         _stand(world, base)
         s = spec(world.env, name, base=tuple(base))  # (where the object rests now)
         obj = world.env.objects[name]
@@ -207,7 +206,7 @@ def _attempt(world, s, policy, name, method, condition, rng, home, within, exact
     env.set_camera_offset(HAND_CAMERA, mount)
     robot.hand_camera_sees_gripper = method != "no_gripper_view"
     obj = env.objects[name]
-    offset, redraws = None, 0
+    offset, redraws, placed = None, 0, ""
     for _ in range(START_DRAWS):
         offset = draw_start(rng, within, exactly, side)
         placed = _place_hand(world, s, offset, obj, home)
@@ -217,7 +216,7 @@ def _attempt(world, s, policy, name, method, condition, rng, home, within, exact
         offset = None
     if offset is None:
         return {"level": FAIL, "distance_mm": None, "redraws": redraws,
-                "reason": f"no start of {START_DRAWS} drawn clear of the {name} with an IK solution"}
+                "reason": f"no start of {START_DRAWS} drawn clear of the {name} with an IK solution (the last: {placed})"}
     start = float(np.linalg.norm(offset))
     servo = Servo(name, s.frame.forward, up=s.frame.up, policy=policy, reach_depth=REACH_DEPTH.get(name),
                   max_steps=260, max_travel=start + 0.03, soft=soft)

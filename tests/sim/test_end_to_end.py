@@ -23,17 +23,10 @@ def _hold_arm_at(world, q, finger):
         world.step()
 
 
-def _run(world, servo, ticks=300):
-    """Algorithm 3's loop to its end: (its result, the stage it ran for)."""
-    from sim.end_to_end.servo import run_alone
-
-    return run_alone(world, servo, ticks)
-
-
 def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     pytest.importorskip("torch")
     from sim.end_to_end.network import shipped
-    from sim.end_to_end.servo import Servo
+    from sim.end_to_end.servo import Servo, run_alone
     from sim.end_to_end.targets import spec
     from sim.navigation import teleport
     from sim.skills.poses import CLOSED
@@ -50,7 +43,7 @@ def test_the_shipped_weights_press_the_button_from_a_3_cm_offset(kitchen):
     q = robot.ik(s.gripper_pose(tool), q_init=robot.qpos())
     assert q is not None
     _hold_arm_at(world, q, CLOSED)
-    result, stage = _run(world, Servo("button", s.frame.forward, finish="press"))
+    result, stage = run_alone(world, Servo("button", s.frame.forward, finish="press"))
     record = stage.end_to_end_log[-1]
     assert result is True, (result, record)
     assert record["contact"] and record["counts"]["right"] + record["counts"]["left"] >= 5, record
@@ -71,7 +64,7 @@ def test_the_shipped_cup_weights_close_on_the_cup_from_a_3_cm_offset(kitchen):
 
     from sim.end_to_end.labels import error_in_frame
     from sim.end_to_end.network import shipped
-    from sim.end_to_end.servo import Servo
+    from sim.end_to_end.servo import Servo, run_alone
     from sim.end_to_end.targets import REACH_DEPTH, spec
     from sim.navigation import teleport
     from sim.skills.poses import CLOSED, OPEN
@@ -88,7 +81,7 @@ def test_the_shipped_cup_weights_close_on_the_cup_from_a_3_cm_offset(kitchen):
     assert q is not None
     q[13:15] = 0.045
     _hold_arm_at(world, q, OPEN)
-    result, stage = _run(world, Servo("cup", s.frame.forward, gripper=CLOSED, reach_depth=REACH_DEPTH["cup"]))
+    result, stage = run_alone(world, Servo("cup", s.frame.forward, gripper=CLOSED, reach_depth=REACH_DEPTH["cup"]))
     record = stage.end_to_end_log[-1]
     assert result is True, (result, record)
     assert record["reached"] and record["counts"]["right"] + record["counts"]["up"] >= 5, record
