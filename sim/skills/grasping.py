@@ -17,6 +17,7 @@ from sim.skills.door import Open
 from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, carry_pose, heading, look_pose, moved, pitched
 from sim.skills.primitives import Line, Reach
 from sim.skills.sequence import ArmSkill, home
+from sim.skills.stance import furniture_sides
 
 SIDE_GRASP_REACH = (0.80, 1.00)  # m from the base's centre to the object: where side grasps are best made
 TOP_GRASP_REACH = (0.55, 0.80)
@@ -63,6 +64,15 @@ class Grasp(ArmSkill):
         # a side grasp comes in level, the wrist 15 cm back from the object: from nearer than
         # about 80 cm the elbow cannot fold that far; a top grasp reaches down to about 80 cm
         return SIDE_GRASP_REACH if t is None or t.round else TOP_GRASP_REACH
+
+    def stance_sides(self):
+        """The place's surface's other sides: the object may be anywhere on it, and one near
+        its far edge (pushed there by a grasp that missed) is beyond the arm from every stance
+        on the place's side."""
+        region = self.kitchen.surface(self.navigation_place())
+        if region is None:
+            return []
+        return furniture_sides(self.kitchen.places[self.navigation_place()], region.x, region.y)
 
     def end_to_end_steps(self, obj, at, fwd, up):
         """The end-to-end stage for ``obj`` (see :attr:`end_to_end_stage`), or none."""

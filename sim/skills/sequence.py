@@ -19,6 +19,7 @@ configuration from which the lines and arcs that follow stay feasible (:func:`pl
 from __future__ import annotations
 
 import os
+from collections import Counter
 
 import numpy as np
 
@@ -32,7 +33,7 @@ from sim.skills.manipulate import Manipulate
 from sim.skills.poses import CLOSED, OPEN, carry_pose
 from sim.skills.primitives import Drive, Joints, Line, Primitive, Reach
 from sim.skills.reach import Unreachable, chain_starts, chained_poses, reach_check
-from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground
+from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground, reasons_in_words
 
 
 class ArmSkill(SimSkill):
@@ -121,6 +122,12 @@ class ArmSkill(SimSkill):
         stances outside it are tried later (:func:`~sim.skills.stance.candidate_stances`)."""
         return None
 
+    def stance_sides(self) -> list:
+        """The furniture's other sides a stance may be sought at too (see
+        :func:`~sim.skills.stance.furniture_sides`), besides round the place: none by default
+        (the place is where the skill's work is done from: the oven's front)."""
+        return []
+
     def script_for(self, base: Base):
         """:meth:`script` planned as if the base stood at ``base``."""
         self.base = base
@@ -145,15 +152,17 @@ class ArmSkill(SimSkill):
             return plan if why is None else f"{why} (after {self.stance_moves} moves to other stances)"
         assert not isinstance(plan, str) or why is not None
         place = self.navigation_place()
+        reasons: Counter = Counter()
         stance, tested = choose_stance(self.script_for, self.robot, self.kitchen.places[place],
                                        free_ground(self.navigation.navigator, self.kitchen.places[place]),
                                        target_xy=self.stance_target(), reach=self.stance_reach(),
                                        avoid=[here, *self.attempts.tried(self.action)],
-                                       free_at=self._free_at)
+                                       free_at=self._free_at, sides=self.stance_sides(), reasons=reasons)
         if stance is None:
             if why is None and not isinstance(plan, str):  # failed from here before, and no other stance works:
                 return plan  # try again from here, re-sensed
-            return f"{why}, from here or any of {tested} other stances round the {place}"
+            others = f" (from those: {reasons_in_words(reasons)})" if reasons else ""
+            return f"{why}, from here or any of {tested} other stances round the {place}{others}"
         self.stance_moves += 1
         dx, dy = stance[0] - here[0], stance[1] - here[1]
         self.stance_note = (f"{why or 'failed from here before'}: to a stance "

@@ -149,3 +149,61 @@ def test_a_surface_seen_only_in_crumbs_is_no_plane_and_no_crash():
     normals = np.zeros((h, w, 3))
     normals[..., 2] = 1.0
     assert horizontal_planes(None, pts, normals=normals) == []
+
+
+def test_the_other_sides_of_a_surface_are_as_far_from_it_as_the_place_and_face_it():
+    from sim.skills.stance import furniture_sides
+
+    # a table x -0.6..0.6, y 0.95..1.65; the place 50 cm in front of its -y side, facing +y
+    place = Pose2D(0.0, 0.45, math.pi / 2)
+    sides = furniture_sides(place, (-0.6, 0.6), (0.95, 1.65))
+    assert len(sides) == 3
+    got = {(round(p.x, 3), round(p.y, 3)): p.theta for p in sides}
+    assert set(got) == {(1.1, 1.3), (-1.1, 1.3), (0.0, 2.15)}
+    for (x, y), theta in got.items():  # each faces the table's centre
+        assert math.cos(theta) * (0.0 - x) + math.sin(theta) * (1.3 - y) > 0
+
+
+def test_a_target_beyond_reach_from_the_place_s_side_is_sought_from_another_side():
+    from sim.skills.stance import furniture_sides
+
+    place = Pose2D(0.0, 0.45, math.pi / 2)
+    sides = furniture_sides(place, (-0.6, 0.6), (0.95, 1.65))
+    target, reach = (0.0, 1.6), (0.80, 1.00)  # at the far edge: 1.15 m from the place
+    near_side = list(candidate_stances(place, target, reach))
+    both = list(candidate_stances(place, target, reach, sides))
+    assert both[0] == near_side[0]  # the place itself first
+    assert set(near_side) < set(both)  # (nothing of the place's own side is lost)
+
+    def dist(b):
+        return math.hypot(target[0] - b[0], target[1] - b[1])
+
+    assert min(dist(b) for b in near_side) > reach[1] + 0.05  # (the nearest: 8 cm nearer the table than the place)
+    first = next(i for i, b in enumerate(both) if b[1] > 0.6)  # round the table
+    assert first < 20 and dist(both[first]) < min(dist(b) for b in near_side)
+    # a target within reach of the place's side: its stances there still come first
+    easy = (0.0, 1.3)
+    ordered = list(candidate_stances(place, easy, reach, sides))
+    assert all(b[1] < 0.6 for b in ordered[:10])
+
+
+def test_choose_stance_says_why_the_stances_it_tested_would_not_do():
+    from collections import Counter
+
+    from sim.skills.stance import reasons_in_words
+
+    reasons: Counter = Counter()
+
+    def check(robot, steps, base):
+        return "no IK solution along approach" if base[0] < PLACE.x + 0.25 else "every arm configuration collides"
+
+    stance, tested = choose_stance(lambda base: ["a move"], None, PLACE, lambda x, y: True, check=check, most=8,
+                                   reasons=reasons)
+    assert stance is None and sum(reasons.values()) == tested == 8
+    assert reasons_in_words(reasons).startswith("no IK solution along approach (")
+    # a stance that works only to the millimetre is no stance, and that is said too
+    exact = Counter()
+    stance, _ = choose_stance(lambda base: ["a move"], None, PLACE, lambda x, y: True, most=3, reasons=exact,
+                              check=lambda r, s, b: None if abs(b[0] - PLACE.x) < 1e-9 and abs(b[1] - PLACE.y) < 1e-9
+                              else "out of reach")
+    assert stance is None and any("to spare" in why for why in exact)
