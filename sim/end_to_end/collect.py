@@ -46,6 +46,9 @@ class CollectConfig:
     side: float = 0.035  # m: sideways error at most this (the servo's range: it starts ~4 cm in front, ~3 cm off)
     seed: int = 0
     image_size: int = 64
+    #: the gripper camera's field of view (rad, vertical) for the pictures; None: the target's
+    #: (:data:`sim.end_to_end.targets.FIELD_OF_VIEW`)
+    fov: float | None = None
     randomize_background: bool = True
     randomize_light: bool = True
     randomize_camera: bool = True
@@ -170,10 +173,18 @@ class Collector:
         u.scene.set_ambient_light([ambient] * 3)
         return shift, np.array([scale, ambient, direction])
 
+    @property
+    def fov(self) -> float:
+        """The field of view the pictures are taken with (rad, vertical)."""
+        from sim.end_to_end.targets import FIELD_OF_VIEW
+
+        c = self.config
+        return float(FIELD_OF_VIEW[c.target] if c.fov is None else c.fov)
+
     def _camera_mount(self) -> np.ndarray:
         import sapien
 
-        from sim.env.agent import HAND_CAMERA_SMALL, hand_camera_pose
+        from sim.env.agent import hand_camera_pose, hand_camera_uid
 
         c = self.config
         if c.randomize_camera:
@@ -183,7 +194,7 @@ class Collector:
             dp, rpy = np.zeros(3), np.zeros(3)
         jitter = sapien.Pose(p=dp.tolist())
         jitter.rpy = rpy.tolist()
-        self.u._sensors[HAND_CAMERA_SMALL].camera.set_local_pose(hand_camera_pose() * jitter)
+        self.u._sensors[hand_camera_uid(c.image_size)].camera.set_local_pose(hand_camera_pose() * jitter)
         return np.concatenate([dp, rpy])
 
     # ---- poses ------------------------------------------------------------------------------------
@@ -201,11 +212,12 @@ class Collector:
         reaches it; when none does, the skill could not grasp it either, and the kitchen is
         replaced by the next seed (``skipped_kitchens``)."""
         from sim.end_to_end.targets import spec
-        from sim.env.agent import qpos_from
+        from sim.env.agent import Q_FINGERS, qpos_from
 
         c = self.config
         while True:
             self.env.reset(seed=c.seed * 100003 + episode + self.skipped_kitchens)
+            self._settle()
             place = np.array(self.u.layout.places[_place(c.target)], float)
             base0 = place
             target_xy = None
@@ -223,12 +235,28 @@ class Collector:
                 base = np.asarray(stance, float) + jitter
                 s = spec(self.u, c.target, base=base)
                 q = qpos_from(base=tuple(base), torso=0.3)
-                q[13:15] = 0.0 if c.target == "button" else 0.045
+                q[Q_FINGERS] = finger_opening(s.finger)
                 if target_xy is None or self._reaches(s, q):
                     return s, q
             self.skipped_kitchens += 1
             if self.skipped_kitchens > 10 + 2 * episode:
                 raise RuntimeError(f"the {c.target} is out of the arm's reach from every stance in most kitchens")
+
+    #: physics steps (100 Hz) the kitchen's objects get to come to rest after a reset
+    SETTLE_STEPS = 60
+
+    def _settle(self) -> None:
+        """Let the kitchen's objects come to rest: the kitchen puts them down a little above
+        their surfaces (2 mm), and a picture of an object still in the air is not one the robot
+        will see (every grasp trial and skill finds it resting: measured, pictures of floating
+        objects taught the network a grasp point 2-3 mm off in the kitchen)."""
+        scene = self.u.scene
+        if scene.gpu_sim_enabled:
+            scene._gpu_apply_all()
+        for _ in range(self.SETTLE_STEPS):
+            scene.step()
+        if scene.gpu_sim_enabled:
+            scene._gpu_fetch_all()
 
     def _reaches(self, s, q) -> bool:
         """Whether the arm reaches the target's grasp (working point on it) and the pose the
@@ -248,7 +276,7 @@ class Collector:
         taking the pictures one after the other."""
         import torch
 
-        from sim.env.agent import HAND_CAMERA_SMALL
+        from sim.env.agent import hand_camera_uid
         from sim.robot.kinematics import ArmKinematics
 
         c = self.config
@@ -260,13 +288,14 @@ class Collector:
                 "camera_mount": np.zeros((N, 6), np.float32), "light": np.zeros((N, 3), np.float32),
                 "background": np.zeros((N, 3), np.float32), "episode": np.zeros(N, np.int32)}
         kin = ArmKinematics(self.u.agent.robot)
-        cam = self.u._sensors[HAND_CAMERA_SMALL]
-        if cam.config.width != c.image_size:
-            raise ValueError(f"the small gripper camera is {cam.config.width}x{cam.config.width}, not {c.image_size}")
+        uid = hand_camera_uid(c.image_size)
+        fov, lens = self.fov, self.u._sensors[uid].camera
+        fov0 = float(lens.fovy)
+        lens.set_fovy(fov, compute_x=True)  # (before the camera below: it takes its frustum from it)
         from sim.robot.cameras import CameraCuller, gripper_bodies, hide
 
         hidden_hand = [] if c.show_gripper else hide(gripper_bodies(self.u))  # (before the camera: left alone by it)
-        camera = HandCamera(self.u, HAND_CAMERA_SMALL) if self.n_envs == 1 else _BatchedCamera(self.u, HAND_CAMERA_SMALL)
+        camera = HandCamera(self.u, uid) if self.n_envs == 1 else _BatchedCamera(self.u, uid)
         bar = _Bar(N, f"collect {c.target}", progress)
         i, episode, failures = 0, -1, 0
         spec_, q_seed = None, None
@@ -340,10 +369,11 @@ class Collector:
             bar.close()
             camera.close()
             CameraCuller.restore(hidden_hand)
+            lens.set_fovy(fov0, compute_x=True)
         seconds = time.perf_counter() - t0
         attrs = {"target": c.target, "moves": list(MOVES), "seed": c.seed, "radius": c.radius, "side": c.side,
                  "contact_range": c.contact_range, "pressed_button": c.pressed_button, "tolerance": c.tolerance,
-                 "image_size": c.image_size, "randomize_background": c.randomize_background,
+                 "image_size": c.image_size, "fov": round(fov, 4), "randomize_background": c.randomize_background,
                  "randomize_light": c.randomize_light, "randomize_camera": c.randomize_camera,
                  "show_gripper": c.show_gripper, "collect_seconds": round(seconds, 2), "first_picture_seconds": round(first_seconds or 0.0, 2),
                  "ik_failures": failures, "skipped_kitchens": self.skipped_kitchens, "num_envs": self.n_envs}
@@ -466,6 +496,20 @@ class _BatchedCamera:
 
     def close(self) -> None:
         self.obs = None
+
+
+#: the gripper's finger joints' range (m; Fetch's URDF): a finger target beyond it (CLOSED
+#: squeezes past 0) holds the fingers at its end
+FINGER_RANGE = (0.0, 0.05)
+
+
+def finger_opening(target: float) -> float:
+    """Where the fingers stand, held at ``target`` with nothing between them: the opening the
+    pictures must show, the one the skill holds while the loop runs (a grasp's OPEN, the
+    press's CLOSED). Measured: pictures with the fingers at 4.5 mm where the grasps hold them at
+    5 cm taught the bottle's network a grasp point 1.8 mm (camera field 0.8 rad) to 3.5 mm
+    (1.3 rad) too low in the kitchen; at the same opening its decision was centred to 0.5 mm."""
+    return float(np.clip(target, *FINGER_RANGE))
 
 
 def draw_offset(rng, c: CollectConfig) -> np.ndarray:

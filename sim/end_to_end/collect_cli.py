@@ -31,6 +31,12 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=whole_number(0, 2**31 - 1), default=0, help="seed of poses and randomisation (default %(default)s)")
     p.add_argument("--tolerance", type=number(0.0002, 0.02, "a distance in metres"), default=0.0025, metavar="M",
                    help="sideways error within which a picture's move is go (default %(default)s m)")
+    p.add_argument("--image-size", type=int, choices=(64, 128), default=64, metavar="S",
+                   help="pictures of S x S pixels: 64 (the small gripper camera) or 128 (the main one: twice the "
+                        "detail, the network four times the work; default %(default)s)")
+    p.add_argument("--fov", type=number(0.2, 2.5, "an angle in radians"), metavar="RAD",
+                   help="the gripper camera's vertical field of view for the pictures (default: the target's: "
+                        "1.3 for the grasps, 0.8 for the button)")
     p.add_argument("--pressed-button", action="store_true",
                    help="show the button pushed in at the contact (measured worse under pushes: off by default)")
     p.add_argument("--no-background", action="store_true", help="no background colour randomisation")
@@ -56,7 +62,8 @@ def run(args) -> int:
     config = CollectConfig(target=args.target, images=args.images, radius=args.radius, seed=args.seed,
                            randomize_background=not args.no_background, randomize_light=not args.no_light,
                            randomize_camera=not args.no_camera, show_gripper=not args.no_gripper, num_envs=args.num_envs,
-                           pressed_button=args.pressed_button, tolerance=args.tolerance)
+                           pressed_button=args.pressed_button, tolerance=args.tolerance,
+                           image_size=args.image_size, fov=args.fov)
     command = "kejia collect " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia collect {args.target}"
     try:
         attrs = collect(config, out, command=command, progress=not args.quiet)

@@ -252,7 +252,7 @@ class Servo(Primitive):
                    else f"no contact after {self._travel * 100:.0f} cm forward")
             return self._fire(skill, why)
         t = time.perf_counter()
-        rgb, depth = robot.hand_rgbd(self.policy.meta.get("image_size", 64))
+        rgb, depth = robot.hand_rgbd(self.policy.meta.get("image_size", 64), self.policy.meta.get("fov"))
         t1 = time.perf_counter()
         move, margin, probs = self.policy.decide(rgb, depth, self.prev)
         self._infer.append(time.perf_counter() - t1)

@@ -16,6 +16,7 @@ import numpy as np
 import sapien
 
 from sim.end_to_end.labels import ApproachFrame
+from sim.env.agent import HAND_CAMERA_FOV
 from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, look_pose, pitched
 
 TARGETS = ("button", "cup", "bottle", "pen")
@@ -29,6 +30,14 @@ PRESS_REACH = 0.035  # m from gripper_link's origin to the closed finger tips (P
 #: the kitchen from the same 4 offsets 4/4 reached within 0.4 cm forward, the pads 0.9-1.5 cm
 #: low (its side looks the same a little up or down), the fingers closed on it
 REACH_DEPTH = {"cup": 112.0, "bottle": 62.0}
+#: the gripper camera's field of view (rad, vertical) the end-to-end pictures of each target are
+#: taken with (the weights keep it: ``meta["fov"]``; the small gripper camera renders at it, the
+#: wide camera's picture cropped, on a robot). The grasps see both fingers whole and the object
+#: between them at 1.3 rad; at the main camera's 0.8 only the finger tips show, at the corners.
+#: Measured on the bottle (7 kitchens x 10 starts within 5 cm, the camera's mount moved up to
+#: 3 deg and 4 mm per axis, 3000 pictures each): within 2 mm 58/70 at 1.3 rad, 34/70 at 0.8
+#: (within 5 mm 70/70 both). The press keeps the main camera's field.
+FIELD_OF_VIEW = {"button": HAND_CAMERA_FOV, "cup": 1.3, "bottle": 1.3, "pen": 1.3}
 #: the kitchen's place each target is worked at
 PLACE = {"button": "counter", "cup": "table", "bottle": "counter", "pen": "table"}
 

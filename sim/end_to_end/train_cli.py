@@ -67,9 +67,9 @@ def run(args) -> int:
                          pretrained=args.pretrained, architecture=args.architecture)
     net, report = train(data.images, data.depth, data.labels, data.prev_actions, data.episode, config, progress=not args.quiet)
     command = "kejia train " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else f"kejia train {args.data}"
-    meta = {"target": data.attrs["target"], "command": command, "data": {k: data.attrs[k] for k in (
+    meta = {"target": data.attrs["target"], "fov": data.attrs.get("fov"), "command": command, "data": {k: data.attrs[k] for k in (
         "target", "seed", "radius", "side", "contact_range", "pressed_button", "tolerance", "randomize_background", "randomize_light",
-        "randomize_camera", "show_gripper", "command", "commit", "collect_seconds") if k in data.attrs} | {"file": Path(args.data).name,
+        "randomize_camera", "show_gripper", "fov", "command", "commit", "collect_seconds") if k in data.attrs} | {"file": Path(args.data).name,
         "images": len(data), "label_counts": dict(zip(MOVES, np.bincount(data.labels, minlength=len(MOVES)).tolist(),
                                                        strict=True))}, "commit": commit(),
         "pretrained": Path(args.pretrained).name if args.pretrained else None,

@@ -76,6 +76,16 @@ HAND_CAMERA = "hand"
 #: mount, offsets and knocks included (:meth:`sim.world.SapienWorld.hand_image`)
 HAND_CAMERA_SMALL = "hand_small"
 HAND_SMALL_SIZE = 64
+HAND_SIZE = 128  # the main gripper camera's picture (pixels a side)
+
+
+def hand_camera_uid(size: int) -> str:
+    """The gripper camera that renders an end-to-end picture of ``size`` pixels a side: the
+    small one at 64, the main one at 128 (the same mount and field of view: twice the detail)."""
+    cameras = {HAND_SMALL_SIZE: HAND_CAMERA_SMALL, HAND_SIZE: HAND_CAMERA}
+    if int(size) not in cameras:
+        raise ValueError(f"no gripper camera renders {size}x{size} pictures (sizes: {', '.join(map(str, cameras))})")
+    return cameras[int(size)]
 # mount of the hand camera on gripper_link (x forward along the fingers, z up)
 HAND_CAMERA_POS = (-0.08, 0.0, 0.10)
 HAND_CAMERA_PITCH = 0.60  # rad, looking down past the palm at the finger tips
@@ -115,8 +125,8 @@ class KejiaFetch(Fetch):
             CameraConfig(
                 uid=HAND_CAMERA,
                 pose=hand_camera_pose(),
-                width=128,
-                height=128,
+                width=HAND_SIZE,
+                height=HAND_SIZE,
                 fov=HAND_CAMERA_FOV,
                 near=0.01,
                 far=5.0,

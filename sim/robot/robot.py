@@ -24,6 +24,7 @@ from kejia_bt.navigation.geometry import Pose2D
 from kejia_bt.navigation.interfaces import LaserScan, Odometry
 from sim.env.agent import (
     HAND_CAMERA,
+    HAND_CAMERA_FOV,
     HAND_CAMERA_SMALL,
     HAND_SMALL_SIZE,
     HEAD_CAMERA,
@@ -32,6 +33,7 @@ from sim.env.agent import (
     Q_FINGERS,
     Q_HEAD,
     Q_TORSO,
+    hand_camera_uid,
 )
 from sim.perception.frame import Frame
 from sim.robot.arm_model import ArmModel
@@ -243,6 +245,8 @@ class Robot:
         if size == HAND_SMALL_SIZE and HAND_CAMERA_SMALL in sensors and sensors[HAND_CAMERA].config.width != size:
             uid = HAND_CAMERA_SMALL
             sensors[uid].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
+            if abs(float(sensors[uid].camera.fovy) - HAND_CAMERA_FOV) > 1e-6:  # (the end-to-end layer may have widened it)
+                sensors[uid].camera.set_fovy(HAND_CAMERA_FOV, compute_x=True)
         rgb = capture(self._env, uid)[0]["rgb"][0].cpu().numpy()
         if size is not None and rgb.shape[0] != size:
             import cv2
@@ -250,17 +254,30 @@ class Robot:
             rgb = cv2.resize(rgb, (size, size), interpolation=cv2.INTER_AREA)
         return rgb
 
-    def hand_rgbd(self, size: int = HAND_SMALL_SIZE) -> tuple[np.ndarray, np.ndarray]:
-        """The small gripper camera's RGB (with the colour noise) and depth (mm, uint16) at
-        ``size`` (its own size), mounted where the main one is now: the end-to-end layer's input."""
+    def hand_rgbd(self, size: int = HAND_SMALL_SIZE, fov: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The gripper camera's RGB (with the colour noise) and depth (mm, uint16) at ``size``
+        and ``fov`` (rad, vertical; None: the camera's own, :data:`~sim.env.agent.HAND_CAMERA_FOV`):
+        the end-to-end layer's input, taken as its weights were trained (their ``meta``). 64: the
+        small gripper camera, mounted where the main one is now; 128: the main one
+        (:func:`sim.env.agent.hand_camera_uid`)."""
         sensors = self._env._sensors
-        sensors[HAND_CAMERA_SMALL].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
+        uid = hand_camera_uid(size)
+        if uid != HAND_CAMERA:
+            sensors[uid].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
+        lens = sensors[uid].camera
+        fov = HAND_CAMERA_FOV if fov is None else float(fov)
+        if abs(float(lens.fovy) - fov) > 1e-6:
+            lens.set_fovy(fov, compute_x=True)
         without = () if self.hand_camera_sees_gripper else gripper_bodies(self._env)
-        obs = capture(self._env, HAND_CAMERA_SMALL, depth=True, without=without)[0]
+        try:
+            obs = capture(self._env, uid, depth=True, without=without)[0]
+        finally:
+            if uid == HAND_CAMERA and abs(fov - HAND_CAMERA_FOV) > 1e-6:  # (the main camera's other users)
+                lens.set_fovy(HAND_CAMERA_FOV, compute_x=True)
         rgb = self.faults.image(obs["rgb"][0].cpu().numpy())
         depth = np.clip(obs["depth"][0, ..., 0].cpu().numpy(), 0, None).astype(np.uint16)
         if rgb.shape[0] != size:
-            raise ValueError(f"the small gripper camera is {rgb.shape[0]} pixels, not {size}")
+            raise ValueError(f"the gripper camera {uid} is {rgb.shape[0]} pixels, not {size}")
         return rgb, depth
 
     # ---- the base (kejia_bt.navigation.interfaces.BaseController) --------------------------------

@@ -25,7 +25,9 @@ Methods (the weights the loop runs with, :func:`weights_for`):
   if the camera were mounted not to see it, ``--no-camera``);
 * ``pretrained``: Fig. 5's, fine-tuned from another target's weights.
 
-``images`` > 0 runs the weights trained on that many pictures instead (Fig. 4's sweep).
+``images`` > 0 runs the weights trained on that many pictures instead (Fig. 4's sweep);
+``weights`` (a ``.pt`` file, relative to the repository or absolute) runs those instead (a
+user's own, trained with ``kejia train``): the method then only names the row.
 
 ``control``: ``expected`` (each step moves by the network's expected move: every move's step
 weighted by its probability, :class:`~sim.end_to_end.servo.Servo`'s ``soft``) or ``argmax``
@@ -56,7 +58,7 @@ from sim.trials.common import kitchen
 METHODS = ("full", "no_background", "no_gripper_view", "no_camera", "pretrained")
 CONDITIONS = ("camera_moved", "calibrated")
 PARAMS = {"target": "any", "attempts": 10, "start_within_m": 0.05, "start_m": 0.0, "side_m": 0.035, "images": 0,
-          "control": "expected"}
+          "control": "expected", "weights": ""}
 CONTROLS = ("expected", "argmax")  # (Servo's soft option: the expected move, or the paper's most likely one)
 SMALL = ("cup", "bottle", "pen")  # the small objects of Table 1
 #: the quality levels by the final sideways distance (mm): upper bounds, then "fail"
@@ -81,10 +83,16 @@ def level(distance_mm: float | None) -> str:
     return FAIL
 
 
-def weights_for(target: str, method: str, images: int = 0) -> Path:
+def weights_for(target: str, method: str, images: int = 0, weights: str = "") -> Path:
     """The weights file the loop runs with (see the module); it must exist."""
     from sim.end_to_end.network import shipped
 
+    if weights:
+        path = Path(weights)
+        path = path if path.is_absolute() else Path(__file__).resolve().parents[2] / path
+        if not path.is_file():
+            raise FileNotFoundError(f"no weights file {weights} (the grasp trial's weights parameter)")
+        return path
     if images:
         path = PAPER_WEIGHTS / f"{target}_{method}_{images}.pt"
     elif method == "full":
@@ -140,7 +148,7 @@ def stance(world, target: str, reach_back: float):
 
 def grasp_trial(seed: int, method: str, condition: str, target: str = "any", attempts: int = 10,
                 start_within_m: float = 0.05, start_m: float = 0.0, side_m: float = 0.035, images: int = 0,
-                control: str = "expected") -> dict:
+                control: str = "expected", weights: str = "") -> dict:
     """One kitchen's attempts (see the module); the trial's record."""
     from sim.end_to_end.servo import policy_for
     from sim.end_to_end.targets import spec
@@ -150,7 +158,7 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
         raise ValueError(f"target {target!r}: not one of any, {', '.join(SMALL)}")
     if control not in CONTROLS:
         raise ValueError(f"control {control!r}: not one of {', '.join(CONTROLS)}")
-    path = weights_for(name, method, int(images))
+    path = weights_for(name, method, int(images), str(weights))
     policy = policy_for(name, path)
     rng = np.random.default_rng([seed, 11])
     with kitchen(seed) as world:
