@@ -29,6 +29,9 @@ PRESS_REACH = 0.035  # m from gripper_link's origin to the closed finger tips (P
 #: The bottle: 59.5 mm at 0 +- 2 mm, 62 mm at 2-6 mm short (kejia collect bottle --seed 0); in
 #: the kitchen from the same 4 offsets 4/4 reached within 0.4 cm forward, the pads 0.9-1.5 cm
 #: low (its side looks the same a little up or down), the fingers closed on it
+#: Re-measured at the grasps' 1.3 rad field (the same central patch, a wider view round it):
+#: the cup 110 mm at 0 +- 2 mm, 112 mm at 2-6 mm short; the bottle 62 and 64 mm (kejia collect
+#: cup / bottle --seed 0): the depths are the same along the camera's axis
 REACH_DEPTH = {"cup": 112.0, "bottle": 62.0}
 #: the gripper camera's field of view (rad, vertical) the end-to-end pictures of each target are
 #: taken with (the weights keep it: ``meta["fov"]``; the small gripper camera renders at it, the

@@ -6,6 +6,14 @@ random split would flatter the network); the weights of the epoch with the best 
 accuracy are kept. From scratch the learning rate is 1e-3; with ``--pretrained`` (weights
 trained on the other targets) the paper's fine-tuning rate 1e-6 is the default. The GPU when
 torch sees one, else the CPU. Training stops after ``epochs`` or ``time_limit`` seconds.
+
+A start from scratch can go dead: the picture's features die out in the first epochs and the
+network learns the previous move alone (the pen's 3000 pictures from seed 0: validation
+accuracy 49.7 % at every epoch, the loss flat at 1.37; from seed 1, 66.3 %). When the
+training loss is not 5 % below the loss of the best guess from the previous move alone
+(:func:`previous_move_loss`: seed 0's stayed at it, 1.37; seed 1's was 16 % below at epoch 6)
+by epoch ``stuck_epochs``, training starts again from the next seed (``restarts`` at most; the
+report says how many).
 """
 
 from __future__ import annotations
@@ -36,6 +44,8 @@ class TrainConfig:
     architecture: str = "kejia"  # the network (sim.end_to_end.network.ARCHITECTURES; "levine": the baseline)
     device: str | None = None  # None: cuda if available, else cpu
     threads: int = 1  # CPU threads (measured here: 2 threads on the 2 shared cores were slower than 1)
+    stuck_epochs: int = 6  # a start from scratch not a point better than its first epoch by then starts again
+    restarts: int = 2
 
 
 def split(episodes: np.ndarray, val_fraction: float) -> tuple[np.ndarray, np.ndarray]:
@@ -65,56 +75,32 @@ def train(images: np.ndarray, depth: np.ndarray, labels: np.ndarray, prev: np.nd
           config: TrainConfig, progress: bool = True) -> tuple[EndToEndNet, dict]:
     """Train on arrays (uint8 RGB (N, S, S, 3), depth mm (N, S, S), moves, previous moves,
     kitchens); returns the network (best validation epoch) and a report."""
-    torch.manual_seed(config.seed)
     device = torch.device(config.device or ("cuda" if torch.cuda.is_available() else "cpu"))
     if device.type == "cpu":
         torch.set_num_threads(config.threads)
-    if config.pretrained:
-        net, _meta = load(config.pretrained)
-        lr = FINE_TUNE_LR if config.lr is None else config.lr
-    else:
-        net = make(config.architecture, images.shape[1])
-        lr = SCRATCH_LR if config.lr is None else config.lr
-    net = net.to(device)
     tr, va = split(episodes, config.val_fraction)
     X, P = to_input(images, depth).to(device), torch.from_numpy(one_hot(prev)).to(device)
     Y = torch.from_numpy(np.asarray(labels, np.int64)).to(device)
-    opt = torch.optim.Adam(net.parameters(), lr=lr)
     # classes weighted by their rarity ("go" is the rarest, and the one that makes progress)
     counts = np.bincount(np.asarray(labels, np.int64)[tr], minlength=len(MOVES)).astype(np.float64)
     weights = np.where(counts > 0, counts.sum() / np.maximum(counts, 1) / len(MOVES), 0.0)
     loss_fn = nn.CrossEntropyLoss(weight=torch.tensor(weights, dtype=torch.float32, device=device))
-    rng = np.random.default_rng(config.seed)
-    best = (-1.0, None, 0)
-    history = []
     t0 = time.perf_counter()
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=config.epochs, desc="train", unit="epoch", file=sys.stderr, dynamic_ncols=True)
+    restarts = 0
     try:
-        for epoch in range(1, config.epochs + 1):
-            net.train()
-            order = rng.permutation(tr)
-            total, n = 0.0, 0
-            for k in range(0, len(order), config.batch):
-                idx = torch.from_numpy(order[k:k + config.batch]).to(device)
-                opt.zero_grad()
-                loss = loss_fn(net(X[idx], P[idx]), Y[idx])
-                loss.backward()
-                opt.step()
-                total += float(loss.detach()) * len(idx)
-                n += len(idx)
-            val = accuracy(net, X[va], P[va], Y[va]) if len(va) else accuracy(net, X[tr], P[tr], Y[tr])
-            history.append({"epoch": epoch, "loss": round(total / max(n, 1), 4), "val_accuracy": round(val, 4)})
-            if val > best[0]:
-                best = (val, {k: v.detach().cpu().clone() for k, v in net.state_dict().items()}, epoch)
-            if bar is not None:
-                bar.set_postfix(loss=f"{total / max(n, 1):.3f}", val=f"{val:.3f}")
-                bar.update(1)
-            if time.perf_counter() - t0 > config.time_limit:
+        while True:
+            net, lr, best, history, stuck = _attempt(config, config.seed + restarts, X, P, Y, tr, va, loss_fn, device, bar, t0)
+            if not stuck or restarts >= config.restarts:
                 break
+            restarts += 1
+            if bar is not None:
+                bar.reset()
+                bar.set_description(f"train (again, seed {config.seed + restarts}: stuck)")
     finally:
         if bar is not None:
             bar.close()
@@ -125,11 +111,65 @@ def train(images: np.ndarray, depth: np.ndarray, labels: np.ndarray, prev: np.nd
     net.eval()
     Xc, Pc, Yc = X.cpu(), P.cpu(), Y.cpu()
     report = {"device": str(device), "seconds": round(seconds, 1), "epochs": len(history), "best_epoch": best[2],
+              "seed": config.seed + restarts, "restarts": restarts,
               "lr": lr, "train_images": int(len(tr)), "val_images": int(len(va)),
               "train_accuracy": round(accuracy(net, Xc[tr], Pc[tr], Yc[tr]), 4),
               "val_accuracy": round(best[0], 4), "history": history,
               "val_confusion": confusion(net, Xc[va], Pc[va], Yc[va]) if len(va) else None}
     return net, report
+
+
+def previous_move_loss(prev, labels, weights) -> float:
+    """The (class-weighted) cross-entropy of the best guess from the previous move alone, the
+    label's frequencies given each previous move (weighted as the loss weighs them): where a
+    network blind to the picture levels off."""
+    n = np.zeros((len(MOVES), len(MOVES)))
+    np.add.at(n, (np.asarray(prev, np.int64), np.asarray(labels, np.int64)), 1.0)
+    wn = n * np.asarray(weights, float)[None, :]
+    q = wn / np.maximum(wn.sum(1, keepdims=True), 1e-12)
+    return float(-(wn * np.log(np.maximum(q, 1e-12))).sum() / max(wn.sum(), 1e-12))
+
+
+def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, bar, t0):
+    """One training run from ``seed``: (network, learning rate, (best accuracy, its weights, its
+    epoch), history, stuck: a start from scratch that learnt nothing from the pictures)."""
+    torch.manual_seed(seed)
+    if config.pretrained:
+        net, _meta = load(config.pretrained)
+        lr = FINE_TUNE_LR if config.lr is None else config.lr
+    else:
+        net = make(config.architecture, X.shape[-1])
+        lr = SCRATCH_LR if config.lr is None else config.lr
+    net = net.to(device)
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    rng = np.random.default_rng(seed)
+    best = (-1.0, None, 0)
+    history: list[dict] = []
+    blind = previous_move_loss(P[tr].argmax(1).cpu().numpy(), Y[tr].cpu().numpy(), loss_fn.weight.cpu().numpy())
+    for epoch in range(1, config.epochs + 1):
+        net.train()
+        order = rng.permutation(tr)
+        total, n = 0.0, 0
+        for k in range(0, len(order), config.batch):
+            idx = torch.from_numpy(order[k:k + config.batch]).to(device)
+            opt.zero_grad()
+            loss = loss_fn(net(X[idx], P[idx]), Y[idx])
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) * len(idx)
+            n += len(idx)
+        val = accuracy(net, X[va], P[va], Y[va]) if len(va) else accuracy(net, X[tr], P[tr], Y[tr])
+        history.append({"epoch": epoch, "loss": round(total / max(n, 1), 4), "val_accuracy": round(val, 4)})
+        if val > best[0]:
+            best = (val, {k: v.detach().cpu().clone() for k, v in net.state_dict().items()}, epoch)
+        if bar is not None:
+            bar.set_postfix(loss=f"{total / max(n, 1):.3f}", val=f"{val:.3f}")
+            bar.update(1)
+        if not config.pretrained and epoch == config.stuck_epochs < config.epochs and total / max(n, 1) > 0.95 * blind:
+            return net, lr, best, history, True
+        if time.perf_counter() - t0 > config.time_limit:
+            break
+    return net, lr, best, history, False
 
 
 def confusion(net, X, P, Y) -> list[list[int]]:

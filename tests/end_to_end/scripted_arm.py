@@ -66,7 +66,7 @@ class ScriptedArm:
     def arm_effort_error(self):
         return float(np.abs(self.ctl.arm - self.true).max())
 
-    def hand_rgbd(self, size=64):
+    def hand_rgbd(self, size=64, fov=None):
         self.images += 1
         depth = np.full((size, size), 150, np.uint16)
         if self.true[0] >= self.near:

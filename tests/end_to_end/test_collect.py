@@ -53,3 +53,24 @@ def test_an_object_far_along_the_furniture_is_collected_from_a_stance_opposite_i
     base = stance_near(counter, (-0.59, -2.14))  # the bottle: 1.38 m away, 0.91 m along the counter
     assert np.allclose(base, (-0.59, -1.1 - NEARER, -math.pi / 2))
     assert math.hypot(base[0] + 0.59, base[1] + 2.14) < REACH_FROM_PLACE
+
+
+def test_the_pictures_show_the_fingers_as_the_skill_holds_them_while_the_loop_runs():
+    """A grasp's loop runs with the fingers open (OPEN: at the joints' end, 5 cm), the press's
+    closed (CLOSED squeezes past 0: they stand at 0); the pictures must show the same opening
+    (at 4.5 mm off, the bottle's network aimed 2-3.5 mm low in the kitchen)."""
+    from sim.end_to_end.collect import FINGER_RANGE, finger_opening
+    from sim.skills.poses import CLOSED, OPEN
+
+    assert finger_opening(OPEN) == FINGER_RANGE[1] == OPEN
+    assert finger_opening(CLOSED) == FINGER_RANGE[0] == 0.0
+    assert finger_opening(0.02) == 0.02
+
+
+def test_each_target_has_a_field_of_view_the_grasps_wider_than_the_press():
+    from sim.end_to_end.targets import FIELD_OF_VIEW, TARGETS
+    from sim.env.agent import HAND_CAMERA_FOV
+
+    assert set(FIELD_OF_VIEW) == set(TARGETS)
+    assert FIELD_OF_VIEW["button"] == HAND_CAMERA_FOV
+    assert all(FIELD_OF_VIEW[t] > HAND_CAMERA_FOV for t in ("cup", "bottle", "pen"))

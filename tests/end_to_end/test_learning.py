@@ -144,3 +144,43 @@ def test_training_on_the_first_pictures_of_a_file_keeps_their_order_and_says_how
     assert main(["train", str(data), "--images", "100", "--epochs", "1", "--out", str(out), "--quiet"]) == 0
     meta = json.loads(out.with_suffix(".json").read_text())
     assert meta["data"]["images"] == 100 and meta["report"]["train_images"] + meta["report"]["val_images"] == 100
+
+
+def test_the_weights_keep_the_field_of_view_their_pictures_were_taken_with(tmp_path):
+    """The end-to-end loop renders its pictures as its weights were trained (the grasps' wide
+    field, the press's narrow one): the data's ``fov`` is the weights' ``meta["fov"]``; data
+    without one (made before it was recorded) leaves it to the camera's own (None)."""
+    from kejia_bt.cli import main
+    from sim.end_to_end.network import load
+
+    cols, attrs = toy(50)
+    wide, plain = tmp_path / "wide.h5", tmp_path / "plain.h5"
+    dataset.write(wide, cols, attrs | {"fov": 1.3})
+    dataset.write(plain, cols, attrs)
+    for data in (wide, plain):
+        assert main(["train", str(data), "--epochs", "1", "--out", str(data.with_suffix(".pt")), "--quiet"]) == 0
+    assert load(wide.with_suffix(".pt"))[1]["fov"] == pytest.approx(1.3)
+    assert load(plain.with_suffix(".pt"))[1]["fov"] is None
+
+
+def test_the_blind_guess_s_loss_is_what_the_previous_move_alone_tells():
+    from sim.end_to_end.train import previous_move_loss
+
+    prev = np.repeat(np.arange(5), 40)
+    assert previous_move_loss(prev, prev, np.ones(5)) == pytest.approx(0.0, abs=1e-9)  # the label is the previous move
+    labels = np.tile(np.arange(5), 40)  # every label as often after every previous move
+    assert previous_move_loss(prev, labels, np.ones(5)) == pytest.approx(np.log(5))
+
+
+def test_a_start_that_learns_nothing_from_the_pictures_starts_again_from_the_next_seed():
+    """Pictures that say nothing (noise, labels drawn at random): every start levels off at the
+    blind guess's loss, training starts again ``restarts`` times and the report says so."""
+    from sim.end_to_end.train import TrainConfig, train
+
+    cols, _attrs = toy(100)
+    rng = np.random.default_rng(1)
+    cols["images"] = rng.integers(0, 255, cols["images"].shape).astype(np.uint8)
+    cols["labels"] = rng.integers(0, 5, 100).astype(np.int8)
+    _net, report = train(cols["images"], cols["depth"], cols["labels"], cols["prev_actions"], cols["episode"],
+                         TrainConfig(epochs=8, stuck_epochs=2, restarts=2, seed=5), progress=False)
+    assert report["restarts"] == 2 and report["seed"] == 7

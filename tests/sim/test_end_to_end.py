@@ -114,3 +114,28 @@ def test_a_gripper_camera_that_does_not_see_the_hand_pictures_the_scene_without_
     behind = without[changed]
     assert ((behind > with_hand[changed]) | (behind == 0)).all()  # farther than the fingers were, or nothing in range
     assert np.array_equal(again, with_hand)  # shown again afterwards
+
+
+def test_the_gripper_camera_takes_the_loops_pictures_at_the_weights_field_of_view(kitchen):
+    """hand_rgbd(size, fov): the small camera widened for a grasp's weights, back at the
+    camera's own field for the next picture that names none (the press's), the same picture as
+    before; 128: the main camera, its field restored for its other users."""
+    import numpy as np
+
+    from sim.env.agent import HAND_CAMERA, HAND_CAMERA_FOV, HAND_CAMERA_SMALL, hand_camera_uid
+    from sim.world import SapienWorld
+
+    world = SapienWorld.around(kitchen, seed=0)
+    robot = world.robot
+    sensors = kitchen._sensors
+    narrow = robot.hand_rgbd()[1].astype(float)
+    wide = robot.hand_rgbd(64, 1.3)[1].astype(float)
+    assert sensors[HAND_CAMERA_SMALL].camera.fovy == pytest.approx(1.3)
+    assert np.abs(wide - narrow).mean() > 1.0
+    assert np.array_equal(robot.hand_rgbd()[1].astype(float), narrow)
+    assert sensors[HAND_CAMERA_SMALL].camera.fovy == pytest.approx(HAND_CAMERA_FOV)
+    assert robot.hand_rgbd(128, 1.3)[0].shape == (128, 128, 3)
+    assert sensors[HAND_CAMERA].camera.fovy == pytest.approx(HAND_CAMERA_FOV)
+    assert hand_camera_uid(64) == HAND_CAMERA_SMALL and hand_camera_uid(128) == HAND_CAMERA
+    with pytest.raises(ValueError, match="no gripper camera renders 96x96"):
+        hand_camera_uid(96)
