@@ -12,8 +12,9 @@ network learns the previous move alone (the pen's 3000 pictures from seed 0: val
 accuracy 49.7 % at every epoch, the loss flat at 1.37; from seed 1, 66.3 %). When the
 training loss is not 5 % below the loss of the best guess from the previous move alone
 (:func:`previous_move_loss`: seed 0's stayed at it, 1.37; seed 1's was 16 % below at epoch 6)
-by epoch ``stuck_epochs``, training starts again from the next seed (``restarts`` at most; the
-report says how many).
+once ``stuck_shown`` pictures have been shown (in steps, not epochs: a small file's epoch is a
+few steps), training starts again from the next seed (``restarts`` at most; the last start runs
+to the end; the report says how many).
 """
 
 from __future__ import annotations
@@ -44,7 +45,8 @@ class TrainConfig:
     architecture: str = "kejia"  # the network (sim.end_to_end.network.ARCHITECTURES; "levine": the baseline)
     device: str | None = None  # None: cuda if available, else cpu
     threads: int = 1  # CPU threads (measured here: 2 threads on the 2 shared cores were slower than 1)
-    stuck_epochs: int = 6  # a start from scratch not a point better than its first epoch by then starts again
+    #: pictures shown (~6 epochs of 2400) by which a start from scratch must have learnt from them
+    stuck_shown: int = 15_000
     restarts: int = 2
 
 
@@ -94,7 +96,8 @@ def train(images: np.ndarray, depth: np.ndarray, labels: np.ndarray, prev: np.nd
     restarts = 0
     try:
         while True:
-            net, lr, best, history, stuck = _attempt(config, config.seed + restarts, X, P, Y, tr, va, loss_fn, device, bar, t0)
+            net, lr, best, history, stuck = _attempt(config, config.seed + restarts, X, P, Y, tr, va, loss_fn, device, bar, t0,
+                                                     may_restart=restarts < config.restarts)
             if not stuck or restarts >= config.restarts:
                 break
             restarts += 1
@@ -130,7 +133,7 @@ def previous_move_loss(prev, labels, weights) -> float:
     return float(-(wn * np.log(np.maximum(q, 1e-12))).sum() / max(wn.sum(), 1e-12))
 
 
-def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, bar, t0):
+def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, bar, t0, may_restart: bool):
     """One training run from ``seed``: (network, learning rate, (best accuracy, its weights, its
     epoch), history, stuck: a start from scratch that learnt nothing from the pictures)."""
     torch.manual_seed(seed)
@@ -145,6 +148,7 @@ def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, b
     rng = np.random.default_rng(seed)
     best = (-1.0, None, 0)
     history: list[dict] = []
+    shown = 0
     blind = previous_move_loss(P[tr].argmax(1).cpu().numpy(), Y[tr].cpu().numpy(), loss_fn.weight.cpu().numpy())
     for epoch in range(1, config.epochs + 1):
         net.train()
@@ -165,7 +169,9 @@ def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, b
         if bar is not None:
             bar.set_postfix(loss=f"{total / max(n, 1):.3f}", val=f"{val:.3f}")
             bar.update(1)
-        if not config.pretrained and epoch == config.stuck_epochs < config.epochs and total / max(n, 1) > 0.95 * blind:
+        before, shown = shown, shown + n
+        if (may_restart and not config.pretrained and before < config.stuck_shown <= shown and epoch < config.epochs
+                and total / max(n, 1) > 0.95 * blind):
             return net, lr, best, history, True
         if time.perf_counter() - t0 > config.time_limit:
             break

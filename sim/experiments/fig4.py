@@ -38,8 +38,10 @@ def report(records: list[dict], ctx: Context) -> list[str]:
     lines = [GRADED, "",
              f"The {', '.join(targets)}; the hand started uniformly within 5 cm of the grasp position (in front of it, "
              "at most 3.5 cm off its axis), the gripper camera's mount changed for every attempt. Every point's weights "
-             "are trained alike (kejia train's defaults, the same seed) on the first N pictures of one collection "
-             "(`kejia collect bottle --images 5000 --seed 0`; 3000: the shipped weights, the same pictures).", "",
+             "are trained alike (kejia train's defaults, the same seed, as many pictures shown as the full method's 30 "
+             "epochs of 3000: `--epochs` 90000/N, at least 30, within the 110 s time limit) on the first N pictures of "
+             "one collection (`kejia collect bottle --images 5000 --seed 0`; 3000: the shipped weights, the same "
+             "pictures).", "",
              "| pictures | perfect | good | not bad | pass | fail | within 5 mm (95 % interval) | median distance, mm "
              "| validation accuracy |", "|---|---|---|---|---|---|---|---|---|"]
     for n, g in groups.items():

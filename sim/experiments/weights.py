@@ -50,9 +50,20 @@ def _table1() -> list[Recipe]:
             for t in SMALL for m, flags in ABLATIONS.items()]
 
 
+#: Fig. 4's weights are trained alike: as many pictures shown as the full method's 30 epochs of
+#: 3000 (more epochs on fewer pictures; kejia train's time limit still holds). At 30 epochs
+#: each, 1000 pictures saw a third of the full method's steps (validation 77.0 % vs 84.2 %).
+FIG4_SHOWN = 30 * 3000
+
+
+def fig4_epochs(images: int) -> int:
+    return max(30, round(FIG4_SHOWN / images))
+
+
 def _fig4() -> list[Recipe]:
     t = FIG4_TARGET
-    return [Recipe(f"{t}_full_{n}.pt", f"{t}_full_5000.h5", (t, "--images", "5000", "--seed", "0"), ("--images", str(n)))
+    return [Recipe(f"{t}_full_{n}.pt", f"{t}_full_5000.h5", (t, "--images", "5000", "--seed", "0"),
+                   ("--images", str(n), "--epochs", str(fig4_epochs(n))))
             for n in FIG4_IMAGES]
 
 

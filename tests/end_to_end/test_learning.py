@@ -182,5 +182,6 @@ def test_a_start_that_learns_nothing_from_the_pictures_starts_again_from_the_nex
     cols["images"] = rng.integers(0, 255, cols["images"].shape).astype(np.uint8)
     cols["labels"] = rng.integers(0, 5, 100).astype(np.int8)
     _net, report = train(cols["images"], cols["depth"], cols["labels"], cols["prev_actions"], cols["episode"],
-                         TrainConfig(epochs=8, stuck_epochs=2, restarts=2, seed=5), progress=False)
+                         TrainConfig(epochs=8, stuck_shown=150, restarts=2, seed=5), progress=False)
     assert report["restarts"] == 2 and report["seed"] == 7
+    assert report["epochs"] == 8  # (the last start runs to the end)
