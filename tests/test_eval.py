@@ -174,3 +174,22 @@ def test_a_short_soak_s_memory_growth_is_measured_over_half_its_episodes_each():
     assert g["episodes"] == 20 and g["early_mb"] == 1100.0 and g["late_mb"] == 1133.0
     assert abs(g["growth_pct"] - 3.0) < 1e-9
     assert memory_growth(records[:6]) == []  # (too few to say)
+
+
+def test_the_report_says_which_code_ran_its_episodes_and_a_resume_at_other_code_is_told(monkeypatch):
+    """A rerun resumes: records of older code stay in the file and in the report (the popcorn
+    suite's 50 records were a day older than the commit a report was read as). The report names
+    the commits (or 'unrecorded') and when the episodes started; a rerun says when the episodes
+    it keeps ran at other code."""
+    from kejia_bt.eval import runner
+    from kejia_bt.eval.report import provenance
+
+    records = [{"id": "a", "commit": "abc", "started": 0.0}, {"id": "b", "commit": "abc", "started": 60.0},
+               {"id": "c", "started": 3600.0}]
+    text = provenance(records)
+    assert "abc (2); unrecorded (1)" in text and "1970-01-01 00:00 UTC to 1970-01-01 01:00 UTC" in text
+    monkeypatch.setattr(runner, "_commit", lambda: "abc")
+    done = {r["id"]: r for r in records}
+    assert runner._stale(done, {"a", "b", "c"}) == ("1 of the 3 episodes already recorded ran at other code "
+                                                    "(unrecorded; this is abc)")
+    assert runner._stale(done, {"a", "b"}) == ""

@@ -102,10 +102,28 @@ def replay_command(r: dict) -> str:
             + (f" --scenario {r['scenario']}" if r.get("scenario") else ""))
 
 
+def provenance(records: list[dict]) -> str:
+    """Which code ran the episodes and when: a rerun resumes, so one file may hold episodes of
+    several commits (or of code from before records carried one) and several days."""
+    import time
+    from collections import Counter
+
+    if not records:
+        return "No episodes recorded."
+    commits = Counter(r.get("commit") or "unrecorded" for r in records)
+    started = sorted(r["started"] for r in records if r.get("started") is not None)
+    when = ""
+    if started:
+        first, last = (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t)) for t in (started[0], started[-1]))
+        when = f", started {first} to {last}"
+    code = "; ".join(f"{c} ({n})" for c, n in commits.most_common())
+    return f"The episodes ran at commit {code}{when}."
+
+
 def write_report(records: list[dict], out: Path, *, title: str, command: str) -> tuple[Path, Path | None]:
     """``OUT/report.md`` (the table, the soak's memory, the worst episodes) and ``OUT/report.png``."""
     growth = memory_growth(records)
-    md = [f"# {title}", "", f"`{command}`", "", table(records), ""]
+    md = [f"# {title}", "", f"`{command}`", "", provenance(records), "", table(records), ""]
     if growth:
         md += ["Memory of each long-lived worker (resident MB after each episode, once the allocator's free "
                "pages are handed back (malloc_trim); early = median of episodes 2-11, middle = median of the 10 "

@@ -205,6 +205,9 @@ def evaluate(suite: Suite, options: Options) -> list[dict]:
     wanted = {e.id for e in episodes}
     todo = [e for e in episodes if e.id not in done]
     progress = Progress(len(episodes), sum(1 for k in done if k in wanted), options.stream)
+    stale = _stale(done, wanted)
+    if stale:
+        print(f"kejia eval: {stale} (a rerun resumes: move {results_path} away to measure this code)", file=options.stream)
     if not todo:
         print(f"kejia eval: all {len(episodes)} episodes already recorded in {results_path}", file=options.stream)
         return [done[e.id] for e in episodes]
@@ -340,6 +343,17 @@ def _start_ray(ray, options: Options, root: Path, cpus: int | None = None) -> No
 
         where = f"--address {options.address}" if options.address else "a local Ray"
         raise KejiaError(f"{where}: Ray does not start: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}") from None
+
+
+def _stale(done: dict[str, dict], wanted: set) -> str:
+    """What the episodes already recorded ran at, when not all at this code's commit (else '')."""
+    here = _commit()
+    kept = [r for k, r in done.items() if k in wanted]
+    other = [r.get("commit") or "unrecorded" for r in kept if (r.get("commit") or "") != here]
+    if not here or not other:
+        return ""
+    return (f"{len(other)} of the {len(kept)} episodes already recorded ran at other code "
+            f"({', '.join(sorted(set(other)))}; this is {here})")
 
 
 def _commit() -> str:
