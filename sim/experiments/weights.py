@@ -45,8 +45,26 @@ class Recipe:
         return PAPER_WEIGHTS / self.out
 
 
+#: the pen is trained from the cup's weights of the same method, at the rate from scratch (as its
+#: shipped weights are: pretraining on another target, Section 6.3). From scratch its thin shape,
+#: a few pixels beside the palm, often left the start dead (the previous move alone learnt) and
+#: the network weak: pen kitchens 2, 5, 8 (30 starts, the camera moved), within 5 mm 23/30
+#: from the cup's weights, 15/30 from scratch (22/30 at the camera's narrower 0.8 rad field)
+PEN_FROM = "cup"
+PEN_LR = 1e-3
+
+
+def pen_start(method: str) -> tuple[str, ...]:
+    """kejia train's flags that start the pen's weights of ``method`` from the cup's."""
+    from sim.end_to_end.network import shipped
+
+    start = shipped(PEN_FROM) if method == "full" else PAPER_WEIGHTS / f"{PEN_FROM}_{method}.pt"
+    return ("--pretrained", str(start), "--lr", str(PEN_LR))
+
+
 def _table1() -> list[Recipe]:
-    return [Recipe(f"{t}_{m}.pt", f"{t}_{m}.h5", (t, "--images", "3000", "--seed", "0", *flags))
+    return [Recipe(f"{t}_{m}.pt", f"{t}_{m}.h5", (t, "--images", "3000", "--seed", "0", *flags),
+                   pen_start(m) if t == "pen" else ())
             for t in SMALL for m, flags in ABLATIONS.items()]
 
 
