@@ -248,8 +248,9 @@ class Collector:
     def _settle(self) -> None:
         """Let the kitchen's objects come to rest: the kitchen puts them down a little above
         their surfaces (2 mm), and a picture of an object still in the air is not one the robot
-        will see (every grasp trial and skill finds it resting: measured, pictures of floating
-        objects taught the network a grasp point 2-3 mm off in the kitchen)."""
+        will see (every grasp trial and skill finds it resting). Measured alone it was not what
+        biased the bottle's network (the fingers' opening was, :func:`finger_opening`): the
+        pictures match the robot's, that is all."""
         scene = self.u.scene
         if scene.gpu_sim_enabled:
             scene._gpu_apply_all()
