@@ -507,7 +507,7 @@ FINGER_RANGE = (0.0, 0.05)
 def finger_opening(target: float) -> float:
     """Where the fingers stand, held at ``target`` with nothing between them: the opening the
     pictures must show, the one the skill holds while the loop runs (a grasp's OPEN, the
-    press's CLOSED). Measured: pictures with the fingers at 4.5 mm where the grasps hold them at
+    press's CLOSED). Measured: pictures with the fingers at 4.5 cm where the grasps hold them at
     5 cm taught the bottle's network a grasp point 1.8 mm (camera field 0.8 rad) to 3.5 mm
     (1.3 rad) too low in the kitchen; at the same opening its decision was centred to 0.5 mm."""
     return float(np.clip(target, *FINGER_RANGE))

@@ -58,7 +58,7 @@ def test_an_object_far_along_the_furniture_is_collected_from_a_stance_opposite_i
 def test_the_pictures_show_the_fingers_as_the_skill_holds_them_while_the_loop_runs():
     """A grasp's loop runs with the fingers open (OPEN: at the joints' end, 5 cm), the press's
     closed (CLOSED squeezes past 0: they stand at 0); the pictures must show the same opening
-    (at 4.5 mm off, the bottle's network aimed 2-3.5 mm low in the kitchen)."""
+    (at 4.5 cm instead of 5, the bottle's network aimed 1.8-3.5 mm low in the kitchen)."""
     from sim.end_to_end.collect import FINGER_RANGE, finger_opening
     from sim.skills.poses import CLOSED, OPEN
 
