@@ -6,7 +6,8 @@ from __future__ import annotations
 import json
 import math
 import statistics
-from collections import defaultdict
+import time
+from collections import Counter, defaultdict
 from pathlib import Path
 
 
@@ -105,9 +106,6 @@ def replay_command(r: dict) -> str:
 def provenance(records: list[dict]) -> str:
     """Which code ran the episodes and when: a rerun resumes, so one file may hold episodes of
     several commits (or of code from before records carried one) and several days."""
-    import time
-    from collections import Counter
-
     if not records:
         return "No episodes recorded."
     commits = Counter(r.get("commit") or "unrecorded" for r in records)

@@ -93,12 +93,13 @@ def train(images: np.ndarray, depth: np.ndarray, labels: np.ndarray, prev: np.nd
         from tqdm import tqdm
 
         bar = tqdm(total=config.epochs, desc="train", unit="epoch", file=sys.stderr, dynamic_ncols=True)
+    blind = previous_move_loss(prev[tr], labels[tr], weights)
     restarts = 0
     try:
         while True:
             net, lr, best, history, stuck = _attempt(config, config.seed + restarts, X, P, Y, tr, va, loss_fn, device, bar, t0,
-                                                     may_restart=restarts < config.restarts)
-            if not stuck or restarts >= config.restarts:
+                                                     blind=blind if restarts < config.restarts else None)
+            if not stuck:
                 break
             restarts += 1
             if bar is not None:
@@ -133,9 +134,10 @@ def previous_move_loss(prev, labels, weights) -> float:
     return float(-(wn * np.log(np.maximum(q, 1e-12))).sum() / max(wn.sum(), 1e-12))
 
 
-def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, bar, t0, may_restart: bool):
+def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, bar, t0, blind: float | None):
     """One training run from ``seed``: (network, learning rate, (best accuracy, its weights, its
-    epoch), history, stuck: a start from scratch that learnt nothing from the pictures)."""
+    epoch), history, stuck: a start from scratch whose loss stayed near ``blind``, the previous
+    move's guess, by ``stuck_shown`` pictures; None: this start runs to the end)."""
     torch.manual_seed(seed)
     if config.pretrained:
         net, _meta = load(config.pretrained)
@@ -149,7 +151,6 @@ def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, b
     best = (-1.0, None, 0)
     history: list[dict] = []
     shown = 0
-    blind = previous_move_loss(P[tr].argmax(1).cpu().numpy(), Y[tr].cpu().numpy(), loss_fn.weight.cpu().numpy())
     for epoch in range(1, config.epochs + 1):
         net.train()
         order = rng.permutation(tr)
@@ -170,7 +171,7 @@ def _attempt(config: TrainConfig, seed: int, X, P, Y, tr, va, loss_fn, device, b
             bar.set_postfix(loss=f"{total / max(n, 1):.3f}", val=f"{val:.3f}")
             bar.update(1)
         before, shown = shown, shown + n
-        if (may_restart and not config.pretrained and before < config.stuck_shown <= shown and epoch < config.epochs
+        if (blind is not None and not config.pretrained and before < config.stuck_shown <= shown and epoch < config.epochs
                 and total / max(n, 1) > 0.95 * blind):
             return net, lr, best, history, True
         if time.perf_counter() - t0 > config.time_limit:

@@ -86,6 +86,8 @@ def hand_camera_uid(size: int) -> str:
     if int(size) not in cameras:
         raise ValueError(f"no gripper camera renders {size}x{size} pictures (sizes: {', '.join(map(str, cameras))})")
     return cameras[int(size)]
+
+
 # mount of the hand camera on gripper_link (x forward along the fingers, z up)
 HAND_CAMERA_POS = (-0.08, 0.0, 0.10)
 HAND_CAMERA_PITCH = 0.60  # rad, looking down past the palm at the finger tips

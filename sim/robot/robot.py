@@ -48,6 +48,12 @@ from sim.robot.laser import PhysxLaser
 from sim.robot.odometry import NoisyOdometry
 
 
+def _set_field(camera, fov: float) -> None:
+    """Set a camera's vertical field of view (rad) where it differs (a change costs the renderer)."""
+    if abs(float(camera.fovy) - float(fov)) > 1e-6:
+        camera.set_fovy(float(fov), compute_x=True)
+
+
 class Robot:
     """The robot's body, sensors and controllers in one kitchen env.
 
@@ -245,8 +251,7 @@ class Robot:
         if size == HAND_SMALL_SIZE and HAND_CAMERA_SMALL in sensors and sensors[HAND_CAMERA].config.width != size:
             uid = HAND_CAMERA_SMALL
             sensors[uid].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
-            if abs(float(sensors[uid].camera.fovy) - HAND_CAMERA_FOV) > 1e-6:  # (the end-to-end layer may have widened it)
-                sensors[uid].camera.set_fovy(HAND_CAMERA_FOV, compute_x=True)
+            _set_field(sensors[uid].camera, HAND_CAMERA_FOV)  # (the end-to-end layer may have widened it)
         rgb = capture(self._env, uid)[0]["rgb"][0].cpu().numpy()
         if size is not None and rgb.shape[0] != size:
             import cv2
@@ -265,15 +270,13 @@ class Robot:
         if uid != HAND_CAMERA:
             sensors[uid].camera.set_local_pose(sensors[HAND_CAMERA].camera._render_cameras[0].get_local_pose())
         lens = sensors[uid].camera
-        fov = HAND_CAMERA_FOV if fov is None else float(fov)
-        if abs(float(lens.fovy) - fov) > 1e-6:
-            lens.set_fovy(fov, compute_x=True)
+        _set_field(lens, HAND_CAMERA_FOV if fov is None else fov)
         without = () if self.hand_camera_sees_gripper else gripper_bodies(self._env)
         try:
             obs = capture(self._env, uid, depth=True, without=without)[0]
         finally:
-            if uid == HAND_CAMERA and abs(fov - HAND_CAMERA_FOV) > 1e-6:  # (the main camera's other users)
-                lens.set_fovy(HAND_CAMERA_FOV, compute_x=True)
+            if uid == HAND_CAMERA:  # (the main camera's other users see its own field)
+                _set_field(lens, HAND_CAMERA_FOV)
         rgb = self.faults.image(obs["rgb"][0].cpu().numpy())
         depth = np.clip(obs["depth"][0, ..., 0].cpu().numpy(), 0, None).astype(np.uint16)
         if rgb.shape[0] != size:
