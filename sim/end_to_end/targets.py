@@ -5,7 +5,7 @@ target point, the approach frame (:class:`~sim.end_to_end.labels.ApproachFrame`)
 the robot works from, how far ahead of ``gripper_link``'s origin the working point of the hand
 lies (``reach``) and the finger target. The approaches are those of the skills: the press's
 closed finger tips along the button's axis (:mod:`sim.skills.press`); the side grasp of the cup
-and the bottle, tilted down; the top grasp of the pen (:mod:`sim.skills.grasping`).
+and the bottle, tilted down; the top grasp of the pen (:mod:`sim.skills.grasping`), the fingers closing across it.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import sapien
 
 from sim.end_to_end.labels import ApproachFrame
 from sim.env.agent import HAND_CAMERA_FOV
-from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, look_pose, pitched
+from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, look_pose, pitched, top_grasp_up
 
 TARGETS = ("button", "cup", "bottle", "pen")
 PRESS_REACH = 0.035  # m from gripper_link's origin to the closed finger tips (Press.finger_reach)
@@ -86,5 +86,8 @@ def spec(env, name: str, base=None) -> TargetSpec:
     if name in ("cup", "bottle"):  # the side grasp (Grasp.script)
         point = np.array([pos[0], pos[1], pos[2] - height / 2 + min(0.6 * height, 0.07)])
         return TargetSpec(name, point, ApproachFrame.of(pitched(a, SIDE_PITCH)), base, GRASP_OFFSET, OPEN)
-    # the pen: from above, the hand's top towards the robot's heading
-    return TargetSpec(name, pos, ApproachFrame.of([0.0, 0.0, -1.0], up_hint=a), base, GRASP_OFFSET, OPEN)
+    # the pen: from above, the hand's top along the pen (the fingers close across it), away from the robot
+    quat = env.objects[name].pose.q[0].cpu().numpy().astype(float)
+    long_axis = sapien.Pose(q=quat.tolist()).to_transformation_matrix()[:3, 0]  # (the capsule's axis: its x)
+    return TargetSpec(name, pos, ApproachFrame.of([0.0, 0.0, -1.0], up_hint=top_grasp_up(a, long_axis)), base,
+                      GRASP_OFFSET, OPEN)

@@ -18,7 +18,7 @@ CARRY = (0.60, -0.25, 0.95)
 OPEN, CLOSED = 0.05, -0.01  # finger targets: wide open, squeezing
 
 __all__ = ["CARRY", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "carry_pose", "heading", "lerp_pose", "look_pose",
-           "moved", "pitched", "rotation_of"]
+           "moved", "pitched", "rotation_of", "top_grasp_up"]
 
 
 def heading(yaw: float) -> np.ndarray:
@@ -29,6 +29,22 @@ def heading(yaw: float) -> np.ndarray:
 def pitched(a: np.ndarray, pitch: float) -> np.ndarray:
     """The horizontal direction ``a`` tilted down by ``pitch``."""
     return np.array([a[0] * math.cos(pitch), a[1] * math.cos(pitch), -math.sin(pitch)])
+
+
+def top_grasp_up(heading_: np.ndarray, long_axis=None) -> np.ndarray:
+    """The hand's up axis (the gripper camera's side) for a top grasp: along the object's
+    horizontal long axis (the fingers close across it), the sign nearer ``heading_`` (the hand's
+    top away from the robot, as it reaches); ``heading_`` itself when the axis is unknown or
+    (nearly) vertical."""
+    a = np.asarray(heading_, float)
+    if long_axis is None:
+        return a
+    axis = np.array([float(long_axis[0]), float(long_axis[1]), 0.0])
+    n = float(np.linalg.norm(axis))
+    if n < 0.5:  # (standing up: no horizontal axis to close across)
+        return a
+    axis /= n
+    return axis if float(axis @ a) >= 0.0 else -axis
 
 
 def moved(pose: sapien.Pose, by) -> sapien.Pose:
