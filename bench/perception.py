@@ -169,11 +169,14 @@ def main(argv=None) -> int:
     row("oven position (horizontal)", summary["oven_position_error"])
     row("oven yaw", summary["oven_yaw_error"], _deg)
     row("door angle", summary["door_angle_error"], _deg)
+    row("the pen's long axis (a top grasp closes across it)", summary["axis_error"], _deg)
     look = summary["look_s"]
     lines += [
         "",
         f"The oven was found in {summary['oven_found']}/{summary['scenes']} counter views; "
-        f"{summary['misclassified']} detections took an object for another. One `SapienWorld.look()` "
+        f"{summary['misclassified']} detections took an object for another; the pen's long axis was read in "
+        f"{summary['axis_found']['pen']} of the {summary['position_error_by_object']['pen']['n']} scenes where "
+        "the pen was located. One `SapienWorld.look()` "
         f"(render + perception + memory + localiser) took {1000 * look['median']:.0f} ms median "
         f"(p95 {1000 * look['p95']:.0f} ms) in this run (the machine shared; see bench/results/sim.md).",
         "",

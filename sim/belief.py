@@ -126,6 +126,7 @@ class Belief:
     Attributes:
         memory: the believed observable fluents.
         positions: where each object was last seen (or put down), world x, y, z.
+        axes: the long axis of each elongated object (a pen) as last seen, a horizontal unit vector.
         oven: the oven's last percept (pose, door, display), None before it was seen.
         last_percept: the last look's :class:`~sim.perception.Percept`.
         colours: each object's colour as last seen (named from its pixels), see :meth:`attributes`.
@@ -135,6 +136,12 @@ class Belief:
     #: table, 3.4 m away, a door ajar was read now open, now shut: the memory keeps the last
     #: reading from near instead)
     door_read_range = 2.0
+    #: rad beyond the oven's closed angle (either way) a door's reading must lie for one look to
+    #: change the belief; nearer the threshold a changed door is believed when the next look
+    #: reads it so too (the angle is read to ~0.05 rad: a shut door, 0 to 3 degrees, reads now
+    #: shut, now ajar there). A door a person swung open reads tens of degrees: believed at the
+    #: first look that shows it, not half a second later (the case study's scenario 4)
+    door_decisive = 0.15
     #: world seconds a percept stays fresh: the executive perceives every tick, and one look
     #: (render + perception) costs ~50-150 ms here, against ~3 ms for a control step
     perceive_period = 0.5
@@ -174,6 +181,7 @@ class Belief:
         self.oven_name = ovens[0] if ovens else "oven"
         self.memory: set[str] = set(prior.fluents) if prior is not None else set()
         self.positions: dict[str, np.ndarray] = {}
+        self.axes: dict[str, np.ndarray] = {}  # an elongated object's long axis as last seen (Detection.axis)
         self.colours: dict[str, str] = {}
         self.oven: OvenPercept | None = None
         self._oven_well_seen = False  # self.oven is of the whole oven, in the middle of a picture
@@ -221,6 +229,10 @@ class Belief:
         for fluent, det in accepted:
             seen.add(fluent)
             self.positions[det.category] = det.position.copy()
+            if det.axis is not None:
+                self.axes[det.category] = det.axis.copy()
+            else:
+                self.axes.pop(det.category, None)
             self._learn_size(frame, det)
             if det.colour:
                 self.colours[det.category] = det.colour
@@ -237,13 +249,10 @@ class Belief:
                 mem -= {f"in({obj},{v})" for obj in self.objects if obj not in seen_objects | {d.category for d in inside}}
             if oven.door_angle is not None and self._near(frame, oven) and well_seen:
                 door = {f for f in percept.fluents if f.startswith("door_")}
-                if door <= mem or door == self._door_pending:  # as believed, or read so twice in a row
+                if self._door_believed(door, oven.door_angle, mem):
                     mem -= {f"door_open({v})", f"door_close({v})"}
                     mem |= door
                     seen |= door
-                    self._door_pending = set()
-                else:  # a door that changed is believed when the next look reads it so too
-                    self._door_pending = door
             if oven.display is not None:
                 was_heating = f"heating({v})" in mem
                 mem.discard(f"heating({v})")
@@ -258,6 +267,17 @@ class Belief:
             self._heating_finished(mem)
         self.perceive_seconds.append(_time.perf_counter() - t0)
         return WorldState.of(mem)
+
+    def _door_believed(self, door: set[str], angle: float, mem: set[str]) -> bool:
+        """Whether a well-seen look's door reading ``door`` (read at ``angle`` rad) is believed:
+        it is as believed already, the look before read it so too, or it lies
+        :attr:`door_decisive` beyond the oven's closed angle; else it waits for the next look."""
+        closed = self.oven_model.s.closed_angle
+        if door <= mem or door == self._door_pending or abs(angle - closed) >= self.door_decisive:
+            self._door_pending = set()
+            return True
+        self._door_pending = door
+        return False
 
     def attributes(self) -> list[str]:
         """What the objects look like, as the symbolic world's static facts say it (``colour(cup,blue)``),
@@ -288,6 +308,7 @@ class Belief:
         self._settle(self.memory, {fluent, f"outagent({obj})"})
         if position is not None:
             self.positions[obj] = np.asarray(position, float).copy()
+        self.axes.pop(obj, None)  # (turned in the hand: not known until seen again)
 
     # ---- merging ------------------------------------------------------------------------------
     def _weigh(self, frame: Frame, detections, mem: set[str]) -> list[tuple[str, object]]:
@@ -427,6 +448,7 @@ class Belief:
                 # gone from the counter, sought on the table, was reached for on the counter from
                 # 37 stances round the table: "no IK")
                 self.positions.pop(obj, None)
+                self.axes.pop(obj, None)
                 self.sightings.forget(obj)
 
     def _should_see(self, frame: Frame, obj: str, unknown=(), place: str = "") -> bool:

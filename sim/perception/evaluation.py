@@ -42,6 +42,8 @@ PRIOR = ("robot_at(table)", "on(cup,table)", "outagent(cup)", "on(bottle,counter
 _REST = {"cup": 0.045, "pen": 0.006, "box": 0.025, "bottle": 0.100}
 # geometric centre of each object above its actor origin
 _CENTRE_DZ = {"cup": 0.0, "pen": 0.0, "box": 0.0, "bottle": 0.0}
+#: the elongated objects and the axis of their body frame their length lies along (the pen's capsule: x)
+LONG_AXIS = {"pen": 0}
 
 
 @dataclass
@@ -237,6 +239,9 @@ class SceneResult:
     misclassified: list  # detections whose category is another object nearer to them
     truth: dict  # fluent -> its true value
     visible: dict  # object -> its pixels in the two looks (ground truth, from the segmentation)
+    #: object -> the angle (rad, 0 to pi/2) between its long axis as detected and its true one
+    #: (the pen lying down: Detection.axis; a top grasp closes the fingers across it)
+    axis_error: dict = field(default_factory=dict)
 
 
 def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
@@ -250,6 +255,7 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
     L = env.layout
     looks = []
     pos_err: dict[str, float] = {}
+    axis_err: dict[str, float] = {}
     z_err: dict[str, float] = {}
     misclassified: list = []
 
@@ -276,6 +282,10 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
             if err < 0.10:
                 pos_err[det.category] = err
                 z_err[det.category] = float(abs(truths[det.category][2] - det.position[2]))
+                if det.axis is not None and det.category in LONG_AXIS:
+                    true_axis = env.objects[det.category].pose.sp.to_transformation_matrix()[:3, LONG_AXIS[det.category]]
+                    cos = abs(float(det.axis[:2] @ true_axis[:2])) / max(float(np.linalg.norm(true_axis[:2])), 1e-9)
+                    axis_err[det.category] = math.acos(min(1.0, cos))
 
     # 1. the table, from its place: the head at the table's middle, as at the start
     tx, ty = L.table_center
@@ -312,7 +322,7 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
                        position_error=pos_err, height_error=z_err, oven_error=oven_err, yaw_error=yaw_err,
                        door_error=door_err, door_truth=door,
                        display_seen=oven.display if oven is not None else None, looks_s=looks,
-                       misclassified=misclassified, truth=gt, visible=visible)
+                       misclassified=misclassified, truth=gt, visible=visible, axis_error=axis_err)
 
 
 def _centre(env, obj: str) -> np.ndarray:
@@ -349,6 +359,8 @@ def summarise(results: list[SceneResult], fluents: list[str]) -> dict:
         height_error=stats([e for r in results for e in r.height_error.values()]),
         oven_position_error=stats([r.oven_error for r in results]),
         oven_yaw_error=stats([r.yaw_error for r in results]),
+        axis_error=stats([e for r in results for e in r.axis_error.values()]),
+        axis_found={o: sum(1 for r in results if o in r.axis_error) for o in LONG_AXIS},
         door_angle_error=stats([r.door_error for r in results]),
         oven_found=sum(1 for r in results if r.oven_error is not None),
         misclassified=sum(len(r.misclassified) for r in results),

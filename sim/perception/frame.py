@@ -102,6 +102,9 @@ class Detection:
     centred: bool = False  # position from the top face (no near-side correction needed)
     place: str = ""  # the place it stands on ("" inside the oven, or not on a place)
     colour: str = ""  # its colour's name from its pixels (sim.perception.colour: "blue", "red", ...)
+    #: its long axis on the floor plan (unit world x, y, z=0; either sign) when it is elongated
+    #: (a pen lying down: a top grasp closes the fingers across it), else None
+    axis: np.ndarray | None = None
 
 
 @dataclass

@@ -14,6 +14,10 @@ import numpy as np
 from sim.perception.colour import name_of
 from sim.perception.frame import TEMPLATES, Detection, Frame, Plane, Template
 
+#: a cluster whose footprint is this many times longer than wide has a long axis (the pen, 13 by
+#: 1.2 cm, reads about 8 to 10; the cup and the bottle, round, about 1 to 2; the box 1.5)
+ELONGATED = 3.0
+
 
 def surface_normals(points: np.ndarray, step: int = 2) -> np.ndarray:
     """Unit surface normals from central differences over ``step`` pixels; 0 where undefined."""
@@ -220,8 +224,10 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
             proj = (xy - centre) @ evecs
             extent = np.percentile(proj, 98, axis=0) - np.percentile(proj, 2, axis=0)
             length, width = float(extent[1]), float(extent[0])
+            axis = np.array([*evecs[:, 1], 0.0]) if length > ELONGATED * max(width, 1e-6) else None
         else:
             length = width = 0.0
+            axis = None
         # a camera sees an object's near half: the far side is hidden, so a round object's
         # depth extent reads about half its diameter; use the larger (image-wise) extent
         height = top - plane.height
@@ -248,7 +254,7 @@ def clusters_above(frame: Frame, plane: Plane, points: np.ndarray | None = None,
         out.append(Detection(category=category, position=np.array([*centre, plane.height + height / 2]),
                              height=height, length=length, width=width, hue=hue, saturation=saturation,
                              pixels=int(own.sum()), distance=dist, bottom=bottom, centred=centred,
-                             colour=name_of(colour)))
+                             colour=name_of(colour), axis=axis))
     return out
 
 

@@ -14,7 +14,18 @@ import numpy as np
 from kejia_bt.skills.base import SkillStatus
 from sim.scene import oven_front, oven_to_world, positions_of
 from sim.skills.door import Open
-from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, SIDE_PITCH, carry_pose, heading, look_pose, moved, pitched
+from sim.skills.poses import (
+    CLOSED,
+    GRASP_OFFSET,
+    OPEN,
+    SIDE_PITCH,
+    carry_pose,
+    heading,
+    look_pose,
+    moved,
+    pitched,
+    top_grasp_up,
+)
 from sim.skills.primitives import Line, Reach
 from sim.skills.sequence import ArmSkill, home
 from sim.skills.stance import furniture_sides
@@ -110,12 +121,14 @@ class Grasp(ArmSkill):
             # lower down the diagonal, and the reach into the oven with it had no IK, kitchen 0)
             pre = look_pose(grasp_p - fwd * 0.15, fwd)
             up = np.array([0.0, 0.0, 1.0])
-        else:  # from above, the hand's top towards the robot's heading (fingers across it)
+        else:  # from above, the hand's top along the object's long axis as seen (the fingers close
+            # across it; a box, not elongated: towards the robot's heading)
             centre_z = bottom + self.height(obj, 0.03) / 2
             down = np.array([0.0, 0.0, -1.0])
-            at = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET]), down, up=a)
-            pre = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET + 0.12]), down, up=a)
-            fwd, up = down, a
+            up = top_grasp_up(a, self.belief.axes.get(obj))
+            at = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET]), down, up=up)
+            pre = look_pose(np.array([pos[0], pos[1], centre_z + GRASP_OFFSET + 0.12]), down, up=up)
+            fwd = down
         lift = moved(at, [0, 0, 0.10])
         back = moved(lift, -a * 0.12)
         self.robot.ctl.finger = OPEN

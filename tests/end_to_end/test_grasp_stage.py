@@ -106,3 +106,26 @@ def test_a_hand_over_in_the_reach_goes_to_the_servo_which_closes_on_the_cup(monk
     x = g.robot.true[0]
     assert (abs(x - 0.78) < 1e-9) if stop == "contact" else (0.77 <= x < 0.77 + 0.004), x
     assert x > start.p[0] + 0.02
+
+
+@pytest.mark.parametrize("yaw_deg", [0.0, 40.0, 90.0, 150.0])
+def test_a_pen_is_grasped_from_above_with_the_fingers_closing_across_it(monkeypatch, tmp_path, yaw_deg):
+    """The top grasp turns the hand to the pen's long axis as perception saw it (either sign of
+    it: the hand's top away from the robot), so the fingers close across the pen, not along it;
+    a pen seen with no long axis is grasped with the hand's top towards the robot's heading."""
+    g = grasp(monkeypatch, tmp_path)
+    g.args, g.action = ("pen",), "grasp(pen)"
+    yaw = np.radians(yaw_deg)
+    axis = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    pen = np.array([0.8, 0.1, 0.756])
+    g.belief = SimpleNamespace(positions={"pen": pen}, axes={"pen": axis})
+    approach = g.script()[1]
+    R = approach.pose.to_transformation_matrix()[:3, :3]
+    assert np.allclose(R[:, 0], [0.0, 0.0, -1.0], atol=1e-6)  # from above
+    assert abs(float(R[:, 2] @ axis)) > 0.999  # the hand's top along the pen
+    assert abs(float(R[:, 1] @ axis)) < 1e-3  # the fingers (they close along y) across it
+    assert float(R[:, 2] @ (pen - [0.0, 0.0, pen[2]])) >= 0.0  # its top away from the robot at (0, 0)
+    g.belief.axes = {}
+    R = g.script()[1].pose.to_transformation_matrix()[:3, :3]
+    heading = pen[:2] / np.linalg.norm(pen[:2])
+    assert np.allclose(R[:2, 2], heading, atol=1e-6)

@@ -31,6 +31,7 @@ def _belief(planner: Planner) -> Belief:
     b.oven_name = "oven"
     b.robot = SimpleNamespace(holding=lambda: "cup")
     b._door_pending = {"door_open(oven)"}
+    b.axes = {}
     return b
 
 

@@ -139,3 +139,31 @@ def test_the_gripper_camera_takes_the_loops_pictures_at_the_weights_field_of_vie
     assert hand_camera_uid(64) == HAND_CAMERA_SMALL and hand_camera_uid(128) == HAND_CAMERA
     with pytest.raises(ValueError, match="no gripper camera renders 96x96"):
         hand_camera_uid(96)
+
+
+def test_the_shipped_pen_weights_bring_the_hand_over_the_pen_with_the_fingers_across_it():
+    """The pen's top grasp (the Table 1 trial, two attempts in the kitchen of seed 5, the camera
+    calibrated): the hand's up axis lies along the pen (the fingers close across it) and the loop
+    ends with the pads within 5 mm of the pen's grasp point across the approach."""
+    pytest.importorskip("torch")
+    from sim.trials.grasp import grasp_trial
+
+    record = grasp_trial(5, "full", "calibrated", target="pen", attempts=2)
+    assert record["success"], record
+    assert all(a["distance_mm"] < 5.0 and a["stop"] == "contact" for a in record["attempts"]), record["attempts"]
+
+
+def test_the_pen_s_approach_frame_lies_along_the_pen(kitchen):
+    """The end-to-end frame of the pen (data and scoring): down, its up axis along the pen's
+    long axis (the capsule's x), the sign away from the base."""
+    import numpy as np
+    import sapien
+
+    from sim.end_to_end.targets import spec
+
+    s = spec(kitchen, "pen", base=(0.0, 0.3, 1.57))
+    q = kitchen.objects["pen"].pose.q[0].cpu().numpy().astype(float)
+    axis = sapien.Pose(q=q.tolist()).to_transformation_matrix()[:3, 0]
+    assert np.allclose(s.frame.forward, [0.0, 0.0, -1.0])
+    assert abs(float(s.frame.up @ axis)) > 0.999
+    assert float(s.frame.up[:2] @ (s.point[:2] - [0.0, 0.3])) >= 0.0
