@@ -108,7 +108,8 @@ def report(records: list[dict], ctx: Context) -> list[str]:
                      + f" | {statistics.median(world) if world else float('nan'):.0f} |")
     lines += ["", "Noticed after: world seconds from a person's act that changes what holds (the door, an object's "
                   "place) to the first conflict or corrected belief; the belief looks every half second, and a changed "
-                  "door is believed when two looks in a row read it so. Scenario 1 changes the world before the start "
+                  "door is believed at the first look that reads it 0.15 rad or more beyond the closed angle (nearer it, "
+                  "when two looks in a row read it so). Scenario 1 changes the world before the start "
                   "(noticed at the first look), and a push, a knocked camera or a failed action changes no fluent: the "
                   "skill feels it (contact, the end-to-end layer, its own failure), so these show '-'."]
     wrong = [r for r in records if not as_described(r)]
