@@ -45,3 +45,13 @@ def test_scenes_vary_every_fluent(evaluation):
               "on(bottle,table)", "door_open(oven)", "heating(oven)", "cooked(corn)"):
         d = summary["fluents"][f]
         assert 0 < d["true"] < d["scored"], f
+
+
+def test_the_pen_s_long_axis_is_read_wherever_the_pen_is_found(evaluation):
+    """A top grasp closes the fingers across the pen by the axis perception reads (measured over
+    the 200 scenes of bench/perception.py: median 0.17, p95 0.51, max 2.3 degrees)."""
+    import math
+
+    _, summary = evaluation
+    assert summary["axis_found"]["pen"] == summary["position_error_by_object"]["pen"]["n"] > 0
+    assert summary["axis_error"]["max"] < math.radians(5.0)
