@@ -14,8 +14,9 @@ import numpy as np
 from sim.perception.colour import name_of
 from sim.perception.frame import TEMPLATES, Detection, Frame, Plane, Template
 
-#: a cluster whose footprint is this many times longer than wide has a long axis (the pen, 13 by
-#: 1.2 cm, reads about 8 to 10; the cup and the bottle, round, about 1 to 2; the box 1.5)
+#: a cluster whose footprint is this many times longer than wide has a long axis (by their
+#: shapes: the pen's 14.2 by 1.2 cm, about 12; the box's 9 by 6 cm, 1.5; the cup and the
+#: bottle, round, 1; bench/perception.py found the pen's axis in every scene it found the pen)
 ELONGATED = 3.0
 
 
