@@ -126,7 +126,7 @@ def replan_latency(repeats: int = 10):
             world = SymbolicWorld(node.domain, node.instance, scenario=load_scenario(ROOT / "scenarios" / name))
             executive = Executive(world)
             disturbed: list[int] = []
-            world.listeners.append(lambda e: disturbed.append(e.tick) if isinstance(e, Disturbance) else None)
+            world.listeners.append(lambda e, d=disturbed: d.append(e.tick) if isinstance(e, Disturbance) else None)
             result = executive.run(root)
             assert result.ok, result.reason
             for e in result.events:

@@ -202,10 +202,10 @@ class TimedPlanner(Planner):
         super()._ground_to(horizon)
         self.ground_s += time.perf_counter() - start
 
-    def _solve(self, assumptions, deadline):
+    def _solve(self, assumptions, deadline, optimise: bool = False):
         start = time.perf_counter()
         try:
-            return super()._solve(assumptions, deadline)
+            return super()._solve(assumptions, deadline, optimise=optimise)
         finally:
             self.solve_s += time.perf_counter() - start
 
@@ -790,7 +790,8 @@ def bench_scale(sizes: list[int], reps: int, budget: float, full_max: int) -> di
             moved_state = p.initial.with_changes(["on(o1,table)"], ["on(o1,p1)"])  # a person moves a thing
             o = f"o{min(2, n)}"
             handed_state = p.initial.with_changes([f"inagent({o})"], [f"on({o},p{min(2, n)})", f"outagent({o})"])  # hands one
-            moved = sample(lambda p=p: lengths.__setitem__("moved", len(p.plan(moved_state))), reps, budget, at_least=3)
+            moved = sample(lambda p=p, s=moved_state, n=lengths: n.__setitem__("moved", len(p.plan(s))), reps, budget,
+                           at_least=3)
             widen: list[tuple[float, float]] = []
             for _ in range(max(2, reps // 3)):
                 q = setup.planner(POPCORN, extra)
@@ -847,7 +848,7 @@ def bench_large(instances: list[Path], reps: int, tasks: int, budget: float, who
                 continue
             setup = Setup(label, HOUSEHOLD, relevance=relevance)
 
-            def first(setup: Setup = setup) -> None:
+            def first(setup: Setup = setup, instance=instance) -> None:
                 planner = setup.planner(instance)
                 assert isinstance(planner.plan(horizon=30), Plan)
                 planner.close()
@@ -861,7 +862,7 @@ def bench_large(instances: list[Path], reps: int, tasks: int, budget: float, who
             bystander = next(f for f in sorted(mid.fluents) if f.startswith("on(") and "phone1" not in f)
             thing = bystander[3:].split(",")[0]
             moved_state = mid.with_changes([f"on({thing},sofa)"], [bystander])
-            moved = sample(lambda p=p: p.plan(moved_state, horizon=30), reps, budget, at_least=3)
+            moved = sample(lambda p=p, s=moved_state: p.plan(s, horizon=30), reps, budget, at_least=3)
             lengths, times = [], []
             for goals in large_goals(p, tasks):
                 w = time.perf_counter()
