@@ -43,7 +43,6 @@ def main(argv=None) -> int:
 
     from sim.end_to_end.labels import DOWN, GO, LEFT, RIGHT, UP, error_in_frame
     from sim.end_to_end.servo import policy_for
-    from sim.end_to_end.targets import spec
     from sim.env.agent import HAND_CAMERA
     from sim.trials import grasp as G
     from sim.trials.common import kitchen
@@ -52,16 +51,11 @@ def main(argv=None) -> int:
     size, fov = policy.meta.get("image_size", 64), policy.meta.get("fov")
     rows = []
     with kitchen(args.seed) as world:
-        for _ in range(G.SETTLE_TICKS):
-            world.step()
-        base = G.stance(world, args.target, args.forward + 0.01)
-        if base is None:
+        at = G.stand_at_grasp(world, args.target, args.forward + 0.01)
+        if at is None:
             print(f"no stance reaches the {args.target}'s grasp in kitchen {args.seed}", file=sys.stderr)
             return 1
-        G._stand(world, base)
-        s = spec(world.env, args.target, base=tuple(base))
-        obj = world.env.objects[args.target]
-        home = (obj.pose.p[0].cpu().numpy().copy(), obj.pose.q[0].cpu().numpy().copy())
+        _base, s, obj, home = at
         world.env.set_camera_offset(HAND_CAMERA, sapien.Pose())
         print(f"{args.target}, kitchen {args.seed}, {args.forward * 1e3:.0f} mm in front, weights "
               f"{policy.meta.get('path', args.weights or 'shipped')}")
@@ -70,7 +64,7 @@ def main(argv=None) -> int:
             for e in ERRORS_MM:
                 offset = np.array([args.forward, 0.0, 0.0])
                 offset[axis] = e / 1e3
-                placed = G._place_hand(world, s, offset, obj, home)
+                placed = G.place_hand(world, s, offset, obj, home)
                 if placed is not True:
                     print(f"  {name} {e:+d} mm: {placed}")
                     row.append(np.zeros((size * 3, size * 3, 3), np.uint8))

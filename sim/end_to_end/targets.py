@@ -87,7 +87,7 @@ def spec(env, name: str, base=None) -> TargetSpec:
         point = np.array([pos[0], pos[1], pos[2] - height / 2 + min(0.6 * height, 0.07)])
         return TargetSpec(name, point, ApproachFrame.of(pitched(a, SIDE_PITCH)), base, GRASP_OFFSET, OPEN)
     # the pen: from above, the hand's top along the pen (the fingers close across it), away from the robot
-    quat = env.objects[name].pose.q[0].cpu().numpy().astype(float)
-    long_axis = sapien.Pose(q=quat.tolist()).to_transformation_matrix()[:3, 0]  # (the capsule's axis: its x)
-    return TargetSpec(name, pos, ApproachFrame.of([0.0, 0.0, -1.0], up_hint=top_grasp_up(a, long_axis)), base,
-                      GRASP_OFFSET, OPEN)
+    from sim.env.props import long_axis
+
+    up = top_grasp_up(a, long_axis(env, name))
+    return TargetSpec(name, pos, ApproachFrame.of([0.0, 0.0, -1.0], up_hint=up), base, GRASP_OFFSET, OPEN)

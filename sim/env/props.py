@@ -69,6 +69,17 @@ def build_bottle(scene, mat):
     b.initial_pose = sapien.Pose(p=[-0.5, -2.1, 1.0])
     return b.build(name="bottle")
 
+#: the elongated objects, by the axis of their body frame their length lies along (the pen's
+#: capsule: its x)
+LONG_AXIS = {"pen": 0}
+
+
+def long_axis(env, name: str) -> np.ndarray:
+    """The true long axis (world, unit) of the elongated object ``name`` in ``env`` (unwrapped)."""
+    q = env.objects[name].pose.q[0].cpu().numpy().astype(float)
+    return sapien.Pose(q=q.tolist()).to_transformation_matrix()[:3, LONG_AXIS[name]]
+
+
 def build_pen(scene, mat):
     b = scene.create_actor_builder()
     b.add_capsule_collision(radius=PEN_RADIUS, half_length=PEN_HALF_LENGTH, density=800)

@@ -30,6 +30,8 @@ import numpy as np
 import sapien
 import torch
 
+from sim.env.props import LONG_AXIS, long_axis
+
 OBJECTS = ("cup", "bottle", "pen", "box")
 PLACES = ("table", "counter")
 DISPLAYS = ("idle", "heating", "done")
@@ -42,8 +44,6 @@ PRIOR = ("robot_at(table)", "on(cup,table)", "outagent(cup)", "on(bottle,counter
 _REST = {"cup": 0.045, "pen": 0.006, "box": 0.025, "bottle": 0.100}
 # geometric centre of each object above its actor origin
 _CENTRE_DZ = {"cup": 0.0, "pen": 0.0, "box": 0.0, "bottle": 0.0}
-#: the elongated objects and the axis of their body frame their length lies along (the pen's capsule: x)
-LONG_AXIS = {"pen": 0}
 
 
 @dataclass
@@ -283,7 +283,7 @@ def evaluate_scene(env, seed: int, prior=PRIOR) -> SceneResult:
                 pos_err[det.category] = err
                 z_err[det.category] = float(abs(truths[det.category][2] - det.position[2]))
                 if det.axis is not None and det.category in LONG_AXIS:
-                    true_axis = env.objects[det.category].pose.sp.to_transformation_matrix()[:3, LONG_AXIS[det.category]]
+                    true_axis = long_axis(env, det.category)
                     cos = abs(float(det.axis[:2] @ true_axis[:2])) / max(float(np.linalg.norm(true_axis[:2])), 1e-9)
                     axis_err[det.category] = math.acos(min(1.0, cos))
 

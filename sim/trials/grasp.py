@@ -151,7 +151,6 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
                 control: str = "expected", weights: str = "") -> dict:
     """One kitchen's attempts (see the module); the trial's record."""
     from sim.end_to_end.servo import policy_for
-    from sim.end_to_end.targets import spec
 
     name = SMALL[seed % len(SMALL)] if target == "any" else target
     if name not in SMALL:
@@ -162,17 +161,12 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
     policy = policy_for(name, path)
     rng = np.random.default_rng([seed, 11])
     with kitchen(seed) as world:
-        for _ in range(SETTLE_TICKS):  # the objects come to rest (they are put down a little above their surfaces)
-            world.step()
         reach_back = max(start_within_m, start_m) + 0.01
-        base = stance(world, name, reach_back)
-        if base is None:
+        at = stand_at_grasp(world, name, reach_back)
+        if at is None:
             return {"success": False, "reason": f"no stance reaches the {name}'s grasp and {reach_back * 100:.0f} cm "
                                                 f"in front of it", "target": name, "attempts": []}
-        _stand(world, base)
-        s = spec(world.env, name, base=tuple(base))  # (where the object rests now)
-        obj = world.env.objects[name]
-        home = (obj.pose.p[0].cpu().numpy().copy(), obj.pose.q[0].cpu().numpy().copy())
+        base, s, obj, home = at
         rows = [_attempt(world, s, policy, name, method, condition, rng, home, start_within_m, start_m, side_m,
                          control == "expected")
                 for _ in range(int(attempts))]
@@ -185,6 +179,24 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
             "val_accuracy": policy.meta.get("report", {}).get("val_accuracy"), "stance": [round(float(v), 3) for v in base],
             "levels": {k: levels.count(k) for k, _ in (*LEVELS, (FAIL, 0))}, "attempts": rows,
             "world_s": world_s}
+
+
+def stand_at_grasp(world, name: str, reach_back: float):
+    """A trial's kitchen made ready: the objects come to rest (they are put down a little above
+    their surfaces), the robot stands where the arm reaches ``name``'s grasp and ``reach_back``
+    in front of it (:func:`stance`); (its base, the target's spec where the object rests now, the
+    object, its resting pose (p, q)) or None if no stance reaches it."""
+    from sim.end_to_end.targets import spec
+
+    for _ in range(SETTLE_TICKS):
+        world.step()
+    base = stance(world, name, reach_back)
+    if base is None:
+        return None
+    _stand(world, base)
+    s = spec(world.env, name, base=tuple(base))
+    obj = world.env.objects[name]
+    return base, s, obj, (obj.pose.p[0].cpu().numpy().copy(), obj.pose.q[0].cpu().numpy().copy())
 
 
 def _stand(world, base) -> None:
@@ -217,7 +229,7 @@ def _attempt(world, s, policy, name, method, condition, rng, home, within, exact
     offset, redraws, placed = None, 0, ""
     for _ in range(START_DRAWS):
         offset = draw_start(rng, within, exactly, side)
-        placed = _place_hand(world, s, offset, obj, home)
+        placed = place_hand(world, s, offset, obj, home)
         if placed is True:
             break
         redraws += 1
@@ -246,7 +258,7 @@ def _attempt(world, s, policy, name, method, condition, rng, home, within, exact
             "reason": why}
 
 
-def _place_hand(world, s, offset, obj, home) -> bool | str:
+def place_hand(world, s, offset, obj, home) -> bool | str:
     """The object put back where it rested and the arm at the start of ``offset`` (a teleport:
     the move there is the planner's job), held there with the fingers open, settled; True, or
     why not (no IK solution; the hand touched the object: it moved)."""
