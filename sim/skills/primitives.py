@@ -95,18 +95,37 @@ class Joints(Primitive):
             return self._avoiding(skill)
         ctl = skill.robot.ctl
         if not self._sent:
+            if self._straight_blocked(skill):
+                # the straight joint move would cut through what the arm's model holds (the wrist
+                # swept through the torso on its way from the tuck to the oven's handle, kitchen
+                # 39): round it along an RRT path instead
+                self.avoid = True
+                return self._avoiding(skill)
             ctl.arm_to(self.q, speed=_joint_speed(self.speed))
             self._sent = True
         return ctl.arm_settled() and skill.robot.arm_effort_error() < self.done_effort
 
+    def _straight_blocked(self, skill: ArmSkill) -> bool:
+        """Whether the straight move from the commanded configuration to :attr:`q` leaves the
+        collision model's free space while both its ends lie in it (one batched edge check; an
+        end in contact, such as a hand closing round what it grasps, is the move's purpose and
+        is not second-guessed). Only over the robot's own model (:attr:`ArmSkill.motion_checking`)."""
+        if getattr(skill, "motion_checking", None) != "model":
+            return False
+        checker = skill.motion_checker()
+        start = skill.robot.ctl.arm_goal.copy()
+        return checker.is_free(start) and checker.is_free(self.q) and not checker.path_free(start, self.q, 0.02)
+
     def plan_again(self, skill: ArmSkill) -> bool:
-        """Felt blocked along its RRT path: once, a new path from where the arm stands (its drives
+        """Felt blocked along its path: once, a new RRT path from where the arm stands (its drives
         lag a fast path's corners and can cut into what the path went round: the wrist into the
-        robot's own torso, tucking after put_in, 2.7 cm deep by the arm's model); the search may
-        start in contact and move off it (:attr:`ArmMotionPlanner.escape`)."""
-        if not self.avoid or self._replanned:
+        robot's own torso, tucking after put_in, 2.7 cm deep by the arm's model; a straight move
+        goes round the scene the second time); the search may start in contact and move off it
+        (:attr:`ArmMotionPlanner.escape`)."""
+        if self._replanned:
             return False
         self._replanned = True
+        self.avoid = True
         skill.robot.ctl.arm_at(skill.robot.qpos()[Q_ARM])
         self._planner, self._path, self._k, self._straight = None, None, 0, False
         return True
