@@ -285,9 +285,13 @@ class Approach(Primitive):
     """The hand along ``-axis`` towards ``point`` (closed fingers first, looking along ``-axis``),
     from ``start`` metres in front of it to ``past`` metres behind it, at ``speed``, until the
     arm meets resistance (a tracking error above ``contact_error`` within ``near`` of the
-    point); then it holds still ``hold`` ticks. :attr:`contact` says whether it met something."""
+    point); then it holds still ``hold`` ticks. At the end of the travel the command waits for
+    the arm to catch up (:attr:`catch_up_s`) before it says nothing was met. :attr:`contact`
+    says whether it met something."""
 
     kind = "approach"
+    catch_up_s = 1.0  # s the command waits at the end of the travel for the arm to get there
+    still = 1e-4  # rad a control step: the arm has stopped
 
     def __init__(self, point, axis, label: str = "", *, start: float = 0.10, past: float = 0.012, reach: float = 0.0,
                  speed: float = 0.03, contact_error: float = 0.01, near: float = 0.02, hold: int = 4, **options) -> None:
@@ -297,6 +301,8 @@ class Approach(Primitive):
         self.speed, self.contact_error, self.near, self.hold = speed, contact_error, near, hold
         self.contact: bool | None = None
         self._hold = 0
+        self._waited = 0  # control steps held at the end of the travel
+        self._last_q: np.ndarray | None = None
 
     def pose_at(self, offset: float) -> sapien.Pose:
         return look_pose(self.point + self.axis * (offset + self.reach), -self.axis)
@@ -312,10 +318,20 @@ class Approach(Primitive):
             self.contact, self._hold = True, self.hold
             skill.feedback = f"{skill.action}: contact"
             return False
-        self.offset -= self.speed * robot.dt
-        if self.offset < -self.past:  # past the travel and more: nothing met
-            self.contact, self._hold = False, 0
+        if self.offset < -self.past:
+            # the command is at the end of the travel, the arm still behind it (its drives lag a
+            # moving command by several mm, more with the gears' backlash: a press under a push
+            # stopped 8 mm short and moved the button 0.4 of the 2.5 mm that count): it is held
+            # there until the arm stands still (its readings move less than :attr:`still` rad a
+            # control step) or :attr:`catch_up_s` has passed; nothing met by then
+            self._waited += 1
+            q = robot.qpos()[Q_ARM]
+            still = self._last_q is not None and float(np.abs(q - self._last_q).max()) < self.still
+            self._last_q = q
+            if still or self._waited * robot.dt >= self.catch_up_s:
+                self.contact, self._hold = False, 0
             return False
+        self.offset -= self.speed * robot.dt
         if not self.command(robot):
             return "lost IK on the approach"
         skill.feedback = f"{skill.action}: {self.offset * 100:.1f} cm to the target"
