@@ -39,18 +39,20 @@ def report(records: list[dict], ctx: Context) -> list[str]:
              f"The {', '.join(targets)}; the hand started uniformly within 5 cm of the grasp position (in front of it, "
              "at most 3.5 cm off its axis), the gripper camera's mount changed for every attempt. Every point's weights "
              "are trained alike (kejia train's defaults, the same seed, as many pictures shown as the full method's 30 "
-             "epochs of 3000: `--epochs` 90000/N, at least 30, within the 110 s time limit) on the first N pictures of "
+             "epochs of 3000: `--epochs` 90000/N, at least 30, with a time limit that does not cut it short) on the first "
+             "N pictures of "
              "one collection (`kejia collect bottle --images 5000 --seed 0`; 3000: the shipped weights, the same "
              "pictures).", "",
              "| pictures | perfect | good | not bad | pass | fail | within 5 mm (95 % interval) | median distance, mm "
-             "| validation accuracy |", "|---|---|---|---|---|---|---|---|---|"]
+             "| validation accuracy | pictures shown in training |", "|---|---|---|---|---|---|---|---|---|---|"]
     for n, g in groups.items():
         c = levels(g)
         lo, hi = wilson(within(g), len(g))
         val = sorted({a.get("val_accuracy") for a in g if a.get("val_accuracy") is not None})
         lines.append(f"| {n} | " + " | ".join(str(c[k]) for k in LEVEL_NAMES) + f" | **{within(g)}/{len(g)}** "
                      f"({100 * lo:.0f}-{100 * hi:.0f} %) | {median_mm(g, 'distance_mm')} | "
-                     + (", ".join(f"{v:.1%}" for v in val) or "-") + " |")
+                     + (", ".join(f"{v:.1%}" for v in val) or "-") + " | "
+                     + (", ".join(f"{v:,}" for v in sorted({a["shown"] for a in g if a.get("shown")})) or "-") + " |")
     enough = [n for n, g in groups.items() if g and within(g) / len(g) >= reference - 1e-9]
     if groups:
         most = groups[max(groups)]

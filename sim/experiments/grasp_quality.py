@@ -33,7 +33,7 @@ def attempts(records: list[dict]) -> list[dict]:
                 method = f"{method}_{t['control']}"
             out.append({**a, "method": method, "condition": r.get("condition"), "seed": r.get("seed"),
                         "params": r.get("params") or {}, "target": t.get("target"), "images": t.get("images"),
-                        "val_accuracy": t.get("val_accuracy"), "record": r})
+                        "val_accuracy": t.get("val_accuracy"), "shown": t.get("shown"), "record": r})
     return out
 
 

@@ -69,9 +69,12 @@ def _table1() -> list[Recipe]:
 
 
 #: Fig. 4's weights are trained alike: as many pictures shown as the full method's 30 epochs of
-#: 3000 (more epochs on fewer pictures; kejia train's time limit still holds). At 30 epochs
-#: each, 1000 pictures saw a third of the full method's steps (validation 77.0 % vs 84.2 %).
+#: 3000 (more epochs on fewer pictures). At 30 epochs each, 1000 pictures saw a third of the
+#: full method's steps (validation 77.0 % vs 84.2 %). kejia train's 110 s time limit cut the
+#: small files short too (1000 pictures: 46 of its 90 epochs, 36,800 pictures shown against the
+#: full method's 69,600): Fig. 4's limit is :data:`FIG4_TIME_LIMIT`, a guard only
 FIG4_SHOWN = 30 * 3000
+FIG4_TIME_LIMIT = 400.0
 
 
 def fig4_epochs(images: int) -> int:
@@ -81,7 +84,7 @@ def fig4_epochs(images: int) -> int:
 def _fig4() -> list[Recipe]:
     t = FIG4_TARGET
     return [Recipe(f"{t}_full_{n}.pt", f"{t}_full_5000.h5", (t, "--images", "5000", "--seed", "0"),
-                   ("--images", str(n), "--epochs", str(fig4_epochs(n))))
+                   ("--images", str(n), "--epochs", str(fig4_epochs(n)), "--time-limit", str(FIG4_TIME_LIMIT)))
             for n in FIG4_IMAGES]
 
 

@@ -176,9 +176,17 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
     return {"success": within == len(rows), "reason": "" if within == len(rows) else
             f"{len(rows) - within} of {len(rows)} attempts ended more than 5 mm off or were handed back",
             "target": name, "weights": path.name, "control": control, "images": policy.meta.get("data", {}).get("images"),
-            "val_accuracy": policy.meta.get("report", {}).get("val_accuracy"), "stance": [round(float(v), 3) for v in base],
+            "val_accuracy": policy.meta.get("report", {}).get("val_accuracy"), "shown": _shown(policy.meta), "stance": [round(float(v), 3) for v in base],
             "levels": {k: levels.count(k) for k, _ in (*LEVELS, (FAIL, 0))}, "attempts": rows,
             "world_s": world_s}
+
+
+def _shown(meta: dict) -> int | None:
+    """Pictures the weights' training showed (its epochs times its training pictures), or None."""
+    report = meta.get("report", {})
+    if report.get("epochs") is None or report.get("train_images") is None:
+        return None
+    return int(report["epochs"]) * int(report["train_images"])
 
 
 def stand_at_grasp(world, name: str, reach_back: float):
