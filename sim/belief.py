@@ -142,6 +142,8 @@ class Belief:
     #: shut, now ajar there). A door a person swung open reads tens of degrees: believed at the
     #: first look that shows it, not half a second later (the case study's scenario 4)
     door_decisive = 0.15
+    #: share of the picture's width round the door's corners in which a point of the arm hides it
+    arm_pad = 0.04
     #: world seconds a percept stays fresh: the executive perceives every tick, and one look
     #: (render + perception) costs ~50-150 ms here, against ~3 ms for a control step
     perceive_period = 0.5
@@ -193,6 +195,7 @@ class Belief:
         self.sightings = Sightings(self.contradict_ratio)
         self._door_pending: set[str] = set()  # a door state read once against the memory
         self._hand = np.full(3, np.inf)  # the gripper's position at the last look
+        self._arm = np.empty((0, 3))  # points along the arm at the last look (Robot.arm_points)
         self._apparent: dict[str, float] = {}  # object -> pixels x range^2 when last seen whole
 
     # ---- what the executive and the skills read -----------------------------------------------
@@ -209,6 +212,7 @@ class Belief:
         self._looked_at = self.robot.time
         frame = self.robot.head_frame()
         self._hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)  # where the gripper is for this look
+        self._arm = self.robot.arm_points() if hasattr(self.robot, "arm_points") else np.empty((0, 3))
         percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name, templates=self.templates)
         self.last_percept = percept
         mem = self.memory
@@ -392,9 +396,12 @@ class Belief:
         return [np.array([x, y, oven.top - g.s.height / 2]) for x, y in local_to_world(local, oven)]
 
     def _hand_in_front(self, frame: Frame, oven: OvenPercept) -> bool:
-        """Whether the hand (holding a cup up, reaching) is between the camera and the oven's
-        front: it hides part of the oven, whose pose and door are then fitted to what is left
-        (a shut door read 52 degrees open and the oven 16 cm nearer, with the cup carried before it)."""
+        """Whether the hand (holding a cup up, reaching) or the arm behind it is between the camera
+        and the oven's front: it hides part of the oven, whose pose and door are then fitted to what
+        is left (a shut door read 52 degrees open and the oven 16 cm nearer, with the cup carried
+        before it; the door at 80 degrees read 55 while the hand put the cup in, the forearm before
+        the door, and the tuck then planned round a door where there was none). A point of the arm
+        counts where it is in the picture, near the oven's middle in it, and nearer than that."""
         if not np.isfinite(self._hand).all():  # (no look yet)
             return False
         g = self.oven_model
@@ -402,8 +409,41 @@ class Belief:
         centre = np.array([oven.position[0], oven.position[1], oven.top - g.s.height / 2])
         u, v, depth = frame.project(centre)
         hu, hv, hdepth = frame.project(self._hand)
-        near = abs(hu - u) < 0.3 * w and abs(hv - v) < 0.35 * h
-        return bool(0 < hdepth < depth and near)
+        if 0 < hdepth < depth and abs(hu - u) < 0.3 * w and abs(hv - v) < 0.35 * h:
+            return True
+        return self._arm_before_door(frame, oven)
+
+    def _arm_before_door(self, frame: Frame, oven: OvenPercept) -> bool:
+        """Whether a point of the arm (:attr:`_arm`, with the hand) lies in the picture over the
+        door, as this look reads it or as it was believed, and nearer than the door: an open door
+        stands out beside the oven, where the forearm of a hand reaching into the oven, or
+        holding a cup in front of it, hides it. The door's region is the box round its four
+        corners in the picture, widened by :attr:`arm_pad` of its width (the arm's thickness)."""
+        arm = np.vstack([self._hand[None], getattr(self, "_arm", np.empty((0, 3)))])
+        g = self.oven_model
+        h, w = frame.depth.shape
+        believed = getattr(self, "oven", None)
+        angles = {a for a in (oven.door_angle, believed.door_angle if believed is not None else None) if a is not None}
+        corners = []
+        for theta in angles:
+            edge = (g.face_x + g.door_len * math.sin(theta), g.y0 + g.door_len * math.cos(theta))
+            for x, y in local_to_world(np.array([(g.face_x, g.y0), edge]), oven):
+                corners += [np.array([x, y, oven.top]), np.array([x, y, oven.top - g.s.height])]
+        if not corners:
+            return False
+        uvd = np.array([frame.project(c) for c in corners])
+        uvd = uvd[uvd[:, 2] > 0]
+        if not len(uvd):
+            return False
+        pad = self.arm_pad * w
+        u0, u1 = uvd[:, 0].min() - pad, uvd[:, 0].max() + pad
+        v0, v1 = uvd[:, 1].min() - pad, uvd[:, 1].max() + pad
+        far = float(uvd[:, 2].max())
+        for point in arm:
+            pu, pv, pdepth = frame.project(point)
+            if 0 < pdepth < far and u0 <= pu <= u1 and v0 <= pv <= v1 and 0 <= pu < w and 0 <= pv < h:
+                return True
+        return False
 
     def _proprioceived(self, mem: set[str]) -> set[str]:
         holding = self.robot.holding()

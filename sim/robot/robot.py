@@ -95,6 +95,7 @@ class Robot:
         self._laser: PhysxLaser | None = None
         self._kinematics: ArmKinematics | None = None
         self._arm_model: ArmModel | None = None
+        self._arm_view: list[int] | None = None  # the pinocchio indices of ARM_VIEW_LINKS
         self._self_pairs: dict[float, np.ndarray] = {}  # torso height -> the link pairs checked
         self.contact = self._contact_sense()
 
@@ -360,6 +361,20 @@ class Robot:
     def fk(self, q):
         """The gripper link's world pose for a full qpos."""
         return self.kinematics.fk(q)
+
+    #: the arm's links from the shoulder out (what of it a camera may see in front of something)
+    ARM_VIEW_LINKS = ("shoulder_lift_link", "elbow_flex_link", "forearm_roll_link", "wrist_flex_link", "wrist_roll_link",
+                      "gripper_link")
+
+    def arm_points(self, q=None) -> np.ndarray:
+        """World points along the arm at ``q`` (default: the readings): its links' origins from the
+        shoulder to the gripper and the points half-way between them, (N, 3)."""
+        kin = self.kinematics
+        kin.model.compute_forward_kinematics(np.asarray(self.qpos() if q is None else q, dtype=np.float64))
+        if self._arm_view is None:
+            self._arm_view = [kin.link_index(name) for name in self.ARM_VIEW_LINKS]
+        joints = np.array([np.asarray(kin.model.get_link_pose(i).p, float) for i in self._arm_view])
+        return np.concatenate([joints, (joints[1:] + joints[:-1]) / 2])
 
     def commanded_qpos(self) -> np.ndarray:
         """The readings with the arm where its controllers are taking it."""

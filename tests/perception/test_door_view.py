@@ -80,3 +80,38 @@ def test_a_hand_in_front_of_the_oven_stops_the_reading():
     b = _belief()
     b._hand = np.array([0.35, -1.6, 1.0])  # between the camera and the oven's front
     assert not b._door_in_view(camera(x, y, 1.1, yaw, pitch), OVEN)
+
+
+def _open_door_scene():
+    """The oven's door at 80 degrees, the camera where the robot stands to put a cup in."""
+    oven = OvenPercept(position=OVEN.position, yaw=OVEN.yaw, top=OVEN.top, door_angle=math.radians(80), display="idle")
+    x, y = 0.32, -1.10
+    yaw, pitch = _aim(x, y)
+    b = _belief()
+    b.oven = oven
+    b._hand = np.array([0.35, -3.0, 0.2])  # (the hand itself out of the way)
+    return b, camera(x, y, 1.1, yaw, pitch), oven
+
+
+def test_the_forearm_before_the_open_door_stops_the_reading():
+    # put_in: the hand in the oven, the forearm before the door that stands out beside it (the
+    # door at 80 degrees was read at 55, and the tuck planned round a door where there was none)
+    b, frame, oven = _open_door_scene()
+    g = b.oven_model
+    from sim.perception.oven import local_to_world
+
+    theta = oven.door_angle
+    mid = local_to_world(np.array([(g.face_x + 0.5 * g.door_len * math.sin(theta),
+                                    g.y0 + 0.5 * g.door_len * math.cos(theta))]), oven)[0]
+    camera_xy = np.array([0.32, -1.10])
+    before = camera_xy + 0.6 * (mid - camera_xy)  # on the line of sight to the door's middle, nearer
+    b._arm = np.array([[before[0], before[1], OVEN.top - 0.12]])
+    assert b._arm_before_door(frame, oven)
+    assert not b._door_in_view(frame, oven)
+
+
+def test_an_arm_tucked_below_the_picture_leaves_the_door_read():
+    b, frame, oven = _open_door_scene()
+    b._arm = np.array([[0.32, -1.0, 0.6], [0.30, -1.05, 0.75]])  # by the robot's body, low
+    assert not b._arm_before_door(frame, oven)
+    assert b._door_in_view(frame, oven)
