@@ -272,6 +272,12 @@ class Belief:
         self.perceive_seconds.append(_time.perf_counter() - t0)
         return WorldState.of(mem)
 
+    @property
+    def oven_well_seen(self) -> bool:
+        """Whether :attr:`oven` is from a look that held the whole oven and its door in the
+        picture's middle, nothing of the arm in front (:meth:`_door_in_view`)."""
+        return self.oven is not None and self._oven_well_seen
+
     def _door_believed(self, door: set[str], angle: float, mem: set[str]) -> bool:
         """Whether a well-seen look's door reading ``door`` (read at ``angle`` rad) is believed:
         it is as believed already, the look before read it so too, or it lies

@@ -19,6 +19,7 @@ from sim.skills.poses import (
     GRASP_OFFSET,
     OPEN,
     SIDE_PITCH,
+    aside_pose,
     carry_pose,
     heading,
     look_pose,
@@ -26,7 +27,7 @@ from sim.skills.poses import (
     pitched,
     top_grasp_up,
 )
-from sim.skills.primitives import Line, Reach
+from sim.skills.primitives import Line, LookAgain, Reach
 from sim.skills.sequence import ArmSkill, home
 from sim.skills.stance import furniture_sides
 
@@ -217,6 +218,26 @@ class _IntoOven(ArmSkill):
     #: succeeds only from here)
     door_open_enough = Open.open_enough
 
+    def on_start(self) -> None:
+        super().on_start()
+        self.view_cleared = False
+
+    def clear_view(self) -> list | None:
+        """The oven not yet seen whole (what the hand holds before it, the door beside it): the
+        moves that take the hand aside, away from the oven's side of the picture, and look again;
+        once a run (None after that, or when the belief's oven is from a clear look). The door's
+        angle read past a carried cup was 0 and 61 degrees for 80 (kitchens 49 and 50), and
+        put_in refused a door "in the way"."""
+        if self.view_cleared or getattr(self.belief, "oven_well_seen", True):
+            return None
+        self.view_cleared = True
+        x, y, yaw = self.robot.base_pose()
+        oven = self.belief.oven
+        bearing = math.atan2(oven.position[1] - y, oven.position[0] - x) - yaw
+        side = -1.0 if math.sin(bearing) > 0 else 1.0  # (the oven to the left: the hand to the right)
+        return [Reach(aside_pose((x, y, yaw), side), "the hand out of the view", avoid=True, optional=True),
+                LookAgain("look at the oven again")]
+
     def door_in_the_way(self) -> str | None:
         """Why the hand cannot go in, by what the look saw of the door (a person, or the robot's
         own arm on the way, may have pushed it to)."""
@@ -261,6 +282,9 @@ class PutIn(_IntoOven):
             return "the oven is not in view"
         if self.robot.holding() != obj:
             return f"not holding {obj}"
+        clear = self.clear_view()
+        if clear:
+            return clear
         shut = self.door_in_the_way()
         if shut:
             return shut

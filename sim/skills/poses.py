@@ -17,7 +17,7 @@ SIDE_PITCH = 0.35  # rad: side grasps tilt the hand down so the wrist clears the
 CARRY = (0.60, -0.25, 0.95)
 OPEN, CLOSED = 0.05, -0.01  # finger targets: wide open, squeezing
 
-__all__ = ["CARRY", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "carry_pose", "heading", "lerp_pose", "look_pose",
+__all__ = ["ASIDE", "CARRY", "aside_pose", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "carry_pose", "heading", "lerp_pose", "look_pose",
            "moved", "pitched", "rotation_of", "top_grasp_up"]
 
 
@@ -64,6 +64,20 @@ def lerp_pose(a: sapien.Pose, b: sapien.Pose, s: float) -> sapien.Pose:
     q = (1 - s) * qa + s * qb
     q /= np.linalg.norm(q)
     return sapien.Pose(p=((1 - s) * np.asarray(a.p) + s * np.asarray(b.p)).tolist(), q=q.tolist())
+
+
+#: where the hand holds an object out of the head camera's view (ahead, to the side, up), base frame
+ASIDE = (0.25, 0.45, 0.95)
+
+
+def aside_pose(base_pose: tuple[float, float, float], side: float) -> sapien.Pose:
+    """Where the hand holds an object beside the robot (``side`` > 0: on its left, else its
+    right), out of the head camera's view ahead, tilted as grasped (the object upright)."""
+    x, y, yaw = base_pose
+    f = heading(yaw)
+    left = np.array([-f[1], f[0], 0.0])
+    p = np.array([x, y, 0.0]) + f * ASIDE[0] + left * (ASIDE[1] if side > 0 else -ASIDE[1]) + np.array([0, 0, ASIDE[2]])
+    return look_pose(p, pitched(f, SIDE_PITCH))
 
 
 def carry_pose(base_pose: tuple[float, float, float]) -> sapien.Pose:

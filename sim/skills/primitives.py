@@ -14,7 +14,8 @@ waiting), ``optional`` (a failure or resistance ends the primitive instead of th
 * :class:`Arc`: a path given as a function of s in [0, 1] (the handle round the door's hinge);
 * :class:`Approach`: a line along an axis until the arm meets resistance (a press);
 * :class:`Drive`: the base straight ahead or back by a distance;
-* :class:`Pause`: the head pointed somewhere, a few ticks of waiting.
+* :class:`Pause`: the head pointed somewhere, a few ticks of waiting;
+* :class:`LookAgain`: a fresh look, and the skill's script made again from it.
 """
 
 from __future__ import annotations
@@ -372,6 +373,18 @@ class Drive(Primitive):
             return True
         robot.ctl.base_v = float(np.clip(2.0 * left, -0.25, 0.25))
         robot.ctl.base_w = 0.0
+        return False
+
+
+class LookAgain(Primitive):
+    """The skill looks again and plans again from that look (:meth:`ArmSkill.look_again`): after
+    a move that cleared the head camera's view."""
+
+    kind = "look"
+    checks_contact = False
+
+    def advance(self, skill: ArmSkill) -> Progress:
+        skill.look_again()
         return False
 
 

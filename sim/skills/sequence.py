@@ -242,6 +242,13 @@ class ArmSkill(SimSkill):
         self.i = later[0] - 1  # (the runner's _next() after the reach steps onto the stage)
         return True
 
+    def look_again(self) -> None:
+        """Look again (the head pointed at :meth:`look_target`) and make the script again from
+        that look: the steps planned so far are dropped."""
+        self.steps, self.i, self.phase = [], 0, "look"
+        self._point_head()
+        self.wait = self.look_ticks
+
     max_hand_backs = 2  # times the end-to-end layer may hand back to planning in one attempt
 
     def hand_back(self, why: str):
@@ -252,9 +259,7 @@ class ArmSkill(SimSkill):
         if self.hand_backs > self.max_hand_backs:
             return f"{why} (handed back to planning {self.max_hand_backs} times already)"
         self.feedback = f"{self.action}: {why}; planning again from a fresh look"
-        self.steps, self.i, self.phase = [], 0, "look"
-        self._point_head()
-        self.wait = self.look_ticks
+        self.look_again()
         return False
 
     def sees_with_gripper(self, point) -> bool:
