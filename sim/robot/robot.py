@@ -221,6 +221,14 @@ class Robot:
         tilt = math.atan2(-dt[2], math.hypot(dt[0], dt[1]))
         self.ctl.head = np.array([np.clip(pan, -1.5, 1.5), np.clip(tilt, -0.7, 1.4)])
 
+    def head_error(self) -> float:
+        """Largest gap between the head's joints (pan, tilt) and where they are being taken (rad)."""
+        return float(np.abs(self.qpos()[Q_HEAD] - self.ctl.head).max())
+
+    def torso_error(self) -> float:
+        """Gap between the torso's height and where it is being taken (m)."""
+        return float(abs(self.qpos()[Q_TORSO] - self.ctl.torso))
+
     def head_frame(self) -> Frame:
         """The head camera's RGB-D picture now, as the robot gets it: computed with its calibrated
         extrinsic (a knocked camera does not know) and noisy (:meth:`~sim.robot.faults.Faults.frame`)."""

@@ -203,6 +203,26 @@ class ArmSkill(SimSkill):
         held = self.robot.holding()
         return [held] if held else []
 
+    #: rad the head's joints, and m the torso, may lie from their targets for a look; and the
+    #: most ticks waited for them after :attr:`look_ticks`. The head was pointed as the skill
+    #: began, the torso then rose 10 cm (to :attr:`torso`), and in kitchen 61 (the oven 1 m
+    #: ahead) the look aimed 10 cm high found no oven: open(oven) and press(button) gave up
+    head_tolerance = 0.003
+    torso_tolerance = 0.005
+    head_wait_most = 40
+
+    def _head_still(self) -> bool:
+        """Whether the torso and the head have reached where they are being taken (or the
+        skill has waited :attr:`head_wait_most` ticks for them)."""
+        robot = self.robot
+        error = getattr(robot, "head_error", None)
+        if error is None:
+            return True
+        self.head_waited = getattr(self, "head_waited", 0) + 1
+        if self.head_waited > self.head_wait_most:
+            return True
+        return error() <= self.head_tolerance and robot.torso_error() <= self.torso_tolerance
+
     def _point_head(self) -> None:
         target = self.look_target()
         if target is not None:
@@ -316,6 +336,11 @@ class ArmSkill(SimSkill):
             self.wait -= 1
             return SkillStatus.RUNNING
         if self.phase == "look":
+            self._point_head()  # (again, from where the head now is: the torso may have risen since)
+            if not self._head_still():
+                return SkillStatus.RUNNING
+        if self.phase == "look":
+            self.head_waited = 0
             self.belief.look()
             plan = self.script()
             if isinstance(plan, str) and not isinstance(plan, Unreachable):
