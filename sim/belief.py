@@ -406,8 +406,9 @@ class Belief:
         and the oven's front: it hides part of the oven, whose pose and door are then fitted to what
         is left (a shut door read 52 degrees open and the oven 16 cm nearer, with the cup carried
         before it; the door at 80 degrees read 55 while the hand put the cup in, the forearm before
-        the door, and the tuck then planned round a door where there was none). A point of the arm
-        counts where it is in the picture, near the oven's middle in it, and nearer than that."""
+        the door, and the tuck then planned round a door where there was none). The hand counts
+        near the oven's middle in the picture and nearer than it; the arm, over the door
+        (:meth:`_arm_before_door`)."""
         if not np.isfinite(self._hand).all():  # (no look yet)
             return False
         g = self.oven_model

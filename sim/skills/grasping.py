@@ -225,9 +225,9 @@ class _IntoOven(ArmSkill):
     def clear_view(self) -> list | None:
         """The oven not yet seen whole (what the hand holds before it, the door beside it): the
         moves that take the hand aside, away from the oven's side of the picture, and look again;
-        once a run (None after that, or when the belief's oven is from a clear look). The door's
-        angle read past a carried cup was 0 and 61 degrees for 80 (kitchens 49 and 50), and
-        put_in refused a door "in the way"."""
+        once a run (None after that, or when the belief's oven is from a clear look). The door at
+        80 degrees, read past a carried cup, was 0 (kitchen 49 of bench/skills.py), and put_in
+        refused a door "in the way"."""
         if self.view_cleared or getattr(self.belief, "oven_well_seen", True):
             return None
         self.view_cleared = True

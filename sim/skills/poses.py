@@ -17,8 +17,8 @@ SIDE_PITCH = 0.35  # rad: side grasps tilt the hand down so the wrist clears the
 CARRY = (0.60, -0.25, 0.95)
 OPEN, CLOSED = 0.05, -0.01  # finger targets: wide open, squeezing
 
-__all__ = ["ASIDE", "CARRY", "aside_pose", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "carry_pose", "heading", "lerp_pose", "look_pose",
-           "moved", "pitched", "rotation_of", "top_grasp_up"]
+__all__ = ["ASIDE", "CARRY", "CLOSED", "GRASP_OFFSET", "OPEN", "SIDE_PITCH", "aside_pose", "carry_pose", "heading",
+           "lerp_pose", "look_pose", "moved", "pitched", "rotation_of", "top_grasp_up"]
 
 
 def heading(yaw: float) -> np.ndarray:
