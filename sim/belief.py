@@ -212,7 +212,7 @@ class Belief:
         self._looked_at = self.robot.time
         frame = self.robot.head_frame()
         self._hand = np.asarray(self.robot.fk(self.robot.qpos()).p, float)  # where the gripper is for this look
-        self._arm = self.robot.arm_points() if hasattr(self.robot, "arm_points") else np.empty((0, 3))
+        self._arm = self.robot.arm_points()
         percept = perceive(frame, self.surfaces, self.oven_model, oven_name=self.oven_name, templates=self.templates)
         self.last_percept = percept
         mem = self.memory
@@ -421,15 +421,14 @@ class Belief:
         return self._arm_before_door(frame, oven)
 
     def _arm_before_door(self, frame: Frame, oven: OvenPercept) -> bool:
-        """Whether a point of the arm (:attr:`_arm`, with the hand) lies in the picture over the
+        """Whether a point of the arm (:attr:`_arm`, the gripper among them) lies in the picture over the
         door, as this look reads it or as it was believed, and nearer than the door: an open door
         stands out beside the oven, where the forearm of a hand reaching into the oven, or
         holding a cup in front of it, hides it. The door's region is the box round its four
         corners in the picture, widened by :attr:`arm_pad` of its width (the arm's thickness)."""
-        arm = np.vstack([self._hand[None], getattr(self, "_arm", np.empty((0, 3)))])
         g = self.oven_model
         h, w = frame.depth.shape
-        believed = getattr(self, "oven", None)
+        believed = self.oven
         angles = {a for a in (oven.door_angle, believed.door_angle if believed is not None else None) if a is not None}
         corners = []
         for theta in angles:
@@ -446,7 +445,7 @@ class Belief:
         u0, u1 = uvd[:, 0].min() - pad, uvd[:, 0].max() + pad
         v0, v1 = uvd[:, 1].min() - pad, uvd[:, 1].max() + pad
         far = float(uvd[:, 2].max())
-        for point in arm:
+        for point in self._arm:
             pu, pv, pdepth = frame.project(point)
             if 0 < pdepth < far and u0 <= pu <= u1 and v0 <= pv <= v1 and 0 <= pu < w and 0 <= pv < h:
                 return True

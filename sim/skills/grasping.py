@@ -228,7 +228,7 @@ class _IntoOven(ArmSkill):
         once a run (None after that, or when the belief's oven is from a clear look). The door at
         80 degrees, read past a carried cup, was 0 (kitchen 49 of bench/skills.py), and put_in
         refused a door "in the way"."""
-        if self.view_cleared or getattr(self.belief, "oven_well_seen", True):
+        if self.view_cleared or self.belief.oven_well_seen:
             return None
         self.view_cleared = True
         x, y, yaw = self.robot.base_pose()

@@ -73,18 +73,20 @@ ASIDE = (0.25, 0.45, 0.95)
 def aside_pose(base_pose: tuple[float, float, float], side: float) -> sapien.Pose:
     """Where the hand holds an object beside the robot (``side`` > 0: on its left, else its
     right), out of the head camera's view ahead, tilted as grasped (the object upright)."""
-    x, y, yaw = base_pose
-    f = heading(yaw)
-    left = np.array([-f[1], f[0], 0.0])
-    p = np.array([x, y, 0.0]) + f * ASIDE[0] + left * (ASIDE[1] if side > 0 else -ASIDE[1]) + np.array([0, 0, ASIDE[2]])
-    return look_pose(p, pitched(f, SIDE_PITCH))
+    ahead, left, up = ASIDE
+    return _held_at(base_pose, ahead, left if side > 0 else -left, up)
 
 
 def carry_pose(base_pose: tuple[float, float, float]) -> sapien.Pose:
     """Where the hand holds an object while carrying it, for the base at ``base_pose`` (x, y, yaw):
     ahead of the robot, tilted as grasped (the object upright)."""
+    return _held_at(base_pose, *CARRY)
+
+
+def _held_at(base_pose: tuple[float, float, float], ahead: float, left: float, up: float) -> sapien.Pose:
+    """The hand ``ahead``, ``left`` and ``up`` of the base at ``base_pose`` (its frame), tilted as grasped."""
     x, y, yaw = base_pose
     f = heading(yaw)
-    left = np.array([-f[1], f[0], 0.0])
-    p = np.array([x, y, 0.0]) + f * CARRY[0] + left * CARRY[1] + np.array([0, 0, CARRY[2]])
+    side = np.array([-f[1], f[0], 0.0])
+    p = np.array([x, y, 0.0]) + f * ahead + side * left + np.array([0, 0, up])
     return look_pose(p, pitched(f, SIDE_PITCH))

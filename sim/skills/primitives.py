@@ -111,7 +111,7 @@ class Joints(Primitive):
         collision model's free space while both its ends lie in it (one batched edge check; an
         end in contact, such as a hand closing round what it grasps, is the move's purpose and
         is not second-guessed). Only over the robot's own model (:attr:`ArmSkill.motion_checking`)."""
-        if getattr(skill, "motion_checking", None) != "model":
+        if skill.motion_checking != "model":
             return False
         checker = skill.motion_checker()
         start = skill.robot.ctl.arm_goal.copy()

@@ -76,6 +76,7 @@ class ArmSkill(SimSkill):
         self.end_to_end_log: list[dict] = []  # a record per end-to-end stage run (sim.end_to_end.servo)
         self.guard_fired: list[str] = []  # why the end-to-end layer's confidence guard fired, each time
         self.hand_backs = 0
+        self.head_waited = 0  # ticks the look has waited for the torso and the head (see _head_still)
         if self.redock:
             # a skill that failed half-way may have left the base off its place (a step back)
             place = self.navigation_place()
@@ -218,7 +219,7 @@ class ArmSkill(SimSkill):
         error = getattr(robot, "head_error", None)
         if error is None:
             return True
-        self.head_waited = getattr(self, "head_waited", 0) + 1
+        self.head_waited += 1
         if self.head_waited > self.head_wait_most:
             return True
         return error() <= self.head_tolerance and robot.torso_error() <= self.torso_tolerance

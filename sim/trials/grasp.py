@@ -176,7 +176,8 @@ def grasp_trial(seed: int, method: str, condition: str, target: str = "any", att
     return {"success": within == len(rows), "reason": "" if within == len(rows) else
             f"{len(rows) - within} of {len(rows)} attempts ended more than 5 mm off or were handed back",
             "target": name, "weights": path.name, "control": control, "images": policy.meta.get("data", {}).get("images"),
-            "val_accuracy": policy.meta.get("report", {}).get("val_accuracy"), "shown": _shown(policy.meta), "stance": [round(float(v), 3) for v in base],
+            "val_accuracy": policy.meta.get("report", {}).get("val_accuracy"), "shown": _shown(policy.meta),
+            "stance": [round(float(v), 3) for v in base],
             "levels": {k: levels.count(k) for k, _ in (*LEVELS, (FAIL, 0))}, "attempts": rows,
             "world_s": world_s}
 

@@ -37,6 +37,8 @@ def _belief() -> Belief:
     b = Belief.__new__(Belief)  # (what the check reads: the oven's model and where the hand is)
     b.oven_model = _OvenModel()
     b._hand = np.full(3, np.inf)
+    b._arm = np.empty((0, 3))
+    b.oven = None
     return b
 
 

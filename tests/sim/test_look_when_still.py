@@ -18,6 +18,7 @@ def _skill(head: list[float], torso: list[float]) -> ArmSkill:
     skill = ArmSkill.__new__(ArmSkill)
     readings = {"head": iter(head), "torso": iter(torso)}
     skill.robot = SimpleNamespace(head_error=lambda: next(readings["head"]), torso_error=lambda: next(readings["torso"]))
+    skill.head_waited = 0
     return skill
 
 
