@@ -73,16 +73,22 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
         if np.dot(cam - np.array([x0, y0]), n) < 0:
             n = -n  # the front faces the camera
         # lateral centre: the middle of the top's extent along the edge
-        xy_all = pts[body_top][:, :2]
-        xy_all = xy_all[np.isfinite(xy_all).all(axis=1)]
+        pix = np.argwhere(body_top)
+        xy_all = pts[pix[:, 0], pix[:, 1], :2]
+        finite = np.isfinite(xy_all).all(axis=1)
+        pix, xy_all = pix[finite], xy_all[finite]
         across = xy_all @ n
         if len(xy_all) < 20 or np.percentile(across, 95) - np.percentile(across, 5) < MIN_TOP_DEPTH:
             continue  # a strip, not the body's top: an open door's top edge (the body's cut off)
         along = (xy_all - np.array([x0, y0])) @ d
         a_lo, a_hi = np.percentile(along, [1, 99])
         mid = 0.5 * (a_lo + a_hi)
-        if a_hi - a_lo < 0.8 * s.width:  # partly out of view: trust the better-seen end
-            mid = a_lo + s.width / 2 if abs(a_lo) < abs(a_hi) else a_hi - s.width / 2
+        if a_hi - a_lo < 0.8 * s.width:  # partly out of view or hidden: trust the end seen whole
+            lo_cut, hi_cut = (_end_cut(frame, pix, along, end) for end in (a_lo, a_hi))
+            if lo_cut != hi_cut:
+                mid = a_hi - s.width / 2 if lo_cut else a_lo + s.width / 2
+            else:
+                mid = a_lo + s.width / 2 if abs(a_lo) < abs(a_hi) else a_hi - s.width / 2
         centre = np.array([x0, y0]) + d * mid + (n if back_seen else -n) * (s.depth / 2)
         yaw = math.atan2(n[1], n[0])
         centre, yaw, front_seen = _refine_with_front(pts, centre, yaw, geom, support.height, normals=normals)
@@ -105,6 +111,40 @@ def find_oven(frame: Frame, geom, points: np.ndarray | None = None, camera_xy=No
         oven.display = _display_state(frame, pts, oven, geom, support.height)
         return oven
     return None
+
+
+def _end_cut(frame: Frame, pix: np.ndarray, along: np.ndarray, end: float, band: float = 0.006,
+             step: int = 3, margin: int = 4) -> bool:
+    """Whether the top's end at ``end`` (m along its back edge) is where the picture stops
+    showing it rather than where it stops. The end's pixels (the top's within ``band`` of that
+    end or past it) are cut when they reach within ``margin`` pixels of the picture's border on
+    their outward side (away from the top's middle: normals, and so planes, end a pixel or two
+    short of the border), or when a third of them, moved ``step`` pixels further out, fall on
+    something nearer the camera (the hand, a held cup). With the oven at the picture's edge,
+    the top's end by the border was once taken for the body's: the oven 30 cm off along its
+    front, its door (87 degrees open) read shut, and put_in refused it as in the way (kitchen
+    94 of bench/skills.py)."""
+    outward = np.sign(end - float(np.median(along))) or 1.0
+    ends = pix[(along - end) * outward >= -band]
+    if len(ends) == 0:
+        return True
+    out = ends.mean(axis=0) - pix.mean(axis=0)
+    norm = float(np.linalg.norm(out))
+    if norm < 1e-6:
+        return False
+    out /= norm
+    h, w = frame.depth.shape
+    for axis, size in ((0, h), (1, w)):
+        if out[axis] <= -0.3 and ends[:, axis].min() <= margin:
+            return True
+        if out[axis] >= 0.3 and ends[:, axis].max() >= size - 1 - margin:
+            return True
+    probe = np.round(ends + out * step).astype(int)
+    inside = (probe[:, 0] >= 0) & (probe[:, 0] < h) & (probe[:, 1] >= 0) & (probe[:, 1] < w)
+    here = frame.depth[ends[inside, 0], ends[inside, 1]].astype(float)
+    there = frame.depth[probe[inside, 0], probe[inside, 1]].astype(float)
+    nearer = (there > 0) & (there < here - 0.03)
+    return bool(nearer.sum() >= len(ends) / 3)
 
 
 #: the least share of the model's top, where the picture shows it unhidden, that the top's plane
@@ -243,6 +283,10 @@ def _to_local(points_xy: np.ndarray, oven: OvenPercept) -> np.ndarray:
     return np.stack((d[:, 0] * c + d[:, 1] * s, -d[:, 0] * s + d[:, 1] * c), axis=-1)
 
 
+#: m: the least length of the door (along it, from the hinge out) its points must span to be read
+MIN_DOOR_SEEN = 0.05
+
+
 def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float | None:
     """The door's angle from the points on it. Seen from outside its swing (the door ajar, the
     camera in front) the camera sees its outer face, which stands the door's thickness off the
@@ -267,9 +311,15 @@ def _door_angle(pts: np.ndarray, oven: OvenPercept, geom, base: float) -> float 
     # and not the cavity's front rim, in the body's front plane (seen past a door opened wide from
     # aside, it read as a door shut: 0 degrees for 89); a shut door's face stands 2.5 cm out of it
     on_door &= rel[:, 0] > 0.012
+    # nor the panel's side, facing the door's free end across the gap (seen past a door opened
+    # wide, its strip read as a door shut: 0 degrees for 87, kitchen 94 of bench/skills.py)
+    on_door &= ~((rel[:, 0] < s.door_thickness + 0.006) & (rel[:, 1] > L - 0.02))
     cand = rel[on_door]
     if len(cand) < 20:
         return None
+    radius = np.linalg.norm(cand, axis=1)
+    if np.percentile(radius, 95) - np.percentile(radius, 5) < MIN_DOOR_SEEN:
+        return None  # a strip (an edge of something), not a door seen along its length
     theta = np.arctan2(cand[:, 0], cand[:, 1])
     # the handle stands proud of the outer face (larger angles): the face is the lower 70 %
     face = cand[theta <= np.percentile(theta, 70)]

@@ -48,3 +48,22 @@ def test_the_inner_face_gives_the_angle(degrees):
 def test_the_outer_face_gives_the_angle_despite_the_handle(degrees):
     a = math.radians(degrees)
     assert _door_angle(face_points(a, outer=True), OVEN, GEOM, 0.0) == pytest.approx(a, abs=math.radians(1.5))
+
+
+def test_the_panel_s_side_across_the_gap_is_no_door():
+    """Kitchen 94: with the door opened wide out of the picture, the panel's side (the strip
+    facing the door's free end, between the body's front and the panel's face) read as a door
+    shut: 0 degrees for 87. A strip is no reading: the door is not seen."""
+    s = GEOM.s
+    ys = np.linspace(GEOM.y0 + GEOM.door_len - 0.008, GEOM.y0 + GEOM.door_len, 4)
+    xs = np.linspace(GEOM.x1 + 0.013, GEOM.x1 + s.door_thickness, 6)
+    zs = np.linspace(s.feet + 0.07, s.feet + s.height - 0.07, 30)
+    pts = np.array([[x, y, z] for x in xs for y in ys for z in zs])
+    assert _door_angle(pts, OVEN, GEOM, 0.0) is None
+
+
+def test_a_door_seen_over_a_few_centimetres_only_is_not_read():
+    pts = face_points(math.radians(30), outer=True)
+    r = np.linalg.norm(pts[:, :2] - [GEOM.x1, GEOM.y0], axis=1)
+    assert _door_angle(pts[(r > 0.20) & (r < 0.23)], OVEN, GEOM, 0.0) is None
+    assert _door_angle(pts[r > 0.15], OVEN, GEOM, 0.0) == pytest.approx(math.radians(30), abs=math.radians(1.5))

@@ -14,7 +14,7 @@ from pinhole import aim, camera  # (tests/perception/pinhole.py)
 
 from sim.env.oven import OvenGeometry
 from sim.env.params import OvenSpec
-from sim.perception.oven import _top_explained
+from sim.perception.oven import _end_cut, _top_explained
 
 GEOM = OvenGeometry(OvenSpec())
 TOP = 0.80 + GEOM.s.feet + GEOM.s.height
@@ -51,3 +51,33 @@ def test_a_top_out_of_the_picture_cannot_tell():
     frame = _looking(OVEN + [1.5, 0.0])  # the oven out of the picture to the left
     empty = np.zeros(frame.depth.shape, bool)
     assert _top_explained(frame, empty, OVEN, YAW, TOP, GEOM)
+
+
+def _top_seen(cols, depth_beside=None):
+    """A frame whose depth shows the oven's top as a band of rows 40-73 over ``cols`` (1.2 m
+    off), the counter beyond it (2 m) or ``depth_beside`` (col, depth) just past one end; the
+    top's pixels and how far along the top each lies (m, growing to the picture's left, as
+    from the oven's panel towards its hinge seen from in front)."""
+    frame = camera(0.0, 0.0, 1.1, 90.0, depth=2.0)
+    frame.depth[40:74, cols[0]:cols[1] + 1] = 1.2
+    if depth_beside is not None:
+        col, depth = depth_beside
+        frame.depth[30:80, col:col + 20] = depth
+    mask = np.zeros(frame.depth.shape, bool)
+    mask[40:74, cols[0]:cols[1] + 1] = True
+    pix = np.argwhere(mask)
+    return frame, pix, (cols[1] - pix[:, 1]) * 0.0025
+
+
+def test_the_top_s_end_at_the_picture_s_border_is_cut_the_other_is_the_body_s():
+    """Kitchen 94: the oven at the picture's left edge (its top's pixels from column 2) was put
+    30 cm off along its front, by the end the border cut, and its door (87 degrees) read shut."""
+    frame, pix, along = _top_seen((2, 80))
+    assert _end_cut(frame, pix, along, float(along.max()))  # by the border
+    assert not _end_cut(frame, pix, along, float(along.min()))  # the counter beyond: the body's end
+
+
+def test_a_top_s_end_hidden_by_something_nearer_is_cut():
+    frame, pix, along = _top_seen((100, 200), depth_beside=(201, 0.6))  # the hand just right of it
+    assert _end_cut(frame, pix, along, float(along.min()))
+    assert not _end_cut(frame, pix, along, float(along.max()))
