@@ -34,6 +34,15 @@ def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: flo
     others only when none does. ``restarts``: when no seed's branch follows the path, that many
     of IK's own random restarts are tried for the first pose too (costly: for the move about to be
     made, not for screening stances)."""
+    found, touching = clear_chain_starts(robot, poses, tries, max_jump, most, q_from, free, clear, restarts)
+    return found or touching
+
+
+def clear_chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, most: int = 4,
+                       q_from: np.ndarray | None = None, free=None, clear=None, restarts: int = 0):
+    """:func:`chain_starts` split in two: the starts whose paths keep clear where they must, and
+    (only when there is none) up to ``most`` of those whose paths meet the scene there, the least
+    touching first."""
     kin = robot.kinematics
     if q_from is not None:
         q_now = np.asarray(q_from, float).copy()
@@ -78,7 +87,7 @@ def chain_starts(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: flo
             found.append(start)
             if len(found) >= most:
                 break
-    return found or [start for _, _, start in sorted(touching)[:most]]  # (the least touching first)
+    return found, ([] if found else [start for _, _, start in sorted(touching)[:most]])
 
 
 def chain_start(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: float = 0.3, q_from: np.ndarray | None = None):
@@ -126,8 +135,15 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
                 poses, clear = poses + later, clear + flags
             tries = 3 if coarse else 1 + len(kin.SEEDS)
             most = 4 if (step.avoid and free is not None) else 1
-            found = chain_starts(robot, poses, tries=tries, most=most, q_from=q, max_jump=0.6 if coarse else 0.3,
-                                 free=free, clear=clear) if len(poses) > 1 else []
+            jump = 0.6 if coarse else 0.3
+            found, touching = clear_chain_starts(robot, poses, tries=tries, most=most, q_from=q, max_jump=jump,
+                                                 free=free, clear=clear) if len(poses) > 1 else ([], [])
+            if touching:
+                # every branch that follows the lines meets the scene where the arm must keep clear
+                # (kitchen 76 of bench/skills.py: the elbow, along the line into the oven, turned
+                # the oven 4.5 degrees by its open door, and the fingers closed beside the cup)
+                line = next((s for s in steps[i + 1:] if isinstance(s, Line) and s.clear), None)
+                return f"the arm cannot keep clear of the scene along {line.label if line else 'a line'}"
             if step.avoid and free is not None:
                 if not found:
                     one = kin.solve(step.pose, q)

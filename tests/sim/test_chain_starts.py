@@ -71,3 +71,48 @@ def test_touching_where_the_line_may_touch_does_not_count():
 
     starts = chain_starts(robot(0.25), POSES, tries=3, free=free, clear=[False] * 6)
     assert starts[0][Q_ARM][0] > 0
+
+
+class PoseArm(TwoBranchArm):
+    """The two branches for a gripper pose: every joint at +x or -x of the pose's position."""
+
+    def solve(self, pose, q_init, max_jump=None, seed=0, **_):
+        return super().solve(float(pose.p[0]), q_init, max_jump=max_jump)
+
+
+def pose_robot(arm_now: float) -> SimpleNamespace:
+    r = robot(arm_now)
+    r.kinematics = PoseArm()
+    return r
+
+
+def _into(clear: bool) -> list:
+    import sapien
+
+    from sim.skills.primitives import Line, Reach
+
+    return [Reach(sapien.Pose([0.2, 0.0, 0.0]), "in front of the oven", avoid=True),
+            Line(sapien.Pose([0.7, 0.0, 0.0]), "into the oven", clear=clear)]
+
+
+def test_a_stance_from_which_every_branch_meets_the_scene_along_a_clear_line_is_refused():
+    """Kitchen 76: every branch's elbow met the oven's open door along the line into the oven;
+    the line was run anyway (the least touching branch), the elbow turned the oven 4.5 degrees
+    and the fingers closed beside the cup. The stance is refused with why, so another is sought."""
+    from sim.skills.reach import reach_check
+
+    def free(q_arm):  # both branches touch past 0.45
+        return abs(q_arm[0]) <= 0.45
+
+    why = reach_check(pose_robot(0.25), _into(clear=True), (0.0, 0.0, 0.0), free=free)
+    assert why == "the arm cannot keep clear of the scene along into the oven"
+    assert reach_check(pose_robot(0.25), _into(clear=False), (0.0, 0.0, 0.0), free=free) is None
+
+
+def test_a_stance_with_a_branch_that_keeps_clear_is_taken():
+    from sim.skills.reach import reach_check
+
+    def free(q_arm):  # only the + branch touches
+        return not q_arm[0] > 0.45
+
+    assert reach_check(pose_robot(0.25), _into(clear=True), (0.0, 0.0, 0.0), free=free) is None
