@@ -38,6 +38,7 @@ from sim.robot.robot import Robot
 from sim.scene import KitchenModel
 from sim.skills import SKILLS
 from sim.skills.base import RobotInterface
+from sim.skills.stow import StowArm, arm_out
 
 #: how drives leave and reach furniture with a held object out in front (the cup 65 cm from the
 #: base's centre): 35 cm straight out and in, the turns there clear of the counter and an open door
@@ -214,6 +215,16 @@ class SapienWorld:
             self.robot.ctl.arm_to(TUCK_ARM)
             return None
         return CARRYING
+
+    def stow_arm(self):
+        """An arm left out (a failed skill stops it where it was: behind the oven's open door,
+        in the cavity) is folded in along a path round the scene model before a drive
+        (:class:`~sim.skills.stow.StowArm`, started); None when it is where it drives."""
+        if not arm_out(self.robot):
+            return None
+        stow = StowArm(self)
+        stow.start("stow_arm")
+        return stow
 
     def nearest_place(self) -> str:
         """The place nearest to where the robot believes it is: the localised pose of the

@@ -86,5 +86,9 @@ class FlatWorld:
         """Nothing to fold in: a 2D robot is its base (it drives as the path goes)."""
         return None
 
+    def stow_arm(self) -> None:
+        """No arm to fold in."""
+        return None
+
     def close(self) -> None:
         self.sim.stop()

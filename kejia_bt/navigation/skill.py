@@ -34,13 +34,20 @@ class NavigationWorld(Protocol):
         how the drive must leave and reach furniture (None: as the path goes)."""
         ...
 
+    def stow_arm(self) -> Skill | None:
+        """A skill (started) that folds an arm left out (a failed skill stopped it where it was)
+        in along a planned path, for navigate to run before it drives; None when nothing is out."""
+        ...
+
 
 class NavigateSkill(Skill):
     """``navigate(P)``: drive to ``places[P]``; each step is one control step of the navigator.
 
     Succeeds when the base stands at the place (within the navigator's acceptance: 2 cm,
     1.5 deg by default); fails with the navigator's reason ("no path ...", "blocked ...",
-    "lost ...", "timed out ..."). Stopping cancels the drive and stops the base. An unknown
+    "lost ...", "timed out ..."). An arm a failed skill left out is first folded in by the
+    world's :meth:`NavigationWorld.stow_arm` skill; when that fails, so does the drive (with the
+    arm out, the base would drag what the hand is in). Stopping cancels the drive and stops the base. An unknown
     place or region is a fault (:class:`~kejia_bt.errors.KejiaError`), not a failure.
     """
 
@@ -60,16 +67,38 @@ class NavigateSkill(Skill):
             if name not in world.regions:
                 raise KejiaError(f"{self.action}: no region {name!r} to keep out of{close_matches(name, world.regions)}")
             forbidden.append(world.regions[name])
-        approach = world.prepare_to_drive()
         self.nav: Navigator = world.navigator
         self.place = place
-        self.nav.go_to(world.places[place], place, forbidden, approach)
+        self.forbidden = forbidden
+        self.stowing = world.stow_arm()
+        if self.stowing is None:
+            self._drive()
+        else:
+            self.feedback = f"{self.action}: folding the arm in first"
+
+    def _drive(self) -> None:
+        approach = self.world.prepare_to_drive()
+        self.nav.go_to(self.world.places[self.place], self.place, self.forbidden, approach)
         self.feedback = self.nav.feedback
 
     def on_step(self) -> SkillStatus:
+        if self.stowing is not None:
+            status = self.stowing.step()
+            self.feedback = f"{self.action}: folding the arm in first ({self.stowing.feedback})"
+            if status is SkillStatus.RUNNING:
+                return SkillStatus.RUNNING
+            failure, self.stowing = self.stowing.failure, None
+            if status is SkillStatus.FAILURE:  # (driving off with the arm out drags what it is in)
+                return self.fail(f"{self.action}: the arm cannot be folded in to drive ({failure})")
+            self._drive()
+            return SkillStatus.RUNNING
         return navigator_step(self, self.nav, self.place)
 
     def on_stop(self) -> None:
+        if self.stowing is not None:
+            self.stowing.stop()
+            self.stowing = None
+            return
         self.nav.cancel()
 
 

@@ -150,3 +150,65 @@ def test_unknown_place_is_a_fault():
     world = FlatWorld()
     with pytest.raises(KejiaError, match="no pose for place 'tabel'.*table"):
         world.skill("navigate(tabel)").start("navigate(tabel)")
+
+
+class _Fold(Skill):
+    """An arm folded in over a few control steps (the simulated kitchen's StowArm stands in)."""
+
+    name = "stow_arm"
+
+    def __init__(self, world, steps: int, fail: bool = False) -> None:
+        super().__init__(world)
+        self.left, self.fails, self.steps_taken = steps, fail, 0
+
+    def on_step(self) -> SkillStatus:
+        self.steps_taken += 1
+        self.left -= 1
+        if self.left > 0:
+            return SkillStatus.RUNNING
+        return self.fail("no path to the tuck") if self.fails else SkillStatus.SUCCESS
+
+
+class _ArmOutFlat(FlatWorld):
+    """A flat whose robot has an arm left out by a failed skill: it must be folded in first."""
+
+    def __init__(self, fail: bool = False, **kw) -> None:
+        super().__init__(**kw)
+        self.fold = _Fold(self, steps=5, fail=fail)
+        self.prepared_at: int | None = None
+
+    def stow_arm(self):
+        self.fold.start("stow_arm")
+        return self.fold
+
+    def prepare_to_drive(self):
+        self.prepared_at = self.fold.steps_taken
+        return None
+
+
+def test_an_arm_left_out_is_folded_in_before_the_base_drives():
+    """Popcorn seed 9: open(oven) stopped the hand behind the oven's door; the drive to the table
+    then began at once, the arm swinging to the tuck as it went. Navigate now runs the world's
+    fold first and drives once it has ended."""
+    world = _ArmOutFlat(start=Pose2D(1.0, 1.0, 0.0))
+    start = world.sim.pose
+    skill = world.skill("navigate(table)")
+    skill.start("navigate(table)")
+    for _ in range(4):
+        assert skill.step() is SkillStatus.RUNNING and "folding the arm in" in skill.feedback
+        world.step()
+        assert (world.sim.pose.x, world.sim.pose.y) == pytest.approx((start.x, start.y), abs=1e-9)
+    status, _, _ = run(world, skill)
+    assert world.prepared_at == 5  # (the drive was prepared once the fold had ended)
+    assert status is SkillStatus.SUCCESS, skill.feedback
+
+
+def test_a_fold_that_fails_fails_the_drive_with_why_and_the_base_stays():
+    world = _ArmOutFlat(fail=True, start=Pose2D(1.0, 1.0, 0.0))
+    start = world.sim.pose
+    skill = world.skill("navigate(table)")
+    skill.start("navigate(table)")
+    status, _, _ = run(world, skill)
+    assert status is SkillStatus.FAILURE
+    assert skill.failure == "navigate(table): the arm cannot be folded in to drive (no path to the tuck)"
+    assert world.prepared_at is None and (world.sim.pose.x, world.sim.pose.y) == (start.x, start.y)
