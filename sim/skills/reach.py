@@ -98,14 +98,18 @@ def chain_start(robot, poses: list[sapien.Pose], tries: int = 12, max_jump: floa
 
 
 def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float], coarse: bool = False,
-                free=None) -> str | None:
+                free=None, deep=None) -> str | None:
     """None when the arm can make every move of ``steps`` with the base at ``base`` (IK for
     each gripper pose in turn, lines and arcs followed without a jump, the script's own base
     moves counted in); else the first move it cannot make, in words. Optional moves may fail.
     ``coarse``: every third pose of a path and fewer IK seeds (a quick screen of many stances).
     ``free(q_arm)``: whether a configuration is clear of the scene model; a reach that goes round
     the scene (``avoid``) needs a goal configuration it calls free, up to the first move of the
-    base or the door (an arc): the model is of the scene as it stands."""
+    base or the door (an arc): the model is of the scene as it stands. ``deep(q_arm)``: whether
+    a configuration stays out of the scene model by more than a tolerated overlap (see
+    :attr:`~sim.skills.sequence.ArmSkill.deep_overlap`): when every branch that follows a line that
+    must keep clear touches the scene on it (``free``), one of them must at least stay out of it
+    by that (``deep``) or the stance is refused."""
     kin = robot.kinematics
     q = robot.qpos()
     q[Q_ARM] = robot.ctl.arm
@@ -138,12 +142,14 @@ def reach_check(robot, steps: list[Primitive], base: tuple[float, float, float],
             jump = 0.6 if coarse else 0.3
             found, touching = clear_chain_starts(robot, poses, tries=tries, most=most, q_from=q, max_jump=jump,
                                                  free=free, clear=clear) if len(poses) > 1 else ([], [])
-            if touching:
-                # every branch that follows the lines meets the scene where the arm must keep clear
-                # (kitchen 76 of bench/skills.py: the elbow, along the line into the oven, turned
-                # the oven 4.5 degrees by its open door, and the fingers closed beside the cup)
+            if touching and deep is not None and not clear_chain_starts(
+                    robot, poses, tries=tries, most=1, q_from=q, max_jump=jump, free=deep, clear=clear)[0]:
+                # every branch that follows the lines runs into the scene where the arm must keep
+                # clear (kitchen 76 of bench/skills.py: the elbow 6 cm into the open door along the
+                # line into the oven turned the oven 4.5 degrees, the fingers closed beside the cup)
                 line = next((s for s in steps[i + 1:] if isinstance(s, Line) and s.clear), None)
                 return f"the arm cannot keep clear of the scene along {line.label if line else 'a line'}"
+            found = found or touching
             if step.avoid and free is not None:
                 if not found:
                     one = kin.solve(step.pose, q)

@@ -32,7 +32,7 @@ from sim.skills.base import SimSkill
 from sim.skills.manipulate import Manipulate
 from sim.skills.poses import CLOSED, OPEN, carry_pose
 from sim.skills.primitives import Drive, Joints, Line, Primitive, Reach
-from sim.skills.reach import Unreachable, chain_starts, chained_poses, reach_check
+from sim.skills.reach import Unreachable, chained_poses, clear_chain_starts, reach_check
 from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground, reasons_in_words
 
 
@@ -113,6 +113,24 @@ class ArmSkill(SimSkill):
         checker = self.motion_checker(base=base)
         return checker.is_free
 
+    #: m the arm may overlap the scene model on a line that must keep clear, when no branch keeps
+    #: clear of it by the model's margin (the held cup's sphere, round a cylinder, overlaps the
+    #: oven's opening on put_in's line where the cup itself does not)
+    deep_overlap = 0.03
+
+    def _deep_free_at(self, base: Base):
+        """Whether an arm configuration stays out of the scene model by more than
+        :attr:`deep_overlap`, with the base at ``base`` (the model made on first use)."""
+        if self.motion_checking != "model":
+            return None
+        made = []
+
+        def deep(q_arm) -> bool:
+            if not made:
+                made.append(self.motion_checker(margin=-self.deep_overlap, base=base))
+            return made[0].is_free(q_arm)
+        return deep
+
     def stance_target(self):
         """The point the work is at (a stance may turn towards it); None: the place's own heading."""
         target = self.look_target()
@@ -145,7 +163,8 @@ class ArmSkill(SimSkill):
         """The script to run from here; None when the base drives to a better stance first;
         a string when no stance will do."""
         here = self.robot.base_pose()
-        why = str(plan) if isinstance(plan, Unreachable) else reach_check(self.robot, plan, here, free=self._free_at(here))
+        why = str(plan) if isinstance(plan, Unreachable) else reach_check(self.robot, plan, here, free=self._free_at(here),
+                                                                           deep=self._deep_free_at(here))
         before = self.attempts.failed_from(self.action, here)
         if why is None and before is None:
             return plan
@@ -158,7 +177,8 @@ class ArmSkill(SimSkill):
                                        free_ground(self.navigation.navigator, self.kitchen.places[place]),
                                        target_xy=self.stance_target(), reach=self.stance_reach(),
                                        avoid=[here, *self.attempts.tried(self.action)],
-                                       free_at=self._free_at, sides=self.stance_sides(), reasons=reasons)
+                                       free_at=self._free_at, deep_at=self._deep_free_at, sides=self.stance_sides(),
+                                       reasons=reasons)
         if stance is None:
             if why is None and not isinstance(plan, str):  # failed from here before, and no other stance works:
                 return plan  # try again from here, re-sensed
@@ -448,9 +468,15 @@ def plan_starts(skill: ArmSkill, steps: list[Primitive]) -> list[Primitive]:
         # more reliable with several, shared/FACTS.md); lines that must keep clear of the scene
         # pick the arm's branch that does
         if len(poses) > 1:
-            free = skill._free_at(robot.base_pose()) if any(clear) else None
-            starts = chain_starts(robot, poses, tries=1 + len(robot.kinematics.SEEDS), most=4 if step.avoid else 1,
-                                  free=free, clear=[False] + clear, restarts=3)
+            base = robot.base_pose()
+            free = skill._free_at(base) if any(clear) else None
+            search = {"tries": 1 + len(robot.kinematics.SEEDS), "most": 4 if step.avoid else 1, "clear": [False] + clear,
+                      "restarts": 3}
+            starts, touching = clear_chain_starts(robot, poses, free=free, **search)
+            deep = skill._deep_free_at(base) if touching else None
+            if touching and deep is not None:  # none keeps clear by the margin: one that does not run into it
+                starts = clear_chain_starts(robot, poses, free=deep, **search)[0]
+            starts = starts or touching
         else:
             q = robot.ik(step.pose, q_init=robot.commanded_qpos(), thorough=True)
             starts = [q] if q is not None else []

@@ -137,12 +137,12 @@ def furniture_sides(place: Pose2D, x: tuple[float, float], y: tuple[float, float
 
 def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, place: Pose2D, free: Callable[[float, float], bool],
                   *, target_xy=None, reach: tuple[float, float] | None = None, avoid: list[Base] = (), budget_s: float = 6.0,
-                  most: int = 100, check=None, free_at=None, sides: list[Pose2D] = (),
+                  most: int = 100, check=None, free_at=None, deep_at=None, sides: list[Pose2D] = (),
                   reasons: Counter | None = None) -> tuple[Base | None, int]:
     """The nearest stance round ``place`` (and the furniture's other ``sides``) from which
     ``script_for(base)``'s moves pass ``check(robot, steps, base)`` (default: :func:`reach_check`,
     coarse then in full, with the scene model ``free_at(base)`` gives for the goals of reaches
-    round the scene), not near any of ``avoid``, on free ground; and how many were tested. None
+    round the scene, and ``deep_at(base)`` for the overlap lines may not go past), not near any of ``avoid``, on free ground; and how many were tested. None
     when none is found within ``budget_s`` of this process's CPU time (not wall time: other work
     on the machine must not change the answer) or ``most`` tests. ``reasons``: counts why each
     tested stance would not do (a failure says what stood in the way from the others, not only
@@ -150,7 +150,9 @@ def choose_stance(script_for: Callable[[Base], list[Primitive] | str], robot, pl
     if check is None:
         def check(robot, steps, base):
             free = free_at(base) if free_at is not None else None
-            return reach_check(robot, steps, base, coarse=True, free=free) or reach_check(robot, steps, base, free=free)
+            deep = deep_at(base) if deep_at is not None else None
+            return (reach_check(robot, steps, base, coarse=True, free=free, deep=deep)
+                    or reach_check(robot, steps, base, free=free, deep=deep))
     started, tested = time.process_time(), 0
     reasons = Counter() if reasons is None else reasons
     for base in candidate_stances(place, target_xy, reach, sides):

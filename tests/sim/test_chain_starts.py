@@ -101,12 +101,29 @@ def test_a_stance_from_which_every_branch_meets_the_scene_along_a_clear_line_is_
     and the fingers closed beside the cup. The stance is refused with why, so another is sought."""
     from sim.skills.reach import reach_check
 
-    def free(q_arm):  # both branches touch past 0.45
+    def free(q_arm):  # both branches come within the model's margin past 0.45
         return abs(q_arm[0]) <= 0.45
 
-    why = reach_check(pose_robot(0.25), _into(clear=True), (0.0, 0.0, 0.0), free=free)
+    def deep(q_arm):  # and run into the scene past 0.65
+        return abs(q_arm[0]) <= 0.65
+
+    why = reach_check(pose_robot(0.25), _into(clear=True), (0.0, 0.0, 0.0), free=free, deep=deep)
     assert why == "the arm cannot keep clear of the scene along into the oven"
-    assert reach_check(pose_robot(0.25), _into(clear=False), (0.0, 0.0, 0.0), free=free) is None
+    assert reach_check(pose_robot(0.25), _into(clear=False), (0.0, 0.0, 0.0), free=free, deep=deep) is None
+
+
+def test_a_stance_whose_lines_only_graze_the_scene_is_taken():
+    """put_in's line with the cup held: the cup's sphere (round a cylinder) comes within the
+    model's margin of the oven's opening on every branch, and the cup goes in."""
+    from sim.skills.reach import reach_check
+
+    def free(q_arm):
+        return abs(q_arm[0]) <= 0.45
+
+    def deep(q_arm):  # no branch runs in deeper than the overlap tolerated
+        return True
+
+    assert reach_check(pose_robot(0.25), _into(clear=True), (0.0, 0.0, 0.0), free=free, deep=deep) is None
 
 
 def test_a_stance_with_a_branch_that_keeps_clear_is_taken():
