@@ -71,6 +71,16 @@ class Controllers:
         self.arm = np.asarray(q, float).copy()
         self.arm_goal = self.arm.copy()
 
+    def turn_arm(self, shift) -> None:
+        """The joints' coordinates were shifted by ``shift`` (whole turns of continuous joints: the
+        same pose): the target, the goal and the path's waypoints go with them, in place (the
+        path stays the goal's)."""
+        shift = np.asarray(shift, float)
+        self.arm += shift
+        self.arm_goal += shift
+        for q in self._path:
+            q += shift
+
     def arm_settled(self, tol: float = 1e-6) -> bool:
         return bool(np.abs(self.arm_goal - self.arm).max() <= tol)
 

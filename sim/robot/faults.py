@@ -90,6 +90,14 @@ class Faults:
             q = q + (self._motor - self._output)
         return q
 
+    def turn_arm(self, shift: np.ndarray) -> None:
+        """The joints' coordinates were shifted by whole turns (:meth:`sim.robot.robot.Robot._unwind`):
+        both sides of each gear go with them."""
+        if self._motor is not None:
+            self._motor = self._motor + shift
+        if self._output is not None:
+            self._output = self._output + shift
+
     def reset_arm(self, q_true: np.ndarray) -> None:
         """Forget the gears' history (the arm is at ``q_true`` with no lag)."""
         self._motor = self._output = np.asarray(q_true, float) - self.arm_offset

@@ -108,6 +108,7 @@ class Robot:
         """One control step: the controllers' targets, through the faults, to the drives; physics.
         A contact felt on one of its physics steps (:attr:`contact`, while a skill armed it)
         stops the arm there: the controllers' target and goal become where the joints are."""
+        self._unwind()
         self.ctl.advance(self.dt)
         action = self.ctl.action()
         action[:7] = self.faults.command(action[:7])  # joint offsets and backlash between target and drive
@@ -116,6 +117,31 @@ class Robot:
         self.contact.end()
         if self.contact.felt_in(self.tick):
             self.ctl.arm_at(self.qpos()[Q_ARM])
+
+    #: rad: a continuous joint (a roll) wound past this is turned back a whole turn in the
+    #: simulator's coordinates (the same pose of every link)
+    UNWIND = 1.5 * math.pi
+
+    def _unwind(self) -> None:
+        """Keep the continuous joints' coordinates away from +-2 pi. PhysX reports such a joint
+        within +-2 pi and wraps it when it crosses: a roll the moves had wound to -2 pi crossed it
+        within a control step, the drive's target (sent a hair past -2 pi) was then a turn away,
+        and the joint spun 2 rad in 50 ms (open(oven) felt "blocked" sweeping the door, kitchen 3
+        of bench/skills.py). A joint wound past :attr:`UNWIND` is set a turn back, the
+        controllers' targets, path and goal with it (:meth:`Controllers.turn_arm`), and the gears'
+        sides (:meth:`Faults.turn_arm`): no link moves."""
+        q = self.true_qpos()
+        shift = np.zeros(7)
+        for j in Controllers.CONTINUOUS:
+            if abs(q[Q_ARM][j]) > self.UNWIND:
+                shift[j] = -math.copysign(2 * math.pi, q[Q_ARM][j])
+        if not shift.any():
+            return
+        q[Q_ARM] += shift
+        robot = self._env.agent.robot
+        robot.set_qpos(torch.as_tensor(q[None], dtype=torch.float32, device=robot.device))
+        self.ctl.turn_arm(shift)
+        self.faults.turn_arm(shift)
 
     def contact_felt(self) -> bool:
         """Whether the last control step (the world counts :attr:`tick` up before it) felt a

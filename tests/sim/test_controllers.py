@@ -52,3 +52,20 @@ def test_a_new_move_ends_the_path():
     for _ in range(10):
         ctl.advance(0.05)
     assert np.allclose(ctl.arm, 0.0)
+
+
+def test_a_turned_joint_takes_the_target_goal_and_path_with_it():
+    """A roll's coordinate turned back a whole turn (sim.robot.robot.Robot._unwind): the command
+    goes on along the same path, a turn back, and arrives where it was heading, a turn back."""
+    ctl = _ctl()
+    path = [np.r_[0.0, 0.0, 0.0, 0.0, -6.0 - 0.1 * k, 0.0, 0.0] for k in range(1, 5)]
+    ctl.arm = np.r_[0.0, 0.0, 0.0, 0.0, -6.0, 0.0, 0.0]
+    ctl.arm_along(path, speed=1.0)
+    ctl.advance(0.05)
+    shift = np.r_[0.0, 0.0, 0.0, 0.0, 2 * np.pi, 0.0, 0.0]
+    before = ctl.arm.copy()
+    ctl.turn_arm(shift)
+    assert np.allclose(ctl.arm, before + shift)
+    while not ctl.arm_settled():
+        ctl.advance(0.05)
+    assert np.allclose(ctl.arm, path[-1] + shift)
