@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from sim.env.agent import TUCK_ARM
+from sim.robot.controllers import Controllers, wrap
 from sim.skills.poses import carry_pose, moved, rotation_of
 from sim.skills.primitives import Joints, Line, Reach
 from sim.skills.sequence import ArmSkill
@@ -29,7 +30,10 @@ def arm_out(robot) -> bool:
     """Whether the arm stands out of where it drives: not at the tuck, or, holding something,
     the hand not at the carry pose (by the commanded joints: where the arm is being held)."""
     if robot.holding() is None:
-        return float(np.abs(np.asarray(robot.ctl.arm_goal) - TUCK_ARM).max()) > TUCKED
+        gap = np.asarray(robot.ctl.arm_goal, float) - TUCK_ARM
+        for j in Controllers.CONTINUOUS:  # (a roll a whole turn round is where it was)
+            gap[j] = wrap(float(gap[j]))
+        return float(np.abs(gap).max()) > TUCKED
     hand = np.asarray(robot.fk(robot.commanded_qpos()).p, float)
     return float(np.linalg.norm(hand - np.asarray(carry_pose(robot.base_pose()).p, float))) > CARRYING
 

@@ -21,6 +21,7 @@ def test_an_arm_at_the_tuck_is_not_out_and_one_beside_it_is():
         return SimpleNamespace(holding=lambda: None, ctl=SimpleNamespace(arm_goal=np.asarray(arm, float)))
 
     assert not arm_out(robot(TUCK_ARM))
+    assert not arm_out(robot(TUCK_ARM + np.array([0, 0, 0, 0, 2 * math.pi, 0, 0])))  # (the forearm a turn round)
     assert arm_out(robot(TUCK_ARM + np.array([0, 0, 0, 0.3, 0, 0, 0])))
 
 
