@@ -11,7 +11,7 @@ from kejia_bt.skills.base import SkillStatus
 from sim.env.agent import Q_ARM
 from sim.scene import oven_front, oven_to_world
 from sim.skills.poses import CLOSED, GRASP_OFFSET, OPEN, lerp_pose, look_pose, moved, rotation_of
-from sim.skills.primitives import Arc, Drive, Joints, Line, Pause, Reach
+from sim.skills.primitives import Arc, Drive, Joints, Line, LookAgain, Pause, Reach
 from sim.skills.reach import Unreachable, chain_start
 from sim.skills.sequence import ArmSkill, home
 
@@ -51,6 +51,11 @@ class Open(DoorSkill):
     duration = 2.5
     push_duration = 3.0
 
+    def on_start(self) -> None:
+        super().on_start()
+        self.stepped_back = False  # (set by the look after the pull: see script)
+        self.pulled_from = None  # the oven's percept the pull was planned from
+
     def script(self):
         oven, g = self.belief.oven, self.kitchen.oven
         if oven is None:
@@ -61,6 +66,8 @@ class Open(DoorSkill):
         hinge_local = self.hinge()
         rel = g.handle_point() - hinge_local
         start_angle = oven.door_angle
+        if self.stepped_back and oven is self.pulled_from:  # the look after the pull did not see the
+            start_angle = max(start_angle, self.pull_angle)  # door whole: where the pull left it
         to_world = lambda v: oven_to_world(oven, g, hinge_local + v) - oven_to_world(oven, g, hinge_local)  # noqa: E731
 
         def handle_pose(theta: float, out: float) -> sapien.Pose:
@@ -112,9 +119,22 @@ class Open(DoorSkill):
         c0, s0 = math.cos(swept_from), math.sin(swept_from)
         reach = g.door_len + 0.13
         round_edge = look_pose(at_rel(s0 * reach - 0.12 * c0, c0 * reach + 0.12 * s0), into)
+        # after a pull the base backs off, the hand goes aside and the skill looks again: letting
+        # go of the handle, the hand dragged the door on as the base backed (kitchen 14 of
+        # bench/skills.py: from 0.62 to 1.05 rad), and the way round its edge, planned for where
+        # the pull had left it, swept it back shut. The script is made again from that look (the
+        # door ajar: swept on from its angle); the moves after it are for the stance's check
+        back = [] if self.stepped_back else [Drive(-self.step_back, "step back")]
+        look = []
+        if handle:
+            self.pulled_from = oven
+            x, y, yaw = self.stance_base()
+            backed = (x - self.step_back * math.cos(yaw), y - self.step_back * math.sin(yaw), yaw)
+            look = [self.hand_aside(backed, oven.position), LookAgain("look at the door again", mark="stepped_back")]
         return [
             *handle,
-            Drive(-self.step_back, "step back"),
+            *back,
+            *look,
             Reach(round_edge, "round the door's edge", avoid=True),
             Line(sweep(0.0), "behind the door", speed=0.06),
             Arc(sweep, max(1.0, self.push_duration * (self.angle - swept_from) / (self.angle - self.pull_angle)),

@@ -19,7 +19,6 @@ from sim.skills.poses import (
     GRASP_OFFSET,
     OPEN,
     SIDE_PITCH,
-    aside_pose,
     carry_pose,
     heading,
     look_pose,
@@ -231,12 +230,7 @@ class _IntoOven(ArmSkill):
         if self.view_cleared or self.belief.oven_well_seen:
             return None
         self.view_cleared = True
-        x, y, yaw = self.robot.base_pose()
-        oven = self.belief.oven
-        bearing = math.atan2(oven.position[1] - y, oven.position[0] - x) - yaw
-        side = -1.0 if math.sin(bearing) > 0 else 1.0  # (the oven to the left: the hand to the right)
-        return [Reach(aside_pose((x, y, yaw), side), "the hand out of the view", avoid=True, optional=True),
-                LookAgain("look at the oven again")]
+        return [self.hand_aside(self.robot.base_pose(), self.belief.oven.position), LookAgain("look at the oven again")]
 
     def door_in_the_way(self) -> str | None:
         """Why the hand cannot go in, by what the look saw of the door (a person, or the robot's

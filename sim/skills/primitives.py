@@ -383,7 +383,13 @@ class LookAgain(Primitive):
     kind = "look"
     checks_contact = False
 
+    def __init__(self, label: str = "", *, mark: str | None = None, **options) -> None:
+        super().__init__(label, **options)
+        self.mark = mark  # a flag the skill's next script reads (set on the skill, True)
+
     def advance(self, skill: ArmSkill) -> Progress:
+        if self.mark:
+            setattr(skill, self.mark, True)
         skill.look_again()
         return False
 

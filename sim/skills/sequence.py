@@ -18,6 +18,7 @@ configuration from which the lines and arcs that follow stay feasible (:func:`pl
 
 from __future__ import annotations
 
+import math
 import os
 from collections import Counter
 
@@ -30,7 +31,7 @@ from sim.perception import Template
 from sim.scene import collision_scene
 from sim.skills.base import SimSkill
 from sim.skills.manipulate import Manipulate
-from sim.skills.poses import CLOSED, OPEN, carry_pose
+from sim.skills.poses import CLOSED, OPEN, aside_pose, carry_pose
 from sim.skills.primitives import Drive, Joints, Line, Primitive, Reach
 from sim.skills.reach import Unreachable, chained_poses, clear_chain_starts, reach_check
 from sim.skills.stance import Base, StanceDrive, choose_stance, free_ground, reasons_in_words
@@ -282,6 +283,15 @@ class ArmSkill(SimSkill):
             return False
         self.i = later[0] - 1  # (the runner's _next() after the reach steps onto the stage)
         return True
+
+    def hand_aside(self, base: Base, point, label: str = "the hand out of the view") -> Reach:
+        """The hand to the side of the robot away from ``point`` (x, y: what the head camera must
+        see) with the base at ``base``: out of the picture's way there (an optional move round the
+        scene, for a look that follows)."""
+        x, y, yaw = base
+        bearing = math.atan2(point[1] - y, point[0] - x) - yaw
+        side = -1.0 if math.sin(bearing) > 0 else 1.0  # (the point to the left: the hand to the right)
+        return Reach(aside_pose((x, y, yaw), side), label, avoid=True, optional=True)
 
     def look_again(self) -> None:
         """Look again (the head pointed at :meth:`look_target`) and make the script again from
