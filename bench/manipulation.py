@@ -11,7 +11,8 @@ the door). Each motion is planned ``--trials`` times (OMPL seeded once per proce
 differ, the run repeats). Last, the reach into the oven as the skills make it: the arm's branch
 for a pre-pose 25 cm in front of the cavity from which the straight line in keeps clear of the
 model, then RRT to it (the line itself needs no search). Writes bench/results/manipulation.md
-and .json.
+and .json; the report ends with the skills' and the popcorn task's figures from their own
+benchmarks' results (``--figures-only`` rewrites just that section).
 """
 
 from __future__ import annotations
@@ -62,7 +63,16 @@ def main(argv=None) -> int:
                     help="OMPL planners to compare over the model (comma-separated; the first also with PhysX)")
     ap.add_argument("--quick", action="store_true", help="a few trials, no PhysX planning")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "manipulation"))
+    ap.add_argument("--figures-only", action="store_true",
+                    help="only rewrite the report's section on the skills and the popcorn task (from their results)")
     args = ap.parse_args(argv)
+    out = Path(args.out)
+    if args.figures_only:
+        md = out.with_suffix(".md")
+        kept = md.read_text().split(TASK_HEADING)[0].rstrip() + "\n" if md.exists() else ""
+        md.write_text(kept + "\n" + task_section())
+        print(task_section())
+        return 0
     if args.quick:
         args.trials, args.samples, args.physx_trials = 3, 1000, 0
 
@@ -209,7 +219,6 @@ def main(argv=None) -> int:
               f"{clear_found} clear branches, {fails}/{len(times)} failed", flush=True)
     env.close()
 
-    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     summary = {"date": time.strftime("%Y-%m-%d %H:%M"), "machine": f"{platform.machine()}, {os.cpu_count()} CPUs",
                "load_average_at_start": round(load, 2), "scene_boxes": len(scene.boxes), "model_build_ms": 1000 * build_s,
@@ -229,9 +238,61 @@ def main(argv=None) -> int:
     for name, r in results.items():
         lines.append(f"| {name} | {r['trials']} | {r['failures']} | {r['median_ms']:.0f} | {r['p95_ms']:.0f} | "
                      f"{r['max_ms']:.0f} |")
-    (out.with_suffix(".md")).write_text("\n".join(lines) + "\n")
+    (out.with_suffix(".md")).write_text("\n".join(lines) + "\n\n" + task_section())
     print("\n".join(lines))
     return 0
+
+
+TASK_HEADING = "## The skills and the popcorn task"
+RESULTS = ROOT / "bench" / "results"
+
+
+def task_section() -> str:
+    """The issue's other figures, from the results their own benchmarks wrote: each skill over
+    the randomised kitchens (bench/skills.py rows, ``skills_all.json``), the popcorn tree
+    undisturbed over 50 seeds (``kejia eval bench/suites/popcorn_seeds.toml``), and where an
+    episode's wall time goes (bench/popcorn_wall.py)."""
+    lines = [TASK_HEADING, ""]
+    skills = RESULTS / "skills_all.json"
+    if skills.exists():
+        runs = json.loads(skills.read_text())["runs"]
+        lines += ["Each skill alone over the randomised kitchens (`bench/skills.py`; rows: `skills_all.json`, "
+                  "report: `skills.md`):", "",
+                  "| skill | kitchens | success | false success | crash | median world s | commits |",
+                  "| --- | --- | --- | --- | --- | --- | --- |"]
+        for skill in dict.fromkeys(r["skill"] for r in runs):
+            rs = [r for r in runs if r["skill"] == skill and r["outcome"] != "skipped"]
+            ok = sum(r["outcome"] == "success" for r in rs)
+            false = sum(r["outcome"] == "false success" for r in rs)
+            crash = sum(r["outcome"] == "crash" for r in rs)
+            skipped = sum(r["skill"] == skill and r["outcome"] == "skipped" for r in runs)
+            commits = ", ".join(sorted({r.get("commit") or "?" for r in rs}))
+            world = [r["world_s"] for r in rs if "world_s" in r]
+            lines.append(f"| {skill} | {len(rs)}{f' ({skipped} skipped)' if skipped else ''} | {ok}/{len(rs)} "
+                         f"({100 * ok / max(1, len(rs)):.0f} %) | {false} | {crash} | "
+                         f"{statistics.median(world) if world else float('nan'):.1f} | {commits} |")
+        lines.append("")
+    episodes = RESULTS / "eval" / "popcorn_seeds" / "results.jsonl"
+    if episodes.exists():
+        rows = [json.loads(x) for x in episodes.read_text().splitlines() if x.strip()]
+        ok = [r for r in rows if r["outcome"] == "success"]
+        walls = [r["wall_s"] for r in rows]
+        failed = "; ".join(f"seed {r['seed']}: {r['reason'][:200]}" for r in rows if r["outcome"] != "success")
+        lines += [f"The popcorn tree undisturbed over {len(rows)} seeds (`kejia eval bench/suites/popcorn_seeds.toml`, "
+                  f"commit {', '.join(sorted({r['commit'][:7] for r in rows}))}; report: `eval/popcorn_seeds/report.md`): "
+                  f"**{len(ok)}/{len(rows)}** succeeded; wall time per episode median **{statistics.median(walls):.1f} s** "
+                  f"(p90 {_pct(walls, 90):.1f} s), world time median {statistics.median(r['world_time_s'] for r in rows):.1f} s; "
+                  f"crashes {sum(r['status'] == 'crash' for r in rows)}, hangs {sum(r['status'] == 'hang' for r in rows)}."
+                  + (f" Not succeeded: {failed}." if failed else ""), ""]
+    wall = RESULTS / "popcorn_wall.json"
+    if wall.exists():
+        rows = json.loads(wall.read_text())
+        parts = list(rows[0]["parts_s"])
+        shares = {p: statistics.median(100 * r["parts_s"][p] / r["wall_s"] for r in rows) for p in parts}
+        lines += [f"Where the wall time goes (`bench/popcorn_wall.py`, seeds {', '.join(str(r['seed']) for r in rows)}, "
+                  "under cProfile; report: `popcorn_wall.md`), median share: "
+                  + "; ".join(f"{p} {v:.0f} %" for p, v in shares.items()) + ".", ""]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
